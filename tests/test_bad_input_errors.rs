@@ -180,3 +180,34 @@ fn iteration_budget_exhausted_does_not_converge() {
         "{err}"
     );
 }
+
+#[test]
+fn bar_softening_out_of_range_is_named() {
+    let m = Model::with_nodes(vec![Vector3::zeros(), Vector3::x()]);
+    let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]);
+    for bad in [0.0, -0.5, 1.5, f64::NAN] {
+        let settings = NewtonSettings { bar_softening: bad, ..Default::default() };
+        let err = solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            format!("invalid solver settings: newton.bar_softening = {bad} must satisfy 0 < bar_softening <= 1")
+        );
+    }
+}
+
+#[test]
+fn bar_softening_falls_back_to_the_plain_ramp_when_the_soft_model_is_crushed() {
+    // a bar of k = 1000 N/m and length 1 m pushed by 100 N: the true model shortens by
+    // 0.1 m, the model with bars 100 x softer would pass through zero length
+    let mut m = Model::with_nodes(vec![Vector3::zeros(), Vector3::x()]);
+    m.bars.push(Bar { nodes: [0, 1], stiffness: 1e3, rest_length: 1.0, kind: BarKind::Generic });
+    m.add_force(1, Vector3::new(-100.0, 0.0, 0.0));
+    let s = Supports::none().fix(0, [true; 3]).fix(1, [false, true, true]);
+    let settings = NewtonSettings { bar_softening: 0.01, ..Default::default() };
+    let eq = solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings).unwrap();
+    assert_eq!(eq.stats.bar_softening, 1.0, "the soft stage cannot have succeeded");
+    assert!((eq.positions[3] - 0.9).abs() < 1e-12, "x = {}", eq.positions[3]);
+    let plain =
+        solve_static(&StaticProblem::loads_from_zero(&m, &s), &NewtonSettings::default()).unwrap();
+    assert_eq!(plain.stats.increment_log, eq.stats.increment_log);
+}

@@ -71,20 +71,33 @@ fn rest_shape_is_a_prestressed_corner_with_six_rigid_modes() {
     assert!(ev[6] > 1e-7 * top, "first elastic eigenvalue {} vs top {top}", ev[6]);
 }
 
+fn max_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max)
+}
+
 #[test]
 fn form_finding_is_independent_of_the_ramp() {
+    // the problem file form-finds by bar-stiffness continuation (bar_softening = 0.01)
     let mut problem = Problem::default_corner();
-    let a = default_robot(&problem);
+    assert_eq!(problem.solver.form_finding.bar_softening, 0.01);
+    let softened = default_robot(&problem);
+    assert_eq!(softened.rest.stats.bar_softening, 0.01, "the continuation fell back");
     problem.solver.form_finding.increments = 9;
-    let b = default_robot(&problem);
-    let d = a
-        .rest
-        .positions
-        .iter()
-        .zip(&b.rest.positions)
-        .map(|(p, q)| (p - q).abs())
-        .fold(0.0, f64::max);
-    assert!(d < 1e-9, "rest shapes differ by {d} m");
+    let finer = default_robot(&problem);
+    // the plain rest-angle ramp of the true model, in 4 and 9 increments
+    problem.solver.form_finding.bar_softening = 1.0;
+    let plain9 = default_robot(&problem);
+    problem.solver.form_finding.increments = 4;
+    let plain4 = default_robot(&problem);
+    assert_eq!(plain4.rest.stats.bar_softening, 1.0);
+    let x = &softened.rest.positions;
+    for (name, other) in [("softened, 9", &finer), ("plain, 9", &plain9), ("plain, 4", &plain4)] {
+        let d = max_difference(x, &other.rest.positions);
+        assert!(d < 1e-9, "{name} increments: rest shapes differ by {d} m");
+    }
+    // the continuation's point: fewer Newton iterations for the same shape
+    let (fast, slow) = (softened.rest.stats.iterations, plain4.rest.stats.iterations);
+    assert!(2 * fast < slow, "softened {fast} vs plain {slow} iterations");
 }
 
 #[test]

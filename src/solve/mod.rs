@@ -1,11 +1,14 @@
-//! Equilibrium solvers: supports, the sparse tangent factorization and incremental
-//! Newton-Raphson with line search and adaptive load steps.
+//! Equilibrium solvers: supports, the sparse tangent factorization, Newton-Raphson with line
+//! search, and the load path with adaptive increments and bar-stiffness continuation.
 
+pub mod equilibrium;
 pub mod linear;
 pub mod newton;
+pub mod path;
 pub mod settings;
 pub mod supports;
 
-pub use newton::{solve_static, Diagnostics, Equilibrium, SolveError, SolveStats, StaticProblem};
+pub use equilibrium::{Diagnostics, Equilibrium, SolveError, SolveStats, StaticProblem};
+pub use path::solve_static;
 pub use settings::NewtonSettings;
 pub use supports::{parse_dofs, Support, SupportError, Supports};

@@ -1,194 +1,48 @@
-//! Incremental Newton-Raphson on the total potential energy.
-//!
-//! The parameters (stress-free lengths and angles, external forces) are ramped linearly
-//! from `start` (lambda = 0) to the model's own values (lambda = 1). At each increment the
-//! equilibrium `r(x) = dPi/dx = 0` on the free DOFs is found by Newton's method with
+//! One Newton-Raphson solve of `r(x) = dPi/dx = 0` on the free DOFs at fixed parameters:
 //! * a shifted Cholesky factorization (`K + tau I`, `tau` raised until positive definite),
 //!   so every step is a descent direction even where `K` is indefinite;
 //! * a backtracking (Armijo) line search on `Pi`;
-//! * adaptive increments: halve on failure, grow after easy increments;
-//! * a secant predictor `x + (dlambda / dlambda_prev) (x - x_prev)` starts each increment
-//!   (falling back to the last equilibrium if Newton fails from the prediction).
+//! * chord corrections that reuse the factorization.
 //!
 //! Convergence is measured on `max|r|` relative to the force scale (largest external force
-//! or element force component). At the end the tangent is checked to be positive definite
-//! beyond `singular_ratio * max|K_ii|`: a mechanism or a missing support is an error that
-//! names the nodes of the floppy mode.
+//! or element force component) plus the round-off floor of the coordinates. The final check
+//! that the tangent is positive definite beyond `singular_ratio * max|K_ii|` lives here too.
+//! The load path that calls it is [`super::path`].
 
+use super::equilibrium::SolveError;
 use super::linear::{Factorization, FactorizationError, TangentSolver};
 use super::settings::NewtonSettings;
-use super::supports::{SupportError, Supports};
 use crate::model::assembly::EnergyParts;
 use crate::model::element::ElementError;
-use crate::model::{Assembler, Model, ModelError, ModelParameters};
-use serde::Serialize;
-use thiserror::Error;
+use crate::model::{Assembler, Model};
 
-/// A converged equilibrium.
-#[derive(Debug, Clone, Serialize)]
-pub struct Equilibrium {
-    /// Node positions, flattened, m.
-    pub positions: Vec<f64>,
-    /// Support reactions (internal minus external force at fixed DOFs, zero elsewhere), N.
-    pub reactions: Vec<f64>,
-    /// Energy split at the equilibrium, J.
-    pub energy: EnergyParts,
-    /// How the solve went.
-    pub stats: SolveStats,
-}
-
-/// Counters and residuals of a solve.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct SolveStats {
-    /// Converged increments.
-    pub increments: usize,
-    /// Newton iterations over all attempts.
-    pub iterations: usize,
-    /// Increments that failed and were retried with a smaller step.
-    pub step_cuts: usize,
-    /// Newton iterations whose tangent needed a diagonal shift (indefinite tangent).
-    pub shifted_factorizations: usize,
-    /// Numeric factorizations in all (including shift trials and the final stability check).
-    pub factorizations: usize,
-    /// Final `max|r_free|`, N.
-    pub residual: f64,
-    /// Residual level of coordinate round-off, added to the tolerance, N.
-    pub roundoff_floor: f64,
-    /// Force scale the tolerance is relative to, N.
-    pub force_scale: f64,
-    /// `max|r|` per iteration of the last increment (shows the convergence rate).
-    pub last_residuals: Vec<f64>,
-    /// `(lambda, iterations)` of every converged increment.
-    pub increment_log: Vec<(f64, usize)>,
-}
-
-/// Where and how Newton failed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Diagnostics {
-    /// Load factor reached (last converged), 0..1.
-    pub lambda: f64,
-    /// Smallest step tried.
-    pub step: f64,
-    /// Iterations of the last attempt.
-    pub iteration: usize,
-    /// Why the last attempt stopped.
-    pub reason: String,
-    /// `max|r|` per iteration of the last attempt, N.
-    pub residuals: Vec<f64>,
-    /// Node with the largest residual at the last iterate.
-    pub worst_node: usize,
-    /// Norm of the last Newton increment, m.
-    pub last_increment: f64,
-}
-
-/// Why an equilibrium could not be found.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum SolveError {
-    /// The model is malformed.
-    #[error("invalid model: {0}")]
-    Model(#[from] ModelError),
-    /// A support is malformed.
-    #[error("invalid support: {0}")]
-    Support(#[from] SupportError),
-    /// Settings out of range.
-    #[error("invalid solver settings: {0}")]
-    Settings(String),
-    /// The start configuration has a collapsed element.
-    #[error("the start configuration is invalid: {0}")]
-    Element(#[from] ElementError),
-    /// Start vector of the wrong length.
-    #[error("start configuration has length {found}, expected {expected}")]
-    StartLength {
-        /// Length given.
-        found: usize,
-        /// `3 * nodes`.
-        expected: usize,
-    },
-    /// Sparse factorization machinery failed.
-    #[error(transparent)]
-    Factorization(#[from] FactorizationError),
-    /// Newton did not converge even with the smallest step.
-    #[error(
-        "Newton did not converge: reached lambda = {:.6} of the load path, step {:.2e}; {} after {} \
-         iterations, last residual {:.3e} N at node {}, last increment {:.3e} m",
-        .0.lambda, .0.step, .0.reason, .0.iteration,
-        .0.residuals.last().copied().unwrap_or(f64::NAN), .0.worst_node, .0.last_increment
-    )]
-    NotConverged(Box<Diagnostics>),
-    /// The load path crushes the structure: an element passes through a degenerate state.
-    #[error("the load crushes the structure at lambda = {lambda:.6}: {what}")]
-    Crushed {
-        /// Load factor of the last admissible equilibrium.
-        lambda: f64,
-        /// Which element and how.
-        what: String,
-    },
-    /// The tangent at the equilibrium is singular or indefinite.
-    #[error(
-        "the stiffness at the equilibrium (lambda = {lambda:.6}) is singular or indefinite \
-         (an eigenvalue below {ratio:e} x max diagonal): a mechanism, too few supports, or an \
-         unstable state; the floppy mode moves nodes {nodes:?} most"
-    )]
-    SingularTangent {
-        /// Load factor.
-        lambda: f64,
-        /// Threshold ratio used.
-        ratio: f64,
-        /// Nodes that move most in the floppy mode.
-        nodes: Vec<usize>,
-    },
-}
-
-/// A static problem: a model (its parameters are the lambda = 1 end of the ramp), supports,
-/// the ramp start and the start configuration.
-#[derive(Debug, Clone)]
-pub struct StaticProblem<'a> {
-    /// Target model.
-    pub model: &'a Model,
-    /// Supports (fixed components keep their start values).
-    pub supports: &'a Supports,
-    /// Parameters at lambda = 0.
-    pub start: ModelParameters,
-    /// Start configuration, flattened.
-    pub x0: Vec<f64>,
-}
-
-impl<'a> StaticProblem<'a> {
-    /// Loads ramped from zero on the reference configuration, stress-free values fixed.
-    pub fn loads_from_zero(model: &'a Model, supports: &'a Supports) -> Self {
-        let mut start = model.parameters();
-        start.forces.iter_mut().for_each(|f| *f = 0.0);
-        Self { model, supports, start, x0: model.reference_positions() }
-    }
-}
-
-struct Failure {
-    reason: String,
-    crushed: bool,
-    iteration: usize,
-    residuals: Vec<f64>,
-    worst_node: usize,
-    last_increment: f64,
+pub(super) struct Failure {
+    pub(super) reason: String,
+    pub(super) crushed: bool,
+    pub(super) iteration: usize,
+    pub(super) residuals: Vec<f64>,
+    pub(super) worst_node: usize,
+    pub(super) last_increment: f64,
 }
 
 /// One Newton solve at fixed parameters; owns the workspaces.
-struct Newton<'s> {
-    asm: Assembler,
+pub(super) struct Newton<'s> {
+    pub(super) asm: Assembler,
     lin: TangentSolver,
-    settings: &'s NewtonSettings,
-    grad: Vec<f64>,
+    pub(super) settings: &'s NewtonSettings,
+    pub(super) grad: Vec<f64>,
     values: Vec<f64>,
-    shifted: usize,
-    iterations: usize,
-    factorizations: usize,
+    pub(super) shifted: usize,
+    pub(super) iterations: usize,
+    pub(super) factorizations: usize,
     /// Relative shift (`tau / max|K_ii|`) that last made the tangent positive definite.
     last_shift: f64,
-    roundoff_floor: f64,
+    pub(super) roundoff_floor: f64,
 }
 
 /// Residual level that round-off in the coordinates alone produces:
 /// `8 eps max|x| max_e k_e`, with `k_e` the bar stiffness or `k_h / L_axis^2` for hinges.
-fn roundoff_floor(model: &Model, x: &[f64]) -> f64 {
+pub(super) fn roundoff_floor(model: &Model, x: &[f64]) -> f64 {
     let xmax = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let bars = model.bars.iter().map(|b| b.stiffness);
     let acts = model.actuators.iter().map(|a| a.rate());
@@ -213,8 +67,32 @@ fn max_abs_free(asm: &Assembler, g: &[f64]) -> (f64, usize) {
     best
 }
 
-impl Newton<'_> {
-    fn residual(&mut self, model: &Model, x: &[f64]) -> Result<(f64, usize, f64), ElementError> {
+impl<'s> Newton<'s> {
+    /// Workspaces for the pattern of `asm`.
+    pub(super) fn new(
+        asm: Assembler,
+        settings: &'s NewtonSettings,
+        roundoff_floor: f64,
+    ) -> Result<Self, FactorizationError> {
+        Ok(Self {
+            grad: vec![0.0; asm.dofs().dof_count()],
+            values: asm.new_values(),
+            lin: TangentSolver::new(&asm)?,
+            asm,
+            settings,
+            shifted: 0,
+            iterations: 0,
+            factorizations: 0,
+            last_shift: 0.0,
+            roundoff_floor,
+        })
+    }
+
+    pub(super) fn residual(
+        &mut self,
+        model: &Model,
+        x: &[f64],
+    ) -> Result<(f64, usize, f64), ElementError> {
         let scale = self.asm.gradient(model, x, &mut self.grad)?;
         let (r, node) = max_abs_free(&self.asm, &self.grad);
         Ok((r, node, scale))
@@ -245,7 +123,7 @@ impl Newton<'_> {
         }
     }
 
-    fn solve(
+    pub(super) fn solve(
         &mut self,
         model: &Model,
         x: &mut [f64],
@@ -416,7 +294,12 @@ impl Newton<'_> {
     }
 
     /// `Ok` when `K - ratio max|K_ii| I` is positive definite.
-    fn check_stable(&mut self, model: &Model, x: &[f64], lambda: f64) -> Result<(), SolveError> {
+    pub(super) fn check_stable(
+        &mut self,
+        model: &Model,
+        x: &[f64],
+        lambda: f64,
+    ) -> Result<(), SolveError> {
         self.asm.hessian(model, x, &mut self.values)?;
         let dmax = TangentSolver::max_diagonal(&self.asm, &self.values).max(f64::MIN_POSITIVE);
         let ratio = self.settings.singular_ratio;
@@ -427,173 +310,4 @@ impl Newton<'_> {
             }
         }
     }
-}
-
-/// Checks that no element passed through a degenerate state between two equilibria on the
-/// path: a bar (or active bar) whose direction reversed went through zero length; a hinge
-/// whose angle jumped by more than pi went through 0 = 2 pi (its panels passed through each
-/// other). Such a step is cut; if it persists at the smallest step the load crushes the model.
-fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
-    let dir = |x: &[f64], n: [usize; 2]| {
-        crate::model::node_position(x, n[1]) - crate::model::node_position(x, n[0])
-    };
-    for (i, b) in model.bars.iter().enumerate() {
-        if dir(before, b.nodes).dot(&dir(after, b.nodes)) <= 0.0 {
-            return Some(format!("bar {i} (nodes {:?}) passed through zero length", b.nodes));
-        }
-    }
-    for (i, a) in model.actuators.iter().enumerate() {
-        if dir(before, a.nodes).dot(&dir(after, a.nodes)) <= 0.0 {
-            return Some(format!(
-                "active bar {i} (nodes {:?}) passed through zero length",
-                a.nodes
-            ));
-        }
-    }
-    for (i, h) in model.hinges.iter().enumerate() {
-        match (h.angle(before), h.angle(after)) {
-            (Ok(t0), Ok(t1)) if (t1 - t0).abs() <= std::f64::consts::PI => {}
-            _ => {
-                return Some(format!(
-                    "hinge {i} (nodes {:?}) folded through 0 = 2 pi (its panels passed through each other)",
-                    h.nodes
-                ))
-            }
-        }
-    }
-    None
-}
-
-/// Solves a static problem by incremental Newton-Raphson.
-pub fn solve_static(
-    problem: &StaticProblem,
-    settings: &NewtonSettings,
-) -> Result<Equilibrium, SolveError> {
-    let model = problem.model;
-    model.validate()?;
-    problem.supports.validate(model)?;
-    settings.validate().map_err(SolveError::Settings)?;
-    if problem.x0.len() != model.dof_count() {
-        return Err(SolveError::StartLength {
-            found: problem.x0.len(),
-            expected: model.dof_count(),
-        });
-    }
-    let dofs = problem.supports.dof_map(model);
-    let asm = Assembler::new(model, dofs);
-    let lin = TangentSolver::new(&asm)?;
-    let mut nw = Newton {
-        grad: vec![0.0; model.dof_count()],
-        values: asm.new_values(),
-        asm,
-        lin,
-        settings,
-        shifted: 0,
-        iterations: 0,
-        factorizations: 0,
-        last_shift: 0.0,
-        roundoff_floor: roundoff_floor(model, &problem.x0),
-    };
-    let end = model.parameters();
-    let mut work = model.clone();
-    let mut x = problem.x0.clone();
-    work.set_parameters(&problem.start);
-    nw.asm.energy(&work, &x)?;
-    let mut stats = SolveStats::default();
-    let mut lambda = 0.0;
-    let mut step = (1.0 / settings.increments as f64).min(settings.max_step);
-    let mut trial = x.clone();
-    // previous converged state, for the secant predictor x + (dl / dl_prev) (x - x_prev)
-    let mut previous: Option<(f64, Vec<f64>)> = None;
-    while lambda < 1.0 {
-        let target = if lambda + step >= 1.0 - 1e-12 { 1.0 } else { lambda + step };
-        work.set_parameters(&ModelParameters::lerp(&problem.start, &end, target));
-        let mut outcome = Err(None);
-        for predict in [true, false] {
-            trial.copy_from_slice(&x);
-            match (&previous, predict) {
-                (Some((l0, x_prev)), true) => {
-                    let r = (target - lambda) / (lambda - l0);
-                    for ((t, xi), xp) in trial.iter_mut().zip(&x).zip(x_prev) {
-                        *t += r * (xi - xp);
-                    }
-                }
-                (None, true) => continue,
-                _ => {}
-            }
-            let rtol = if target < 1.0 {
-                settings.path_tolerance.max(settings.relative_tolerance)
-            } else {
-                settings.relative_tolerance
-            };
-            outcome =
-                nw.solve(&work, &mut trial, rtol).map_err(Some).and_then(|ok| {
-                    match crossing(&work, &x, &trial) {
-                        None => Ok(ok),
-                        Some(what) => Err(Some(Failure {
-                            reason: what,
-                            crushed: true,
-                            iteration: ok.0,
-                            residuals: ok.1,
-                            worst_node: 0,
-                            last_increment: 0.0,
-                        })),
-                    }
-                });
-            if outcome.is_ok() {
-                break;
-            }
-        }
-        let outcome = outcome.map_err(|f| f.expect("at least one start was tried"));
-        match outcome {
-            Ok((iters, residuals)) => {
-                stats.last_residuals = residuals;
-                previous = Some((lambda, x.clone()));
-                x.copy_from_slice(&trial);
-                lambda = target;
-                stats.increments += 1;
-                stats.increment_log.push((lambda, iters));
-                if settings.check_every_increment {
-                    nw.check_stable(&work, &x, lambda)?;
-                }
-                if iters <= settings.easy_iterations {
-                    step = (step * settings.growth).min(settings.max_step);
-                }
-            }
-            Err(f) => {
-                stats.step_cuts += 1;
-                step *= 0.5;
-                if step < settings.min_step {
-                    if f.crushed {
-                        return Err(SolveError::Crushed { lambda, what: f.reason });
-                    }
-                    return Err(SolveError::NotConverged(Box::new(Diagnostics {
-                        lambda,
-                        step,
-                        iteration: f.iteration,
-                        reason: f.reason,
-                        residuals: f.residuals,
-                        worst_node: f.worst_node,
-                        last_increment: f.last_increment,
-                    })));
-                }
-            }
-        }
-    }
-    nw.check_stable(&work, &x, 1.0)?;
-    let (res, _, scale) = nw.residual(&work, &x)?;
-    let mut reactions = vec![0.0; model.dof_count()];
-    for (d, r) in reactions.iter_mut().enumerate() {
-        if nw.asm.dofs().is_fixed(d) {
-            *r = nw.grad[d];
-        }
-    }
-    stats.iterations = nw.iterations;
-    stats.shifted_factorizations = nw.shifted;
-    stats.factorizations = nw.factorizations + 1;
-    stats.residual = res;
-    stats.roundoff_floor = nw.roundoff_floor;
-    stats.force_scale = scale;
-    let energy = nw.asm.energy(&work, &x)?;
-    Ok(Equilibrium { positions: x, reactions, energy, stats })
 }

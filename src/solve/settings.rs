@@ -38,6 +38,11 @@ pub struct NewtonSettings {
     pub singular_ratio: f64,
     /// Check the tangent at every converged increment (`false`: only at the end).
     pub check_every_increment: bool,
+    /// Continuation in the bar stiffness, `0 < s <= 1`: follow the ramp with every bar's
+    /// stiffness times `s` first, then solve the true model from that shape (falls back to
+    /// the plain ramp if either stage fails). 1 disables it. For paths that start from a
+    /// flat, stress-free sheet (form-finding: `0.01`, docs/performance.md).
+    pub bar_softening: f64,
 }
 
 impl Default for NewtonSettings {
@@ -56,6 +61,7 @@ impl Default for NewtonSettings {
             chord_steps: 3,
             singular_ratio: 1e-12,
             check_every_increment: false,
+            bar_softening: 1.0,
         }
     }
 }
@@ -81,6 +87,12 @@ impl NewtonSettings {
         pos(self.min_step, "min_step")?;
         pos(self.max_step, "max_step")?;
         pos(self.singular_ratio, "singular_ratio")?;
+        if !(self.bar_softening > 0.0 && self.bar_softening <= 1.0) {
+            return Err(format!(
+                "newton.bar_softening = {} must satisfy 0 < bar_softening <= 1",
+                self.bar_softening
+            ));
+        }
         if self.max_step > 1.0 || self.min_step > self.max_step {
             return Err(format!(
                 "newton.min_step = {} and max_step = {} must satisfy 0 < min_step <= max_step <= 1",

@@ -1,0 +1,153 @@
+//! What a static solve takes and returns: the problem, the equilibrium with its counters,
+//! and the typed errors with their diagnostics.
+
+use super::linear::FactorizationError;
+use super::supports::{SupportError, Supports};
+use crate::model::assembly::EnergyParts;
+use crate::model::element::ElementError;
+use crate::model::{Model, ModelError, ModelParameters};
+use serde::Serialize;
+use thiserror::Error;
+
+/// A converged equilibrium.
+#[derive(Debug, Clone, Serialize)]
+pub struct Equilibrium {
+    /// Node positions, flattened, m.
+    pub positions: Vec<f64>,
+    /// Support reactions (internal minus external force at fixed DOFs, zero elsewhere), N.
+    pub reactions: Vec<f64>,
+    /// Energy split at the equilibrium, J.
+    pub energy: EnergyParts,
+    /// How the solve went.
+    pub stats: SolveStats,
+}
+
+/// Counters and residuals of a solve.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct SolveStats {
+    /// Converged increments.
+    pub increments: usize,
+    /// Newton iterations over all attempts.
+    pub iterations: usize,
+    /// Increments that failed and were retried with a smaller step.
+    pub step_cuts: usize,
+    /// Newton iterations whose tangent needed a diagonal shift (indefinite tangent).
+    pub shifted_factorizations: usize,
+    /// Numeric factorizations in all (including shift trials and the final stability check).
+    pub factorizations: usize,
+    /// Final `max|r_free|`, N.
+    pub residual: f64,
+    /// Residual level of coordinate round-off, added to the tolerance, N.
+    pub roundoff_floor: f64,
+    /// Force scale the tolerance is relative to, N.
+    pub force_scale: f64,
+    /// `max|r|` per iteration of the last increment (shows the convergence rate).
+    pub last_residuals: Vec<f64>,
+    /// `(lambda, iterations)` of every converged increment (with bar softening: those of the
+    /// softened ramp, then `(1, iterations)` of the solve of the true model).
+    pub increment_log: Vec<(f64, usize)>,
+    /// Bar-stiffness factor of the continuation stage that produced the result
+    /// ([`crate::solve::NewtonSettings::bar_softening`]; 1 when none was used or it fell back to the plain
+    /// ramp).
+    pub bar_softening: f64,
+}
+
+/// Where and how Newton failed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Diagnostics {
+    /// Load factor reached (last converged), 0..1.
+    pub lambda: f64,
+    /// Smallest step tried.
+    pub step: f64,
+    /// Iterations of the last attempt.
+    pub iteration: usize,
+    /// Why the last attempt stopped.
+    pub reason: String,
+    /// `max|r|` per iteration of the last attempt, N.
+    pub residuals: Vec<f64>,
+    /// Node with the largest residual at the last iterate.
+    pub worst_node: usize,
+    /// Norm of the last Newton increment, m.
+    pub last_increment: f64,
+}
+
+/// Why an equilibrium could not be found.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SolveError {
+    /// The model is malformed.
+    #[error("invalid model: {0}")]
+    Model(#[from] ModelError),
+    /// A support is malformed.
+    #[error("invalid support: {0}")]
+    Support(#[from] SupportError),
+    /// Settings out of range.
+    #[error("invalid solver settings: {0}")]
+    Settings(String),
+    /// The start configuration has a collapsed element.
+    #[error("the start configuration is invalid: {0}")]
+    Element(#[from] ElementError),
+    /// Start vector of the wrong length.
+    #[error("start configuration has length {found}, expected {expected}")]
+    StartLength {
+        /// Length given.
+        found: usize,
+        /// `3 * nodes`.
+        expected: usize,
+    },
+    /// Sparse factorization machinery failed.
+    #[error(transparent)]
+    Factorization(#[from] FactorizationError),
+    /// Newton did not converge even with the smallest step.
+    #[error(
+        "Newton did not converge: reached lambda = {:.6} of the load path, step {:.2e}; {} after {} \
+         iterations, last residual {:.3e} N at node {}, last increment {:.3e} m",
+        .0.lambda, .0.step, .0.reason, .0.iteration,
+        .0.residuals.last().copied().unwrap_or(f64::NAN), .0.worst_node, .0.last_increment
+    )]
+    NotConverged(Box<Diagnostics>),
+    /// The load path crushes the structure: an element passes through a degenerate state.
+    #[error("the load crushes the structure at lambda = {lambda:.6}: {what}")]
+    Crushed {
+        /// Load factor of the last admissible equilibrium.
+        lambda: f64,
+        /// Which element and how.
+        what: String,
+    },
+    /// The tangent at the equilibrium is singular or indefinite.
+    #[error(
+        "the stiffness at the equilibrium (lambda = {lambda:.6}) is singular or indefinite \
+         (an eigenvalue below {ratio:e} x max diagonal): a mechanism, too few supports, or an \
+         unstable state; the floppy mode moves nodes {nodes:?} most"
+    )]
+    SingularTangent {
+        /// Load factor.
+        lambda: f64,
+        /// Threshold ratio used.
+        ratio: f64,
+        /// Nodes that move most in the floppy mode.
+        nodes: Vec<usize>,
+    },
+}
+
+/// A static problem: a model (its parameters are the lambda = 1 end of the ramp), supports,
+/// the ramp start and the start configuration.
+#[derive(Debug, Clone)]
+pub struct StaticProblem<'a> {
+    /// Target model.
+    pub model: &'a Model,
+    /// Supports (fixed components keep their start values).
+    pub supports: &'a Supports,
+    /// Parameters at lambda = 0.
+    pub start: ModelParameters,
+    /// Start configuration, flattened.
+    pub x0: Vec<f64>,
+}
+
+impl<'a> StaticProblem<'a> {
+    /// Loads ramped from zero on the reference configuration, stress-free values fixed.
+    pub fn loads_from_zero(model: &'a Model, supports: &'a Supports) -> Self {
+        let mut start = model.parameters();
+        start.forces.iter_mut().for_each(|f| *f = 0.0);
+        Self { model, supports, start, x0: model.reference_positions() }
+    }
+}

@@ -1,0 +1,251 @@
+//! The load path: the parameters (stress-free lengths and angles, external forces) are
+//! ramped linearly from `start` (lambda = 0) to the model's own values (lambda = 1), and the
+//! equilibrium is followed by incremental Newton-Raphson ([`super::newton`]) with
+//! * adaptive increments: halve on failure, grow after easy increments;
+//! * a secant predictor `x + (dlambda / dlambda_prev) (x - x_prev)` starts each increment
+//!   (falling back to the last equilibrium if Newton fails from the prediction);
+//! * a check that no element passes through a degenerate state between increments.
+//!
+//! **Continuation in the bar stiffness** ([`NewtonSettings::bar_softening`] `= s < 1`): the
+//! ramp is first followed with every bar's stiffness multiplied by `s`, then the true model
+//! is solved by Newton from that shape. A flat, stress-free sheet loaded out of its plane is
+//! in the membrane (von Karman) regime: its deflection grows like `lambda^(1/3)` and linear
+//! Newton steps overshoot by orders of magnitude (the woven corner's form-finding took 28
+//! iterations for its first quarter). Soft bars make the same path bending-dominated, and
+//! the stiff solve from the soft shape converges in a few iterations (docs/performance.md).
+//! If either stage fails, the plain ramp is run, so the knob never loses a solution the
+//! plain ramp finds; it may find another equilibrium only where the path has several.
+
+use super::equilibrium::{Diagnostics, Equilibrium, SolveError, SolveStats, StaticProblem};
+use super::newton::{roundoff_floor, Failure, Newton};
+use super::settings::NewtonSettings;
+use crate::model::{Assembler, Model, ModelParameters};
+
+/// Checks that no element passed through a degenerate state between two equilibria on the
+/// path: a bar (or active bar) whose direction reversed went through zero length; a hinge
+/// whose angle jumped by more than pi went through 0 = 2 pi (its panels passed through each
+/// other). Such a step is cut; if it persists at the smallest step the load crushes the model.
+fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
+    let dir = |x: &[f64], n: [usize; 2]| {
+        crate::model::node_position(x, n[1]) - crate::model::node_position(x, n[0])
+    };
+    for (i, b) in model.bars.iter().enumerate() {
+        if dir(before, b.nodes).dot(&dir(after, b.nodes)) <= 0.0 {
+            return Some(format!("bar {i} (nodes {:?}) passed through zero length", b.nodes));
+        }
+    }
+    for (i, a) in model.actuators.iter().enumerate() {
+        if dir(before, a.nodes).dot(&dir(after, a.nodes)) <= 0.0 {
+            return Some(format!(
+                "active bar {i} (nodes {:?}) passed through zero length",
+                a.nodes
+            ));
+        }
+    }
+    for (i, h) in model.hinges.iter().enumerate() {
+        match (h.angle(before), h.angle(after)) {
+            (Ok(t0), Ok(t1)) if (t1 - t0).abs() <= std::f64::consts::PI => {}
+            _ => {
+                return Some(format!(
+                    "hinge {i} (nodes {:?}) folded through 0 = 2 pi (its panels passed through each other)",
+                    h.nodes
+                ))
+            }
+        }
+    }
+    None
+}
+
+/// Solves a static problem by incremental Newton-Raphson (with the bar-stiffness
+/// continuation when `settings.bar_softening < 1`).
+pub fn solve_static(
+    problem: &StaticProblem,
+    settings: &NewtonSettings,
+) -> Result<Equilibrium, SolveError> {
+    let model = problem.model;
+    model.validate()?;
+    problem.supports.validate(model)?;
+    settings.validate().map_err(SolveError::Settings)?;
+    if problem.x0.len() != model.dof_count() {
+        return Err(SolveError::StartLength {
+            found: problem.x0.len(),
+            expected: model.dof_count(),
+        });
+    }
+    let asm = Assembler::new(model, problem.supports.dof_map(model));
+    let mut nw = Newton::new(asm, settings, roundoff_floor(model, &problem.x0))?;
+    let mut work = model.clone();
+    work.set_parameters(&problem.start);
+    nw.asm.energy(&work, &problem.x0)?;
+    let mut stats = SolveStats { bar_softening: 1.0, ..SolveStats::default() };
+    let softened = match settings.bar_softening {
+        s if s < 1.0 => softened_path(&mut nw, problem, s, &mut stats),
+        _ => None,
+    };
+    let x = match softened {
+        Some(x) => x,
+        None => {
+            let end = model.parameters();
+            let (x0, rtol) = (problem.x0.clone(), settings.relative_tolerance);
+            ramp(&mut nw, &mut work, &problem.start, &end, x0, rtol, &mut stats)?
+        }
+    };
+    finish(&mut nw, model, x, stats)
+}
+
+/// The two stages of the bar-stiffness continuation; `None` (with the counters of the
+/// attempt kept and the path log cleared) when either fails.
+fn softened_path(
+    nw: &mut Newton,
+    problem: &StaticProblem,
+    s: f64,
+    stats: &mut SolveStats,
+) -> Option<Vec<f64>> {
+    let settings = nw.settings;
+    let mut soft = problem.model.clone();
+    soft.bars.iter_mut().for_each(|b| b.stiffness *= s);
+    let end = problem.model.parameters();
+    let rtol = settings.path_tolerance.max(settings.relative_tolerance);
+    let x0 = problem.x0.clone();
+    let shape = ramp(nw, &mut soft, &problem.start, &end, x0, rtol, stats);
+    let stiff = shape.ok().and_then(|shape| {
+        let mut x = shape.clone();
+        let (iters, residuals) =
+            nw.solve(problem.model, &mut x, settings.relative_tolerance).ok()?;
+        crossing(problem.model, &shape, &x).is_none().then_some((x, iters, residuals))
+    });
+    match stiff {
+        Some((x, iters, residuals)) => {
+            stats.increments += 1;
+            stats.increment_log.push((1.0, iters));
+            stats.last_residuals = residuals;
+            stats.bar_softening = s;
+            Some(x)
+        }
+        None => {
+            stats.increments = 0;
+            stats.increment_log.clear();
+            None
+        }
+    }
+}
+
+/// Follows the equilibrium of `work` from `x` while its parameters go from `start` to
+/// `end`; the last increment converges to `final_rtol`, the others to the path tolerance.
+fn ramp(
+    nw: &mut Newton,
+    work: &mut Model,
+    start: &ModelParameters,
+    end: &ModelParameters,
+    mut x: Vec<f64>,
+    final_rtol: f64,
+    stats: &mut SolveStats,
+) -> Result<Vec<f64>, SolveError> {
+    let settings = nw.settings;
+    let mut lambda = 0.0;
+    let mut step = (1.0 / settings.increments as f64).min(settings.max_step);
+    let mut trial = x.clone();
+    // previous converged state, for the secant predictor x + (dl / dl_prev) (x - x_prev)
+    let mut previous: Option<(f64, Vec<f64>)> = None;
+    while lambda < 1.0 {
+        let target = if lambda + step >= 1.0 - 1e-12 { 1.0 } else { lambda + step };
+        work.set_parameters(&ModelParameters::lerp(start, end, target));
+        let mut outcome = Err(None);
+        for predict in [true, false] {
+            trial.copy_from_slice(&x);
+            match (&previous, predict) {
+                (Some((l0, x_prev)), true) => {
+                    let r = (target - lambda) / (lambda - l0);
+                    for ((t, xi), xp) in trial.iter_mut().zip(&x).zip(x_prev) {
+                        *t += r * (xi - xp);
+                    }
+                }
+                (None, true) => continue,
+                _ => {}
+            }
+            let rtol = if target < 1.0 {
+                settings.path_tolerance.max(settings.relative_tolerance)
+            } else {
+                final_rtol
+            };
+            outcome =
+                nw.solve(work, &mut trial, rtol).map_err(Some).and_then(|ok| {
+                    match crossing(work, &x, &trial) {
+                        None => Ok(ok),
+                        Some(what) => Err(Some(Failure {
+                            reason: what,
+                            crushed: true,
+                            iteration: ok.0,
+                            residuals: ok.1,
+                            worst_node: 0,
+                            last_increment: 0.0,
+                        })),
+                    }
+                });
+            if outcome.is_ok() {
+                break;
+            }
+        }
+        let outcome = outcome.map_err(|f| f.expect("at least one start was tried"));
+        match outcome {
+            Ok((iters, residuals)) => {
+                stats.last_residuals = residuals;
+                previous = Some((lambda, x.clone()));
+                x.copy_from_slice(&trial);
+                lambda = target;
+                stats.increments += 1;
+                stats.increment_log.push((lambda, iters));
+                if settings.check_every_increment {
+                    nw.check_stable(work, &x, lambda)?;
+                }
+                if iters <= settings.easy_iterations {
+                    step = (step * settings.growth).min(settings.max_step);
+                }
+            }
+            Err(f) => {
+                stats.step_cuts += 1;
+                step *= 0.5;
+                if step < settings.min_step {
+                    if f.crushed {
+                        return Err(SolveError::Crushed { lambda, what: f.reason });
+                    }
+                    return Err(SolveError::NotConverged(Box::new(Diagnostics {
+                        lambda,
+                        step,
+                        iteration: f.iteration,
+                        reason: f.reason,
+                        residuals: f.residuals,
+                        worst_node: f.worst_node,
+                        last_increment: f.last_increment,
+                    })));
+                }
+            }
+        }
+    }
+    Ok(x)
+}
+
+/// Stability check, reactions, residual, energy and counters of the final state.
+fn finish(
+    nw: &mut Newton,
+    model: &Model,
+    x: Vec<f64>,
+    mut stats: SolveStats,
+) -> Result<Equilibrium, SolveError> {
+    nw.check_stable(model, &x, 1.0)?;
+    let (res, _, scale) = nw.residual(model, &x)?;
+    let mut reactions = vec![0.0; model.dof_count()];
+    for (d, r) in reactions.iter_mut().enumerate() {
+        if nw.asm.dofs().is_fixed(d) {
+            *r = nw.grad[d];
+        }
+    }
+    stats.iterations = nw.iterations;
+    stats.shifted_factorizations = nw.shifted;
+    stats.factorizations = nw.factorizations + 1;
+    stats.residual = res;
+    stats.roundoff_floor = nw.roundoff_floor;
+    stats.force_scale = scale;
+    let energy = nw.asm.energy(model, &x)?;
+    Ok(Equilibrium { positions: x, reactions, energy, stats })
+}
