@@ -361,7 +361,20 @@ impl Assembler {
         x: &[f64],
         values: &mut [f64],
     ) -> Result<(), ElementError> {
-        self.assemble(model, x, values, None).map(|_| ())
+        self.assemble(model, x, values, None, false).map(|_| ())
+    }
+
+    /// Hessian values of the tension-only tangent: the exact Hessian without the negative
+    /// geometric stiffness of compressed bars ([`crate::model::Bar::tension_only_block`]).
+    /// Newton falls back on it where the exact tangent is indefinite: compression that a
+    /// trial step puts into stiff bars then no longer swamps the soft bending directions.
+    pub fn hessian_tension_only(
+        &self,
+        model: &Model,
+        x: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), ElementError> {
+        self.assemble(model, x, values, None, true).map(|_| ())
     }
 
     /// Hessian values and the full gradient of `Pi` in one pass over the elements.
@@ -373,17 +386,19 @@ impl Assembler {
         values: &mut [f64],
         grad: &mut [f64],
     ) -> Result<f64, ElementError> {
-        self.assemble(model, x, values, Some(grad))
+        self.assemble(model, x, values, Some(grad), false)
     }
 
     /// One pass over the elements: each element's node blocks `K_ab` go straight from its
-    /// kernel into the value array, without forming element matrices.
+    /// kernel into the value array, without forming element matrices. `tension_only` drops
+    /// the compressive geometric stiffness of the bars.
     fn assemble(
         &self,
         model: &Model,
         x: &[f64],
         values: &mut [f64],
         mut grad: Option<&mut [f64]>,
+        tension_only: bool,
     ) -> Result<f64, ElementError> {
         values.iter_mut().for_each(|v| *v = 0.0);
         if let Some(g) = grad.as_deref_mut() {
@@ -392,7 +407,8 @@ impl Assembler {
         let free = &self.node_free;
         let mut scale = 0.0_f64;
         for (i, b) in model.bars.iter().enumerate() {
-            let (_, f, h) = b.force_block(x, true).map_err(|er| er.at(i))?;
+            let block = if tension_only { b.tension_only_block(x) } else { b.force_block(x, true) };
+            let (_, f, h) = block.map_err(|er| er.at(i))?;
             let Some(h) = h else { unreachable!("the Hessian was asked for") };
             let slots = &self.slots[12 * i..12 * (i + 1)];
             let [ni, nj] = b.nodes;

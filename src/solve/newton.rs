@@ -1,6 +1,7 @@
 //! One Newton-Raphson solve of `r(x) = dPi/dx = 0` on the free DOFs at fixed parameters:
-//! * a shifted Cholesky factorization (`K + tau I`, `tau` raised until positive definite),
-//!   so every step is a descent direction even where `K` is indefinite;
+//! * a Cholesky factorization of the exact tangent `K`; where `K` is indefinite, of the
+//!   tension-only tangent (compressed bars without their geometric stiffness), shifted by
+//!   `tau I` if even that is indefinite, so every step is a descent direction;
 //! * a backtracking (Armijo) line search on `Pi`;
 //! * chord corrections that reuse the factorization.
 //!
@@ -25,6 +26,17 @@ pub(super) struct Failure {
     pub(super) last_increment: f64,
 }
 
+/// Which tangent a Newton step was computed with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Tangent {
+    /// The exact Hessian.
+    Exact,
+    /// The tension-only tangent (the exact one was indefinite).
+    TensionOnly,
+    /// The tension-only tangent plus a diagonal shift.
+    Shifted,
+}
+
 /// One Newton solve at fixed parameters; owns the workspaces.
 pub(super) struct Newton<'s> {
     pub(super) asm: Assembler,
@@ -33,6 +45,7 @@ pub(super) struct Newton<'s> {
     pub(super) grad: Vec<f64>,
     values: Vec<f64>,
     pub(super) shifted: usize,
+    pub(super) tension_only: usize,
     pub(super) iterations: usize,
     pub(super) factorizations: usize,
     /// Relative shift (`tau / max|K_ii|`) that last made the tangent positive definite.
@@ -81,6 +94,7 @@ impl<'s> Newton<'s> {
             asm,
             settings,
             shifted: 0,
+            tension_only: 0,
             iterations: 0,
             factorizations: 0,
             last_shift: 0.0,
@@ -98,28 +112,41 @@ impl<'s> Newton<'s> {
         Ok((r, node, scale))
     }
 
-    /// Factorizes `K + tau I` with the smallest `tau` tried that is positive definite:
-    /// first `tau = 0` (the Newton step), then, growing by 10, from a decade below the shift
-    /// the previous iteration needed (the tangent changes little between iterations), or from
-    /// `1e-10 max|K_ii|`. Indefinite stretches then cost two or three factorizations.
-    fn factorize_descent(&mut self) -> Result<bool, String> {
+    /// Factorizes a positive-definite tangent for a descent step, in this order:
+    /// 1. the exact tangent `K` (the Newton step);
+    /// 2. where `K` is indefinite, the tension-only tangent (compressed bars without their
+    ///    negative geometric stiffness, [`Assembler::hessian_tension_only`]): the usual
+    ///    culprit is compression that a trial step put into stiff bars, whose `N/L` swamps
+    ///    the soft bending directions; a uniform shift would cut those directions too;
+    /// 3. the tension-only tangent `+ tau I`, `tau` growing by 10 from a decade below the
+    ///    last shift that worked (or from `1e-10 max|K_ii|`).
+    fn factorize_descent(&mut self, model: &Model, x: &[f64]) -> Result<Tangent, String> {
+        if self.try_factorize(0.0)? {
+            return Ok(Tangent::Exact);
+        }
+        self.asm.hessian_tension_only(model, x, &mut self.values).map_err(|e| e.to_string())?;
+        if self.try_factorize(0.0)? {
+            return Ok(Tangent::TensionOnly);
+        }
         let dmax = TangentSolver::max_diagonal(&self.asm, &self.values).max(f64::MIN_POSITIVE);
-        let mut rel = 0.0;
-        loop {
-            self.factorizations += 1;
-            match self.lin.factorize(&self.asm, &self.values, rel * dmax) {
-                Ok(Factorization::PositiveDefinite) => {
-                    self.last_shift = rel;
-                    return Ok(rel > 0.0);
-                }
-                Ok(Factorization::NotPositiveDefinite { .. }) => {
-                    rel = if rel > 0.0 { 10.0 * rel } else { (0.1 * self.last_shift).max(1e-10) };
-                    if rel > 1e4 {
-                        return Err("no positive-definite shift of the tangent found".into());
-                    }
-                }
-                Err(e) => return Err(e.to_string()),
+        let mut rel = (0.1 * self.last_shift).max(1e-10);
+        while rel <= 1e4 {
+            if self.try_factorize(rel * dmax)? {
+                self.last_shift = rel;
+                return Ok(Tangent::Shifted);
             }
+            rel *= 10.0;
+        }
+        Err("no positive-definite shift of the tangent found".into())
+    }
+
+    /// One numeric factorization of `values + shift I`; `Ok(true)` when positive definite.
+    fn try_factorize(&mut self, shift: f64) -> Result<bool, String> {
+        self.factorizations += 1;
+        match self.lin.factorize(&self.asm, &self.values, shift) {
+            Ok(Factorization::PositiveDefinite) => Ok(true),
+            Ok(Factorization::NotPositiveDefinite { .. }) => Ok(false),
+            Err(e) => Err(e.to_string()),
         }
     }
 
@@ -174,9 +201,11 @@ impl<'s> Newton<'s> {
                 break;
             }
             self.iterations += 1;
-            let shifted =
-                self.factorize_descent().map_err(|e| fail(e, it, &residuals, node, last_inc))?;
-            self.shifted += shifted as usize;
+            let tangent = self
+                .factorize_descent(model, x)
+                .map_err(|e| fail(e, it, &residuals, node, last_inc))?;
+            self.tension_only += (tangent != Tangent::Exact) as usize;
+            self.shifted += (tangent == Tangent::Shifted) as usize;
             for (k, &d) in free.iter().enumerate() {
                 step[k] = -self.grad[d];
             }

@@ -241,6 +241,7 @@ fn finish(
         }
     }
     stats.iterations = nw.iterations;
+    stats.tension_only_steps = nw.tension_only;
     stats.shifted_factorizations = nw.shifted;
     stats.factorizations = nw.factorizations + 1;
     stats.residual = res;

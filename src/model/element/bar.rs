@@ -40,8 +40,10 @@ pub struct Bar {
 type ForceBlock = (f64, Vector3<f64>, Option<Matrix3<f64>>);
 
 /// Energy, force on `b` (`k (L - L0) e`; the force on `a` is its negative) and, when
-/// `with_hessian`, the block `H = k e e^T + k (L - L0)/L (I - e e^T)` of the element matrix
-/// `[[H, -H], [-H, H]]` (exactly symmetric).
+/// `with_hessian`, the block `H = k e e^T + max(N, N_min)/L (I - e e^T)` of the element
+/// matrix `[[H, -H], [-H, H]]` (exactly symmetric), `N = k (L - L0)`. The exact Hessian has
+/// `N_min = -inf`; `N_min = 0` drops the negative geometric stiffness of a compressed bar,
+/// which leaves `H` positive semi-definite.
 ///
 /// Returns `None` when `|b - a| = 0` (direction undefined).
 #[inline(always)]
@@ -51,6 +53,7 @@ fn axial_block(
     k: f64,
     rest_length: f64,
     with_hessian: bool,
+    min_geometric_tension: f64,
 ) -> Option<ForceBlock> {
     let d = b - a;
     let length = d.norm();
@@ -62,7 +65,7 @@ fn axial_block(
     let tension = k * stretch;
     let hess = with_hessian.then(|| {
         let eet = e * e.transpose();
-        k * eet + (tension / length) * (Matrix3::identity() - eet)
+        k * eet + (tension.max(min_geometric_tension) / length) * (Matrix3::identity() - eet)
     });
     Some((0.5 * k * stretch * stretch, tension * e, hess))
 }
@@ -78,7 +81,7 @@ pub fn axial_spring(
     rest_length: f64,
     with_hessian: bool,
 ) -> Option<(f64, SVector<f64, 6>, Option<SMatrix<f64, 6, 6>>)> {
-    let (energy, f, h) = axial_block(a, b, k, rest_length, with_hessian)?;
+    let (energy, f, h) = axial_block(a, b, k, rest_length, with_hessian, f64::NEG_INFINITY)?;
     let mut grad = SVector::<f64, 6>::zeros();
     grad.fixed_rows_mut::<3>(0).copy_from(&(-f));
     grad.fixed_rows_mut::<3>(3).copy_from(&f);
@@ -118,6 +121,20 @@ impl Bar {
     /// element matrix `[[H, -H], [-H, H]]` of [`Bar::derivatives`], without forming it.
     #[inline(always)]
     pub fn force_block(&self, x: &[f64], with_hessian: bool) -> Result<ForceBlock, ElementError> {
+        self.block(x, with_hessian, f64::NEG_INFINITY)
+    }
+
+    /// [`Bar::force_block`] with the Hessian block of the tension-only tangent: the
+    /// geometric stiffness `N/L (I - e e^T)` of a compressed bar (`N < 0`) is dropped, so
+    /// the block is positive semi-definite (a per-element convexification of the tangent,
+    /// as in Teran, Sifakis, Irving & Fedkiw, "Robust quasistatic finite elements", 2005).
+    #[inline(always)]
+    pub fn tension_only_block(&self, x: &[f64]) -> Result<ForceBlock, ElementError> {
+        self.block(x, true, 0.0)
+    }
+
+    #[inline(always)]
+    fn block(&self, x: &[f64], with_hessian: bool, min_n: f64) -> Result<ForceBlock, ElementError> {
         let [i, j] = self.nodes;
         axial_block(
             node_position(x, i),
@@ -125,6 +142,7 @@ impl Bar {
             self.stiffness,
             self.rest_length,
             with_hessian,
+            min_n,
         )
         .ok_or_else(|| self.zero_length())
     }
@@ -217,6 +235,31 @@ mod tests {
                 }
             }
             assert!(bar.force_block(&x, false).unwrap().2.is_none());
+        }
+    }
+
+    #[test]
+    fn tension_only_block_drops_exactly_the_compressive_geometric_stiffness() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..200 {
+            let x: Vec<f64> = (0..6).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let bar = Bar {
+                nodes: [0, 1],
+                stiffness: rng.gen_range(0.1..10.0),
+                rest_length: rng.gen_range(0.1..2.0),
+                kind: BarKind::Generic,
+            };
+            let (e, f, exact) = bar.force_block(&x, true).unwrap();
+            let (e2, f2, convex) = bar.tension_only_block(&x).unwrap();
+            let (exact, convex) = (exact.unwrap(), convex.unwrap());
+            assert_eq!((e, f), (e2, f2), "energy and force are unchanged");
+            let (t, l) = (bar.tension(&x), bar.length(&x));
+            let d = node_position(&x, 1) - node_position(&x, 0);
+            let p = Matrix3::identity() - d * d.transpose() / (l * l);
+            let expected = if t < 0.0 { exact - (t / l) * p } else { exact };
+            assert!((convex - expected).amax() <= 1e-12 * exact.amax().max(1.0));
+            let min_eig = convex.symmetric_eigenvalues().min();
+            assert!(min_eig >= -1e-12 * bar.stiffness, "eigenvalue {min_eig}");
         }
     }
 
