@@ -651,3 +651,25 @@ fn enumerate_sma_holes() {
         );
     }
 }
+
+#[test]
+fn one_actuation_increment_gives_the_steps_of_four() {
+    // the SMA ramp of each half cycle in one Newton solve (the default) or in four
+    // increments: the same equilibria, so the same steps (the plain ramp's tolerance)
+    for robot in ["corner", "cube", "walker", "crawler", "dog"] {
+        let mut p = problem(robot);
+        assert_eq!(p.gait.actuation_increments, 1, "{robot}: the default");
+        let r = assemble(&p);
+        for payload in [0.0, 70.0] {
+            let loaded = r.with_load(&LoadSpec { payload, gravity: true }).unwrap();
+            p.gait.actuation_increments = 1;
+            let one = step_of(&p, &loaded);
+            p.gait.actuation_increments = 4;
+            let four = step_of(&p, &loaded);
+            assert!(
+                (one - four).abs() < 1e-7 * four.abs(),
+                "{robot} at {payload} x: step {one} (1 increment) vs {four} (4)"
+            );
+        }
+    }
+}

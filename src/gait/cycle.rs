@@ -45,7 +45,7 @@ pub struct GaitSettings {
 
 impl Default for GaitSettings {
     fn default() -> Self {
-        Self { newton: NewtonSettings::default(), actuation_increments: 4 }
+        Self { newton: NewtonSettings::default(), actuation_increments: 1 }
     }
 }
 

@@ -21,7 +21,11 @@ pub struct GaitSpec {
     /// Number of cycles (default 2: the first starts from the frictionless relaxed shape, the
     /// second is periodic).
     pub cycles: usize,
-    /// Load increments of the SMA ramp in each half cycle.
+    /// Load increments the SMA ramp of each half cycle starts with (default 1: the whole
+    /// ramp in one Newton solve, halved adaptively where that fails). 1 and 4 give the same
+    /// steps to 1e-9 for the five robots from 0 to 70 x self-weight (docs/validation.md), 1
+    /// in half the Newton iterations; more increments follow the path more closely, which
+    /// only matters where the actuated shape is not unique.
     pub actuation_increments: usize,
 }
 
@@ -33,7 +37,7 @@ impl Default for GaitSpec {
             cooling: rule.cooling,
             heated: None,
             cycles: 2,
-            actuation_increments: 4,
+            actuation_increments: 1,
         }
     }
 }
