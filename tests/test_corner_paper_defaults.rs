@@ -8,8 +8,9 @@
 use activeweave::gait::{actuation_cycle, GaitSettings, StickSlipRule};
 use activeweave::model::{ActiveBar, ActuatorState, Assembler, CoilSpring, DofMap};
 use activeweave::robot::{walk, LoadSpec, Robot};
-use activeweave::scene::Problem;
+use activeweave::scene::{Problem, RobotSpec};
 use activeweave::solve::NewtonSettings;
+use activeweave::weave::Diagonals;
 use nalgebra::{Rotation3, Vector3};
 
 fn default_robot(problem: &Problem) -> Robot {
@@ -98,6 +99,17 @@ fn form_finding_is_independent_of_the_ramp() {
     // the continuation's point: fewer Newton iterations for the same shape
     let (fast, slow) = (softened.rest.stats.iterations, plain4.rest.stats.iterations);
     assert!(2 * fast < slow, "softened {fast} vs plain {slow} iterations");
+    // and the same at m = 2 (the refined bench case)
+    let mut problem = Problem::default_corner();
+    if let RobotSpec::Corner(spec) = &mut problem.robot {
+        spec.refinement = 2;
+    }
+    let softened = default_robot(&problem);
+    problem.solver.form_finding.bar_softening = 1.0;
+    problem.solver.form_finding.increments = 4;
+    let plain = default_robot(&problem);
+    let d = max_difference(&softened.rest.positions, &plain.rest.positions);
+    assert!(d < 1e-9, "m = 2: rest shapes differ by {d} m");
 }
 
 #[test]
@@ -210,4 +222,34 @@ fn newton_settings_reach_the_solver() {
         Robot::assemble(weave, &problem.actuators, &problem.load, &problem.solver.form_finding)
             .unwrap_err();
     assert!(err.to_string().starts_with("form-finding: Newton did not converge"), "{err}");
+}
+
+#[test]
+fn an_asymmetric_rest_shape_is_named_when_mirroring_the_smas() {
+    // the two-diagonal corner is multistable: the plain ramp in one increment reaches an
+    // asymmetric rest shape, so the mirrored SMA has no hole to go to
+    let mut problem = Problem::default_corner();
+    if let RobotSpec::Corner(spec) = &mut problem.robot {
+        spec.diagonals = Diagonals::Two;
+    }
+    problem.solver.form_finding.bar_softening = 1.0;
+    problem.solver.form_finding.increments = 1;
+    let err = problem.assemble_robot().unwrap_err().to_string();
+    assert!(
+        err.starts_with(
+            "actuators[0].mirror: no node of the rest shape lies at the mirror image (about the \
+             x-z plane) of hole node"
+        ),
+        "{err}"
+    );
+    // four increments follow a symmetric branch; the bar-stiffness continuation reaches
+    // another symmetric rest shape of lower pre-stress energy (docs/validation.md)
+    problem.solver.form_finding.increments = 4;
+    let plain = problem.assemble_robot().unwrap().rest;
+    problem.solver.form_finding.bar_softening = 0.01;
+    problem.solver.form_finding.increments = 1;
+    let softened = problem.assemble_robot().unwrap().rest;
+    assert!((plain.height - softened.height).abs() > 1e-3, "the same rest shape");
+    let (e_plain, e_soft) = (plain.energy.total(), softened.energy.total());
+    assert!(e_soft < e_plain, "pre-stress energy {e_soft} (softened) vs {e_plain} (plain)");
 }

@@ -149,6 +149,15 @@ fn print_summary(r: &RunReport) {
     }
     let rs = r.rest;
     outln!("  rest shape       apex height {:.2} mm (trivial {:.2} mm), feet triangle {:.1}/{:.1}/{:.1} mm (trivial {:.1}), pre-stress energy {:.3e} J", rs.height * 1e3, rs.trivial_height * 1e3, rs.foot_triangle[0] * 1e3, rs.foot_triangle[1] * 1e3, rs.foot_triangle[2] * 1e3, rs.trivial_foot_triangle[0] * 1e3, rs.energy.strain());
+    let path = match rs.stats.bar_softening {
+        s if s < 1.0 => format!("continuation with bars softened {s} x"),
+        _ => "plain rest-angle ramp".to_string(),
+    };
+    outln!(
+        "  form-finding     {path}: {} increments, {} Newton iterations",
+        rs.stats.increments,
+        rs.stats.iterations
+    );
     outln!(
         "  payload          {} x self-weight = {:.4} N on the tray",
         r.payload_multiple,

@@ -112,10 +112,16 @@ pub fn install(
                 }
                 (Some(_), Some(_)) => {}
                 _ => {
+                    let node = if ma.is_none() { a } else { b };
                     return Err(RobotError::Invalid {
                         key: format!("{key}.mirror"),
-                        reason: "the rest shape has no node at the mirror image of a hole".into(),
-                    })
+                        reason: format!(
+                            "no node of the rest shape lies at the mirror image (about the x-z \
+                             plane) of hole node {node}: the rest shape is not mirror-symmetric \
+                             (a multistable weave can form-find to an asymmetric equilibrium; \
+                             see docs/validation.md, \"Solver knobs\")"
+                        ),
+                    });
                 }
             }
         }
