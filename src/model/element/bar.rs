@@ -177,17 +177,23 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// A random configuration of two nodes and a bar between them with random `k`, `L0`.
+    fn random_bar(rng: &mut ChaCha8Rng, nodes: [usize; 2]) -> (Vec<f64>, Bar) {
+        let x: Vec<f64> = (0..6).map(|_| rng.gen_range(-1.0..1.0)).collect();
+        let bar = Bar {
+            nodes,
+            stiffness: rng.gen_range(0.1..10.0),
+            rest_length: rng.gen_range(0.1..2.0),
+            kind: BarKind::Generic,
+        };
+        (x, bar)
+    }
+
     #[test]
     fn derivatives_match_central_differences() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         for _ in 0..100 {
-            let x: Vec<f64> = (0..6).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let bar = Bar {
-                nodes: [0, 1],
-                stiffness: rng.gen_range(0.1..10.0),
-                rest_length: rng.gen_range(0.1..2.0),
-                kind: BarKind::Generic,
-            };
+            let (x, bar) = random_bar(&mut rng, [0, 1]);
             let (_, g, h) = bar.derivatives(&x, true).unwrap();
             let h = h.unwrap();
             let step = 1e-6;
@@ -212,13 +218,7 @@ mod tests {
     fn force_block_is_the_element_matrix_block() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for _ in 0..100 {
-            let x: Vec<f64> = (0..6).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let bar = Bar {
-                nodes: [1, 0],
-                stiffness: rng.gen_range(0.1..10.0),
-                rest_length: rng.gen_range(0.1..2.0),
-                kind: BarKind::Generic,
-            };
+            let (x, bar) = random_bar(&mut rng, [1, 0]);
             let (e, g, h) = bar.derivatives(&x, true).unwrap();
             let h = h.unwrap();
             let (e2, f, blk) = bar.force_block(&x, true).unwrap();
@@ -242,13 +242,7 @@ mod tests {
     fn tension_only_block_drops_exactly_the_compressive_geometric_stiffness() {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         for _ in 0..200 {
-            let x: Vec<f64> = (0..6).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let bar = Bar {
-                nodes: [0, 1],
-                stiffness: rng.gen_range(0.1..10.0),
-                rest_length: rng.gen_range(0.1..2.0),
-                kind: BarKind::Generic,
-            };
+            let (x, bar) = random_bar(&mut rng, [0, 1]);
             let (e, f, exact) = bar.force_block(&x, true).unwrap();
             let (e2, f2, convex) = bar.tension_only_block(&x).unwrap();
             let (exact, convex) = (exact.unwrap(), convex.unwrap());
