@@ -1,0 +1,323 @@
+//! Goal: the modular robots (woven cube, walker, crawler, dog) walk with their problem files.
+//! Checks: a forward, straight step for every robot; invariance of the cube's step under its
+//! symmetries; the step at 0, 20 and 70 x self-weight (compared with the paper's fall to
+//! about 1/3 in the report this test prints); the same steps with one or four SMA-ramp
+//! increments (the five robots).
+//! The ignored test `enumerate_sma_holes` is the enumeration behind the SMA holes of the
+//! problem files: `ROBOT=dog cargo test --release --test test_robot_steps
+//! enumerate_sma_holes -- --ignored --nocapture`.
+
+mod common;
+
+use activeweave::model::{node_position, CoilSpring};
+use activeweave::robot::{install, resolve_hole, walk, ActuatorSpec, HoleRef, LoadSpec, Robot};
+use activeweave::scene::{Problem, RobotSpec};
+use activeweave::weave::{build_cube, CubeSpec, Weave};
+use common::{robot_problem as problem, step_of, MODULAR_ROBOTS as ROBOTS};
+use nalgebra::Vector3;
+use std::collections::HashMap;
+
+fn assemble(problem: &Problem) -> Robot {
+    problem.assemble_robot().unwrap()
+}
+
+#[test]
+fn each_robot_steps_forward_with_its_problem_file() {
+    for robot in ROBOTS {
+        let p = problem(robot);
+        let r = assemble(&p);
+        assert_eq!(r.actuators.len(), 2, "{robot}: a mirror pair of SMAs");
+        let w = walk(&r, &p.gait, &p.solver.equilibrium).unwrap();
+        let m = w.motion();
+        assert!(m.step > 1e-7, "{robot}: step {}", m.step);
+        assert!(
+            m.theta2.abs() < 1e-9 && m.theta1.abs() < 1e-6,
+            "{robot}: a symmetric gait goes straight: {m:?}"
+        );
+        // the periodic cycle repeats the first one closely
+        let s: Vec<f64> = w.cycles.iter().map(|c| c.motion.step).collect();
+        assert!((s[1] - s[0]).abs() < 0.05 * s[0].abs(), "{robot}: cycles {s:?}");
+        println!(
+            "{robot}: step {:.4} mm at {} x self-weight ({:.2} g)",
+            m.step * 1e3,
+            p.load.payload,
+            r.loads.mass * 1e3
+        );
+    }
+}
+
+/// The node permutation of a lattice map `f` of the generated geometry onto itself.
+fn image_of(w: &Weave, f: &dyn Fn(Vector3<f64>) -> Vector3<f64>) -> Vec<usize> {
+    let h = 0.5 * w.calibration.square_side / w.calibration.refinement as f64;
+    let key = |p: Vector3<f64>| -> [i64; 3] { p.map(|c| (c / h).round() as i64).into() };
+    let map: HashMap<[i64; 3], usize> =
+        w.model.nodes.iter().enumerate().map(|(i, p)| (key(*p), i)).collect();
+    w.model.nodes.iter().map(|p| map[&key(f(*p))]).collect()
+}
+
+/// A grid-corner hole at `node` (any face that has it).
+fn hole_at(w: &Weave, node: usize) -> HoleRef {
+    for f in &w.faces {
+        for j in 0..=f.squares[1] {
+            for i in 0..=f.squares[0] {
+                if f.grid_node(i, j) == Some(node) {
+                    return HoleRef { face: f.name.clone(), at: [i, j] };
+                }
+            }
+        }
+    }
+    panic!("node {node} is not a grid corner");
+}
+
+#[test]
+fn cube_is_invariant_under_its_symmetries() {
+    // The cube's mesh, stiffnesses and masses are invariant under the axis permutations and the
+    // mirrors x -> L - x, ... that preserve the splice rule. Carrying the whole problem (feet,
+    // tray, apex, SMA holes) along such a symmetry stands the cube on another face or turns it
+    // round; the step must not change.
+    let p = problem("cube");
+    let base = assemble(&p);
+    let step = step_of(&p, &base);
+    let w = p.robot.build().unwrap();
+    let big_l = match &p.robot {
+        RobotSpec::Cube(c) => c.face_side(),
+        _ => unreachable!(),
+    };
+    type Map = Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>;
+    let maps: [(&str, Map); 4] = [
+        (
+            "three-fold rotation (x, y, z) -> (z, x, y)",
+            Box::new(|q: Vector3<f64>| Vector3::new(q.z, q.x, q.y)),
+        ),
+        (
+            "half turn about the vertical",
+            Box::new(move |q: Vector3<f64>| Vector3::new(big_l - q.x, big_l - q.y, q.z)),
+        ),
+        (
+            "central inversion",
+            Box::new(move |q: Vector3<f64>| Vector3::new(big_l - q.x, big_l - q.y, big_l - q.z)),
+        ),
+        ("mirror y -> L - y", Box::new(move |q: Vector3<f64>| Vector3::new(q.x, big_l - q.y, q.z))),
+    ];
+    for (name, f) in &maps {
+        let image = image_of(&w, f.as_ref());
+        // the symmetry maps elements onto elements of the same stiffness and masses onto masses
+        let bars: HashMap<[usize; 2], f64> =
+            w.model.bars.iter().map(|b| (b.nodes, b.stiffness)).collect();
+        for b in &w.model.bars {
+            let [a, c] = b.nodes.map(|n| image[n]);
+            assert!(
+                (bars[&[a.min(c), a.max(c)]] - b.stiffness).abs() <= 1e-12 * b.stiffness,
+                "{name}: bar"
+            );
+        }
+        // ribbon masses (splice overlaps included) are invariant; the tray's kit moves with the tray
+        let bare = build_cube(&CubeSpec { extra_mass: 0.0, ..Default::default() }).unwrap();
+        for (i, &mass) in bare.model.masses.iter().enumerate() {
+            assert!(
+                (bare.model.masses[image[i]] - mass).abs() <= 1e-12 * mass,
+                "{name}: mass at node {i}"
+            );
+        }
+        let mut moved = w.clone();
+        for (i, &mass) in w.model.masses.iter().enumerate() {
+            moved.model.masses[image[i]] = mass;
+        }
+        for nodes in moved.sets.values_mut() {
+            *nodes = nodes.iter().map(|&n| image[n]).collect();
+            nodes.sort_unstable();
+        }
+        let actuators: Vec<ActuatorSpec> = p
+            .actuators
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let key = format!("actuators[{i}]");
+                let from = image[resolve_hole(&w, &a.from, &key).unwrap()];
+                let to = image[resolve_hole(&w, &a.to, &key).unwrap()];
+                ActuatorSpec { from: hole_at(&w, from), to: hole_at(&w, to), ..a.clone() }
+            })
+            .collect();
+        let r = Robot::assemble(moved, &actuators, &p.load, &p.solver.form_finding).unwrap();
+        let s = step_of(&p, &r);
+        assert!((s - step).abs() < 1e-6 * step.abs() + 1e-12, "{name}: step {s} vs {step}");
+    }
+}
+
+#[test]
+fn step_size_from_0_to_70_times_self_weight() {
+    // The paper: the step of every robot falls by about 2/3 from 0 to 70 x self-weight.
+    // This model: the legged robots step further under load (their payload runs down the legs
+    // and softens the leg bending that the SMAs drive), the closed cube hardly changes.
+    // Bands: the values of this model, so that a change of behaviour is seen.
+    let bands =
+        [("cube", 0.9, 1.05), ("walker", 1.05, 1.3), ("crawler", 1.05, 1.3), ("dog", 1.2, 1.5)];
+    println!("| robot | mass (g) | step at 0 x (mm) | 20 x | 70 x | ratio 70/0 (paper ~1/3) |");
+    println!("|---|---|---|---|---|---|");
+    for (robot, lo, hi) in bands {
+        let p = problem(robot);
+        let r = assemble(&p);
+        let steps: Vec<f64> = [0.0, 20.0, 70.0]
+            .iter()
+            .map(|&x| step_of(&p, &r.with_load(&LoadSpec { payload: x, gravity: true }).unwrap()))
+            .collect();
+        let ratio = steps[2] / steps[0];
+        println!(
+            "| {robot} | {:.2} | {:.4} | {:.4} | {:.4} | {ratio:.3} |",
+            r.loads.mass * 1e3,
+            steps[0] * 1e3,
+            steps[1] * 1e3,
+            steps[2] * 1e3
+        );
+        assert!(steps.iter().all(|&s| s > 0.0), "{robot}: {steps:?}");
+        assert!(ratio > lo && ratio < hi, "{robot}: step(70)/step(0) = {ratio}");
+    }
+}
+
+/// Grid-corner holes of the side faces (top and bottom excluded), feet and ground-level
+/// nodes excluded (an SMA there would drag on the ground), each node once.
+fn hole_refs(w: &Weave) -> Vec<(HoleRef, usize)> {
+    let mut out: Vec<(HoleRef, usize)> = Vec::new();
+    for f in &w.faces {
+        if f.name == "top" || f.name == "bottom" {
+            continue;
+        }
+        for j in 0..=f.squares[1] {
+            for i in 0..=f.squares[0] {
+                let n = f.grid_node(i, j).unwrap();
+                if out.iter().any(|(_, m)| *m == n)
+                    || w.sets["feet"].contains(&n)
+                    || w.model.nodes[n].z.abs() < 1e-9
+                {
+                    continue;
+                }
+                out.push((HoleRef { face: f.name.clone(), at: [i, j] }, n));
+            }
+        }
+    }
+    out
+}
+
+/// The enumeration behind the SMA holes of the problem files: every mirror pair of holes in
+/// one side plane (for holes in the end planes, both on the left half) whose rest-shape
+/// distance is within 1 mm of the paper's installed length 35.6 mm, with its step at the
+/// problem's payload and at 0 / 20 / 70 x self-weight; sorted by step.
+#[test]
+#[ignore]
+fn enumerate_sma_holes() {
+    let which = std::env::var("ROBOT").unwrap_or_else(|_| "cube".into());
+    let p = problem(&which);
+    let weave = p.robot.build().unwrap();
+    let base = Robot::assemble(weave.clone(), &[], &p.load, &p.solver.form_finding).unwrap();
+    let a = weave.calibration.square_side;
+    let lat = |n: usize| weave.model.nodes[n] / a;
+    let ymax = weave.model.nodes.iter().map(|q| q.y).fold(0.0, f64::max) / a;
+    let xmax = weave.model.nodes.iter().map(|q| q.x).fold(0.0, f64::max) / a;
+    let mid = 0.5 * ymax;
+    // 0: the left plane y = max, 1: the front plane, 2: the back plane
+    let plane = |n: usize| {
+        let q = lat(n);
+        if (q.y - ymax).abs() < 1e-9 {
+            Some(0)
+        } else if (q.x - xmax).abs() < 1e-9 {
+            Some(1)
+        } else if q.x.abs() < 1e-9 {
+            Some(2)
+        } else {
+            None
+        }
+    };
+    let holes = hole_refs(&weave);
+    let x = &base.rest.positions;
+    let mut results = Vec::new();
+    for (i, (ha, na)) in holes.iter().enumerate() {
+        for (hb, nb) in &holes[i + 1..] {
+            let (pa, pb) = (plane(*na), plane(*nb));
+            if pa.is_none() || pa != pb {
+                continue;
+            }
+            let (ya, yb) = (lat(*na).y, lat(*nb).y);
+            if pa != Some(0)
+                && (ya < mid - 1e-9
+                    || yb < mid - 1e-9
+                    || ((ya - mid).abs() < 1e-9 && (yb - mid).abs() < 1e-9))
+            {
+                continue;
+            }
+            let d = (node_position(x, *na) - node_position(x, *nb)).norm();
+            if (d - 35.6e-3).abs() > 1.0e-3 {
+                continue;
+            }
+            let spec = ActuatorSpec {
+                from: ha.clone(),
+                to: hb.clone(),
+                mirror: true,
+                spring: CoilSpring::paper(),
+                installed_length: None,
+            };
+            let mut r = base.clone();
+            r.actuators = install(&mut r.model, &r.weave, &r.rest.positions, &[spec]).unwrap();
+            let at = |q: f64| {
+                r.with_load(&LoadSpec { payload: q, gravity: true })
+                    .ok()
+                    .and_then(|rr| walk(&rr, &p.gait, &p.solver.equilibrium).ok())
+                    .map_or(f64::NAN, |w| w.motion().step)
+            };
+            results.push((
+                ha.clone(),
+                hb.clone(),
+                d,
+                at(p.load.payload),
+                [at(0.0), at(20.0), at(70.0)],
+            ));
+        }
+    }
+    results.sort_by(|u, v| v.3.total_cmp(&u.3));
+    let forward = results.iter().filter(|r| r.3 > 0.0).count();
+    println!(
+        "{which}: {} holes, {} pairs within 1 mm of 35.6 mm, {forward} walk forward",
+        holes.len(),
+        results.len()
+    );
+    println!(
+        "| from | to | rest distance (mm) | step at {} x (mm) | 0 x | 20 x | 70 x | 70/0 |",
+        p.load.payload
+    );
+    for (ha, hb, d, s, t) in &results {
+        println!(
+            "| {} {:?} | {} {:?} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
+            ha.face,
+            ha.at,
+            hb.face,
+            hb.at,
+            d * 1e3,
+            s * 1e3,
+            t[0] * 1e3,
+            t[1] * 1e3,
+            t[2] * 1e3,
+            t[2] / t[0]
+        );
+    }
+}
+
+#[test]
+fn one_actuation_increment_gives_the_steps_of_four() {
+    // the SMA ramp of each half cycle in one Newton solve (the default) or in four
+    // increments: the same equilibria, so the same steps (the plain ramp's tolerance)
+    for robot in ["corner", "cube", "walker", "crawler", "dog"] {
+        let mut p = problem(robot);
+        assert_eq!(p.gait.actuation_increments, 1, "{robot}: the default");
+        let r = assemble(&p);
+        for payload in [0.0, 70.0] {
+            let loaded = r.with_load(&LoadSpec { payload, gravity: true }).unwrap();
+            p.gait.actuation_increments = 1;
+            let one = step_of(&p, &loaded);
+            p.gait.actuation_increments = 4;
+            let four = step_of(&p, &loaded);
+            assert!(
+                (one - four).abs() < 1e-7 * four.abs(),
+                "{robot} at {payload} x: step {one} (1 increment) vs {four} (4)"
+            );
+        }
+    }
+}
