@@ -106,6 +106,22 @@ impl EnergyParts {
     }
 }
 
+/// Which tangent [`Assembler::modified_hessian`] assembles. Both modifications keep energy
+/// and gradient; they only drop terms of the Hessian that can make it indefinite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TangentKind {
+    /// The exact Hessian of `Pi`.
+    Exact,
+    /// Compressed bars without their negative geometric stiffness `N/L (I - e e^T)`
+    /// ([`crate::model::Bar::tension_only_block`]); hinges exact.
+    TensionOnly,
+    /// Tension-only bars and Gauss-Newton hinges `k grad theta grad theta^T`
+    /// ([`crate::model::Hinge::gauss_newton_blocks`]): every element block is positive
+    /// semi-definite, so the tangent is positive definite wherever the supports leave no
+    /// first-order mechanism.
+    Convex,
+}
+
 /// Energy, gradient and Hessian assembler for one model topology and one set of free DOFs.
 ///
 /// Element slots are kept per node block: for an element with nodes `n_0 .. n_{N-1}`, entry
@@ -361,20 +377,19 @@ impl Assembler {
         x: &[f64],
         values: &mut [f64],
     ) -> Result<(), ElementError> {
-        self.assemble(model, x, values, None, false).map(|_| ())
+        self.assemble(model, x, values, None, TangentKind::Exact).map(|_| ())
     }
 
-    /// Hessian values of the tension-only tangent: the exact Hessian without the negative
-    /// geometric stiffness of compressed bars ([`crate::model::Bar::tension_only_block`]).
-    /// Newton falls back on it where the exact tangent is indefinite: compression that a
-    /// trial step puts into stiff bars then no longer swamps the soft bending directions.
-    pub fn hessian_tension_only(
+    /// Hessian values of a modified tangent ([`TangentKind`]), written into `values`.
+    /// Newton falls back on these where the exact tangent is indefinite.
+    pub fn modified_hessian(
         &self,
         model: &Model,
         x: &[f64],
+        kind: TangentKind,
         values: &mut [f64],
     ) -> Result<(), ElementError> {
-        self.assemble(model, x, values, None, true).map(|_| ())
+        self.assemble(model, x, values, None, kind).map(|_| ())
     }
 
     /// Hessian values and the full gradient of `Pi` in one pass over the elements.
@@ -386,19 +401,18 @@ impl Assembler {
         values: &mut [f64],
         grad: &mut [f64],
     ) -> Result<f64, ElementError> {
-        self.assemble(model, x, values, Some(grad), false)
+        self.assemble(model, x, values, Some(grad), TangentKind::Exact)
     }
 
     /// One pass over the elements: each element's node blocks `K_ab` go straight from its
-    /// kernel into the value array, without forming element matrices. `tension_only` drops
-    /// the compressive geometric stiffness of the bars.
+    /// kernel into the value array, without forming element matrices.
     fn assemble(
         &self,
         model: &Model,
         x: &[f64],
         values: &mut [f64],
         mut grad: Option<&mut [f64]>,
-        tension_only: bool,
+        kind: TangentKind,
     ) -> Result<f64, ElementError> {
         values.iter_mut().for_each(|v| *v = 0.0);
         if let Some(g) = grad.as_deref_mut() {
@@ -407,7 +421,10 @@ impl Assembler {
         let free = &self.node_free;
         let mut scale = 0.0_f64;
         for (i, b) in model.bars.iter().enumerate() {
-            let block = if tension_only { b.tension_only_block(x) } else { b.force_block(x, true) };
+            let block = match kind {
+                TangentKind::Exact => b.force_block(x, true),
+                TangentKind::TensionOnly | TangentKind::Convex => b.tension_only_block(x),
+            };
             let (_, f, h) = block.map_err(|er| er.at(i))?;
             let Some(h) = h else { unreachable!("the Hessian was asked for") };
             let slots = &self.slots[12 * i..12 * (i + 1)];
@@ -448,7 +465,11 @@ impl Assembler {
         for (i, hg) in model.hinges.iter().enumerate() {
             let base = self.hinge_offset + 48 * i;
             let slots = &self.slots[base..base + 48];
-            let (_, g) = hg.tangent_blocks(x, &mut blocks).map_err(|er| er.at(i))?;
+            let (_, g) = match kind {
+                TangentKind::Exact | TangentKind::TensionOnly => hg.tangent_blocks(x, &mut blocks),
+                TangentKind::Convex => hg.gauss_newton_blocks(x, &mut blocks),
+            }
+            .map_err(|er| er.at(i))?;
             let masks = hg.nodes.map(|n| free[n]);
             if masks == [ALL_FREE; 4] {
                 for (cols, k) in slots.chunks_exact(3).zip(blocks.iter().flatten()) {

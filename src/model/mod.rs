@@ -14,7 +14,7 @@ pub mod element;
 pub mod sample;
 mod validate;
 
-pub use assembly::{Assembler, DofMap};
+pub use assembly::{Assembler, DofMap, TangentKind};
 pub use element::{ActiveBar, ActuatorState, Bar, BarKind, CoilSpring, Hinge, HingeKind};
 pub use validate::ModelError;
 

@@ -31,10 +31,10 @@ pub struct SolveStats {
     pub iterations: usize,
     /// Increments that failed and were retried with a smaller step.
     pub step_cuts: usize,
-    /// Newton iterations whose exact tangent was indefinite and that stepped with the
-    /// tension-only tangent (compressed bars without their geometric stiffness).
-    pub tension_only_steps: usize,
-    /// Newton iterations whose tension-only tangent still needed a diagonal shift.
+    /// Newton iterations whose exact tangent was indefinite and that stepped with a
+    /// modified tangent ([`crate::model::TangentKind`]).
+    pub modified_tangent_steps: usize,
+    /// Newton iterations whose convex tangent still needed a diagonal shift.
     pub shifted_factorizations: usize,
     /// Numeric factorizations in all (including shift trials and the final stability check).
     pub factorizations: usize,

@@ -1,7 +1,8 @@
 //! One Newton-Raphson solve of `r(x) = dPi/dx = 0` on the free DOFs at fixed parameters:
-//! * a Cholesky factorization of the exact tangent `K`; where `K` is indefinite, of the
-//!   tension-only tangent (compressed bars without their geometric stiffness), shifted by
-//!   `tau I` if even that is indefinite, so every step is a descent direction;
+//! * a Cholesky factorization of the exact tangent `K`; where `K` is indefinite, of a
+//!   modified tangent (compressed bars without their geometric stiffness, then also
+//!   Gauss-Newton hinges), shifted by `tau I` if even that is indefinite, so every step is
+//!   a descent direction;
 //! * a backtracking (Armijo) line search on `Pi`;
 //! * chord corrections that reuse the factorization.
 //!
@@ -15,7 +16,7 @@ use super::linear::{Factorization, FactorizationError, TangentSolver};
 use super::settings::NewtonSettings;
 use crate::model::assembly::EnergyParts;
 use crate::model::element::ElementError;
-use crate::model::{Assembler, Model};
+use crate::model::{Assembler, Model, TangentKind};
 
 pub(super) struct Failure {
     pub(super) reason: String,
@@ -31,9 +32,9 @@ pub(super) struct Failure {
 enum Tangent {
     /// The exact Hessian.
     Exact,
-    /// The tension-only tangent (the exact one was indefinite).
-    TensionOnly,
-    /// The tension-only tangent plus a diagonal shift.
+    /// A modified tangent, tension-only or convex (the exact one was indefinite).
+    Modified,
+    /// The convex tangent plus a diagonal shift.
     Shifted,
 }
 
@@ -45,7 +46,7 @@ pub(super) struct Newton<'s> {
     pub(super) grad: Vec<f64>,
     values: Vec<f64>,
     pub(super) shifted: usize,
-    pub(super) tension_only: usize,
+    pub(super) modified: usize,
     pub(super) iterations: usize,
     pub(super) factorizations: usize,
     /// Relative shift (`tau / max|K_ii|`) that last made the tangent positive definite.
@@ -94,7 +95,7 @@ impl<'s> Newton<'s> {
             asm,
             settings,
             shifted: 0,
-            tension_only: 0,
+            modified: 0,
             iterations: 0,
             factorizations: 0,
             last_shift: 0.0,
@@ -115,18 +116,25 @@ impl<'s> Newton<'s> {
     /// Factorizes a positive-definite tangent for a descent step, in this order:
     /// 1. the exact tangent `K` (the Newton step);
     /// 2. where `K` is indefinite, the tension-only tangent (compressed bars without their
-    ///    negative geometric stiffness, [`Assembler::hessian_tension_only`]): the usual
-    ///    culprit is compression that a trial step put into stiff bars, whose `N/L` swamps
-    ///    the soft bending directions; a uniform shift would cut those directions too;
-    /// 3. the tension-only tangent `+ tau I`, `tau` growing by 10 from a decade below the
-    ///    last shift that worked (or from `1e-10 max|K_ii|`).
+    ///    negative geometric stiffness): the usual culprit is compression that a trial step
+    ///    put into stiff bars, whose `N/L` swamps the soft bending directions; a uniform
+    ///    shift large enough to cover it would cut those directions too;
+    /// 3. the convex tangent (also Gauss-Newton hinges, every element block positive
+    ///    semi-definite, [`TangentKind::Convex`]);
+    /// 4. the convex tangent `+ tau I`, `tau` growing by 10 from a decade below the last
+    ///    shift that worked (or from `1e-10 max|K_ii|`): only a first-order mechanism of the
+    ///    supported structure gets here.
     fn factorize_descent(&mut self, model: &Model, x: &[f64]) -> Result<Tangent, String> {
         if self.try_factorize(0.0)? {
             return Ok(Tangent::Exact);
         }
-        self.asm.hessian_tension_only(model, x, &mut self.values).map_err(|e| e.to_string())?;
-        if self.try_factorize(0.0)? {
-            return Ok(Tangent::TensionOnly);
+        for kind in [TangentKind::TensionOnly, TangentKind::Convex] {
+            self.asm
+                .modified_hessian(model, x, kind, &mut self.values)
+                .map_err(|e| e.to_string())?;
+            if self.try_factorize(0.0)? {
+                return Ok(Tangent::Modified);
+            }
         }
         let dmax = TangentSolver::max_diagonal(&self.asm, &self.values).max(f64::MIN_POSITIVE);
         let mut rel = (0.1 * self.last_shift).max(1e-10);
@@ -204,7 +212,7 @@ impl<'s> Newton<'s> {
             let tangent = self
                 .factorize_descent(model, x)
                 .map_err(|e| fail(e, it, &residuals, node, last_inc))?;
-            self.tension_only += (tangent != Tangent::Exact) as usize;
+            self.modified += (tangent != Tangent::Exact) as usize;
             self.shifted += (tangent == Tangent::Shifted) as usize;
             for (k, &d) in free.iter().enumerate() {
                 step[k] = -self.grad[d];

@@ -241,7 +241,7 @@ fn finish(
         }
     }
     stats.iterations = nw.iterations;
-    stats.tension_only_steps = nw.tension_only;
+    stats.modified_tangent_steps = nw.modified;
     stats.shifted_factorizations = nw.shifted;
     stats.factorizations = nw.factorizations + 1;
     stats.residual = res;

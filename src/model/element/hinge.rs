@@ -393,6 +393,28 @@ impl Hinge {
         pair(3, 3, &h.ll);
         Ok((0.5 * k * dt * dt, g.map(|v| kdt * v)))
     }
+
+    /// The Gauss-Newton part of [`Hinge::tangent_blocks`]: `K_ab = k g_a g_b^T` (`g = grad
+    /// theta`), without the curvature term `k (theta - theta0) Hess theta`. Positive
+    /// semi-definite; the convexified tangent of Newton's fall-back uses it.
+    #[inline]
+    pub fn gauss_newton_blocks(
+        &self,
+        x: &[f64],
+        blocks: &mut [[Matrix3<f64>; 4]; 4],
+    ) -> Result<(f64, [Vector3<f64>; 4]), ElementError> {
+        let (theta, g, _) =
+            angle_derivatives(&self.positions(x), false).map_err(|c| self.collapsed(c))?;
+        let k = self.stiffness;
+        let dt = theta - self.rest_angle;
+        let kdt = k * dt;
+        for (a, row) in blocks.iter_mut().enumerate() {
+            for (b, blk) in row.iter_mut().enumerate() {
+                *blk = (k * g[a]) * g[b].transpose();
+            }
+        }
+        Ok((0.5 * k * dt * dt, g.map(|v| kdt * v)))
+    }
 }
 
 #[cfg(test)]

@@ -158,6 +158,40 @@ fn optimized_hessian_equals_the_closed_form() {
 }
 
 #[test]
+fn gauss_newton_blocks_are_the_exact_blocks_without_the_curvature_term() {
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    for trial in 0..500 {
+        let p = random_hinge(&mut rng, None);
+        let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+        let fa = fold_angle_derivatives(&p, true).unwrap();
+        let hinge = Hinge {
+            nodes: [0, 1, 2, 3],
+            stiffness: rng.gen_range(0.1..10.0),
+            rest_angle: fa.theta + rng.gen_range(-1.0..1.0),
+            kind: HingeKind::Generic,
+        };
+        let mut exact = [[Matrix3::zeros(); 4]; 4];
+        let mut gn = [[Matrix3::zeros(); 4]; 4];
+        let eg = hinge.tangent_blocks(&x, &mut exact).unwrap();
+        let eg2 = hinge.gauss_newton_blocks(&x, &mut gn).unwrap();
+        assert_eq!(eg, eg2, "trial {trial}: energy and gradient");
+        let kdt = hinge.stiffness * (fa.theta - hinge.rest_angle);
+        let h = fa.hessian.unwrap();
+        let mut m = SMatrix::<f64, 12, 12>::zeros();
+        for a in 0..4 {
+            for b in 0..4 {
+                let curvature = kdt * h.fixed_view::<3, 3>(3 * a, 3 * b);
+                let err = (exact[a][b] - curvature - gn[a][b]).amax();
+                assert!(err <= 1e-12 * exact[a][b].amax().max(1.0), "trial {trial}: {a}{b}");
+                m.fixed_view_mut::<3, 3>(3 * a, 3 * b).copy_from(&gn[a][b]);
+            }
+        }
+        let min_eig = m.symmetric_eigenvalues().min();
+        assert!(min_eig >= -1e-12 * m.amax(), "trial {trial}: eigenvalue {min_eig}");
+    }
+}
+
+#[test]
 fn collapsed_wing_is_reported_not_nan() {
     let p = [
         Vector3::new(0.5, 0.0, 0.0),
