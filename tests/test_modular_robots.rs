@@ -8,7 +8,7 @@
 
 mod common;
 
-use activeweave::model::{node_position, Assembler, BarKind, DofMap, HingeKind};
+use activeweave::model::{node_position, Assembler, BarKind, DofMap};
 use activeweave::robot::{placement, Robot};
 use activeweave::scene::Problem;
 use activeweave::weave::{
@@ -26,28 +26,6 @@ fn assemble(problem: &Problem) -> Robot {
     problem.assemble_robot().unwrap()
 }
 
-struct Counts {
-    nodes: usize,
-    ribbon_bars: usize,
-    shear_bars: usize,
-    bending_hinges: usize,
-    twisting_hinges: usize,
-    triangles: usize,
-}
-
-fn counts(w: &Weave) -> Counts {
-    let bars = |k| w.model.bars.iter().filter(|b| b.kind == k).count();
-    let hinges = |k| w.model.hinges.iter().filter(|h| h.kind == k).count();
-    Counts {
-        nodes: w.model.node_count(),
-        ribbon_bars: bars(BarKind::Ribbon),
-        shear_bars: bars(BarKind::Shear),
-        bending_hinges: hinges(HingeKind::Bending),
-        twisting_hinges: hinges(HingeKind::Twisting),
-        triangles: w.triangles.len(),
-    }
-}
-
 /// Counts of a triangulated surface of `s` sub-squares, `bd` boundary sub-edges and Euler
 /// characteristic `chi`: every sub-square has 4 sides, interior sides are shared, so
 /// `R = (4 s + bd) / 2` ribbon bars; pattern One has one diagonal and two triangles per
@@ -63,7 +41,7 @@ fn check_counts(
     sh: SideHinges,
     what: &str,
 ) {
-    let c = counts(w);
+    let c = w.element_counts();
     let two = d == Diagonals::Two;
     let ribbon = (4 * s + bd) / 2;
     let nodes = chi + (s + bd / 2) as i64 + if two { s as i64 } else { 0 };

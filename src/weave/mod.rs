@@ -45,7 +45,7 @@ pub use shared::{
 };
 pub use strip::{build_strip, StripSpec};
 pub use summary::CalibrationSummary;
-pub use woven::Weave;
+pub use woven::{ElementCounts, Weave};
 
 #[cfg(test)]
 mod tests;

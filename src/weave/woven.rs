@@ -5,8 +5,27 @@ use super::face::Face;
 use super::grid::Grid;
 use super::placement::Placement;
 use super::summary::CalibrationSummary;
-use crate::model::{node_position, Model};
+use crate::model::{node_position, BarKind, HingeKind, Model};
+use serde::Serialize;
 use std::collections::BTreeMap;
+
+/// Element counts of a generated weave, by kind (what the count formulas of the tests and
+/// the report's robot line speak of).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ElementCounts {
+    /// Nodes.
+    pub nodes: usize,
+    /// Bars along the ribbons ([`BarKind::Ribbon`]).
+    pub ribbon_bars: usize,
+    /// Shear (diagonal) bars ([`BarKind::Shear`]).
+    pub shear_bars: usize,
+    /// Bending hinges across the ribbons ([`HingeKind::Bending`]).
+    pub bending_hinges: usize,
+    /// Twisting hinges across the diagonals ([`HingeKind::Twisting`]).
+    pub twisting_hinges: usize,
+    /// Triangles of the surface mesh.
+    pub triangles: usize,
+}
 
 /// A generated woven structure.
 ///
@@ -31,6 +50,20 @@ pub struct Weave {
 }
 
 impl Weave {
+    /// Element counts by kind.
+    pub fn element_counts(&self) -> ElementCounts {
+        let bars = |k| self.model.bars.iter().filter(|b| b.kind == k).count();
+        let hinges = |k| self.model.hinges.iter().filter(|h| h.kind == k).count();
+        ElementCounts {
+            nodes: self.model.node_count(),
+            ribbon_bars: bars(BarKind::Ribbon),
+            shear_bars: bars(BarKind::Shear),
+            bending_hinges: hinges(HingeKind::Bending),
+            twisting_hinges: hinges(HingeKind::Twisting),
+            triangles: self.triangles.len(),
+        }
+    }
+
     pub(crate) fn from_grid(grid: Grid, calibration: CalibrationSummary) -> Self {
         Self {
             model: grid.model,

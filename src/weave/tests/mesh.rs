@@ -15,28 +15,6 @@ fn corner(n: usize, m: usize, diagonals: Diagonals) -> Weave {
     build_corner(&spec).expect("corner")
 }
 
-struct Counts {
-    nodes: usize,
-    ribbon_bars: usize,
-    shear_bars: usize,
-    bending_hinges: usize,
-    twisting_hinges: usize,
-    triangles: usize,
-}
-
-fn counts(w: &Weave) -> Counts {
-    let bars = |k| w.model.bars.iter().filter(|b| b.kind == k).count();
-    let hinges = |k| w.model.hinges.iter().filter(|h| h.kind == k).count();
-    Counts {
-        nodes: w.model.node_count(),
-        ribbon_bars: bars(BarKind::Ribbon),
-        shear_bars: bars(BarKind::Shear),
-        bending_hinges: hinges(HingeKind::Bending),
-        twisting_hinges: hinges(HingeKind::Twisting),
-        triangles: w.triangles.len(),
-    }
-}
-
 /// Corner with `N = n m` sub-squares per face side. Nodes: three `(N+1)^2` grids minus the
 /// three shared fold lines plus the apex counted thrice (inclusion-exclusion), plus `3 N^2`
 /// centres for `Two`. Ribbon bars: `2 N (N+1)` per face, the `3 N` fold bars shared. Shear bars:
@@ -56,7 +34,7 @@ fn corner_counts_match_formulas() {
                         ..Default::default()
                     };
                     let w = build_corner(&spec).unwrap();
-                    let c = counts(&w);
+                    let c = w.element_counts();
                     let big_n = n * m;
                     let two = d == Diagonals::Two;
                     let centres = if two { 3 * big_n * big_n } else { 0 };
@@ -90,7 +68,7 @@ fn strip_counts_match_formulas() {
             for d in PATTERNS {
                 let spec = StripSpec { squares, refinement: m, diagonals: d, ..Default::default() };
                 let w = build_strip(&spec).unwrap();
-                let c = counts(&w);
+                let c = w.element_counts();
                 let (a, b) = (squares * m, m);
                 let two = d == Diagonals::Two;
                 assert_eq!(c.nodes, (a + 1) * (b + 1) + if two { a * b } else { 0 });
