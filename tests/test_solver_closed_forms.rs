@@ -9,7 +9,7 @@
 //! References: Bazant & Cedolin, "Stability of Structures" (von Mises truss); statics.
 
 use activeweave::model::{Bar, BarKind, Hinge, HingeKind, Model};
-use activeweave::solve::{solve_static, NewtonSettings, StaticProblem, Supports};
+use activeweave::solve::{solve_static, NewtonSettings, SolveError, StaticProblem, Supports};
 use nalgebra::Vector3;
 
 fn bar(model: &Model, i: usize, j: usize, k: f64) -> Bar {
@@ -81,8 +81,10 @@ fn newton_converges_quadratically() {
     assert!(checked >= 1, "no iteration in the quadratic range: {e:?}");
 }
 
-#[test]
-fn rigid_panel_fold_under_tip_load() {
+/// A stiff-barred triangle pair folding about its axis under a tip load `f`, hinge `k_hinge`,
+/// bars `ratio * k_hinge / r^2`. Returns the fold angle and the moment residual
+/// `k phi - F r cos phi` (rigid panels), with the residual floor the solver reports.
+fn panel_fold(f: f64, ratio: f64, singular_ratio: f64) -> Result<(f64, f64, f64), SolveError> {
     let r = 0.05;
     let k_hinge = 0.02;
     let nodes = vec![
@@ -91,28 +93,80 @@ fn rigid_panel_fold_under_tip_load() {
         Vector3::new(0.04, 0.0, 0.0), // k
         Vector3::new(0.02, -r, 0.0),  // l: free tip
     ];
+    let mut m = Model::with_nodes(nodes);
+    let kb = ratio * k_hinge / (r * r);
+    for (p, q) in [(0, 1), (0, 2), (1, 2), (1, 3), (2, 3)] {
+        m.bars.push(bar(&m, p, q, kb));
+    }
+    m.hinges.push(Hinge {
+        nodes: [0, 1, 2, 3],
+        stiffness: k_hinge,
+        rest_angle: std::f64::consts::PI,
+        kind: HingeKind::Generic,
+    });
+    m.add_force(3, Vector3::new(0.0, 0.0, -f));
+    let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]).fix(2, [true; 3]);
+    let settings = NewtonSettings { increments: 10, singular_ratio, ..Default::default() };
+    let eq = solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings)?;
+    let (y, z) = (eq.positions[10], eq.positions[11]);
+    let phi = (-z).atan2(-y);
+    let floor = eq.stats.residual.max(eq.stats.roundoff_floor) * r;
+    Ok((phi, k_hinge * phi - f * r * phi.cos(), floor))
+}
+
+#[test]
+fn rigid_panel_fold_under_tip_load() {
     for f in [0.1, 0.4, 1.0] {
-        let mut m = Model::with_nodes(nodes.clone());
-        let kb = 1e8 * k_hinge / (r * r);
-        for (p, q) in [(0, 1), (0, 2), (1, 2), (1, 3), (2, 3)] {
-            m.bars.push(bar(&m, p, q, kb));
-        }
-        m.hinges.push(Hinge {
-            nodes: [0, 1, 2, 3],
-            stiffness: k_hinge,
-            rest_angle: std::f64::consts::PI,
-            kind: HingeKind::Generic,
-        });
-        m.add_force(3, Vector3::new(0.0, 0.0, -f));
-        let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]).fix(2, [true; 3]);
-        let settings = NewtonSettings { increments: 10, ..Default::default() };
-        let eq = solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings).unwrap();
-        let (y, z) = (eq.positions[10], eq.positions[11]);
-        let phi = (-z).atan2(-y);
-        let residual = k_hinge * phi - f * r * phi.cos();
+        let (phi, residual, _) = panel_fold(f, 1e8, 1e-12).unwrap();
         assert!(
-            residual.abs() < 1e-6 * f * r,
+            residual.abs() < 1e-6 * f * 0.05,
             "F = {f}: phi = {phi}, k phi - F r cos phi = {residual}"
         );
+    }
+}
+
+#[test]
+fn panel_fold_is_stable_at_huge_stiffness_ratios_and_near_flat() {
+    // bar/hinge stiffness ratios from 1e4 to 1e8 and folds from 2.5e-4 rad (near flat) to
+    // about 1 rad: the moment balance holds to the residual floor the solver reports
+    // (coordinate round-off in the stiffest bar, DESIGN.md 3b) plus the bars' compliance
+    for ratio in [1e4, 1e6, 1e8] {
+        for f in [1e-4, 0.1, 1.0] {
+            let (phi, residual, floor) = panel_fold(f, ratio, 1e-12)
+                .unwrap_or_else(|e| panic!("ratio {ratio:e}, F = {f}: {e}"));
+            assert!(phi.is_finite() && phi > 0.0, "ratio {ratio:e}, F = {f}: phi = {phi}");
+            // rigid-panel closed form, exact as ratio -> infinity: compliance ~ F r / ratio
+            let compliance = 10.0 * f * 0.05 / ratio;
+            assert!(
+                residual.abs() <= 1e-6 * f * 0.05 + compliance + 10.0 * floor,
+                "ratio {ratio:e}, F = {f}: phi = {phi}, residual {residual:e}, floor {floor:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn panel_fold_beyond_the_conditioning_limit_is_a_typed_error() {
+    // at 1e12 the fold mode's eigenvalue is 1e-12 of the largest diagonal: the stability
+    // check names it (a smaller `singular_ratio` accepts small folds); at 1e10 a 1 rad fold
+    // of stiff-barred panels is beyond what Newton with line search follows (each linear
+    // step along the rotation stretches the bars by `r phi^2 / 2`): a NotConverged error with
+    // diagnostics, never a wrong equilibrium (docs/validation.md)
+    match panel_fold(1e-4, 1e12, 1e-12) {
+        Err(SolveError::SingularTangent { nodes, .. }) => assert_eq!(nodes, vec![3]),
+        other => panic!("expected SingularTangent, got {other:?}"),
+    }
+    let (phi, residual, floor) = panel_fold(1e-4, 1e12, 1e-15).unwrap();
+    assert!(residual.abs() <= 1e-6 * 1e-4 * 0.05 + 10.0 * floor, "phi {phi}, {residual:e}");
+    match panel_fold(1.0, 1e10, 1e-15) {
+        Err(SolveError::NotConverged(d)) => {
+            assert_eq!(d.worst_node, 3);
+            assert!(d.lambda > 0.0 && d.lambda < 1.0 && !d.residuals.is_empty());
+        }
+        Ok((phi, residual, floor)) => {
+            // if a better solver gets there, it must be right
+            assert!(residual.abs() <= 1e-6 * 0.05 + 10.0 * floor, "phi {phi}, {residual:e}");
+        }
+        Err(other) => panic!("expected NotConverged, got {other:?}"),
     }
 }

@@ -143,7 +143,7 @@ fn print_summary(r: &RunReport) {
         c.diagonals
     );
     outln!("  mass             {:.2} g (self-weight {:.4} N)", r.mass_kg * 1e3, r.self_weight_n);
-    outln!("  calibration      ribbon bar {:.4e} N/m, shear bar {:.4e} N/m (factor {}), bending hinge {:.4e} N m/rad (scale {:.3}), twisting hinge {:.4e} N m/rad", c.ribbon_bar, c.shear_bar, c.weave_shear_factor, c.bending_hinge, c.bending_scale, c.twisting_hinge);
+    outln!("  calibration      ribbon bar {:.4e} N/m, shear bar {:.4e} N/m (factor {}), bending hinge {:.4e} N m/rad (scale {:.3}), twisting hinge {:.4e} N m/rad, bar/hinge ratio {:.2e}", c.ribbon_bar, c.shear_bar, c.weave_shear_factor, c.bending_hinge, c.bending_scale, c.twisting_hinge, c.bar_hinge_ratio);
     for (i, a) in r.actuators.iter().enumerate() {
         outln!("  SMA {i}            nodes {:?}, rate {:.1} N/m, installed {:.2} mm, hot pull {:.3} N, wire stress {:.0} MPa", a.nodes, a.rate, a.installed_length * 1e3, a.hot_pull, a.hot_stress * 1e-6);
     }
