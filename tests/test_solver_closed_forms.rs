@@ -82,9 +82,14 @@ fn newton_converges_quadratically() {
 }
 
 /// A stiff-barred triangle pair folding about its axis under a tip load `f`, hinge `k_hinge`,
-/// bars `ratio * k_hinge / r^2`. Returns the fold angle and the moment residual
-/// `k phi - F r cos phi` (rigid panels), with the residual floor the solver reports.
-fn panel_fold(f: f64, ratio: f64, singular_ratio: f64) -> Result<(f64, f64, f64), SolveError> {
+/// bars `ratio * k_hinge / r^2`. Returns the fold angle, the moment residual
+/// `k phi - F r cos phi` (rigid panels), the residual floor the solver reports (as a moment)
+/// and the Newton iterations.
+fn panel_fold(
+    f: f64,
+    ratio: f64,
+    singular_ratio: f64,
+) -> Result<(f64, f64, f64, usize), SolveError> {
     let r = 0.05;
     let k_hinge = 0.02;
     let nodes = vec![
@@ -111,13 +116,13 @@ fn panel_fold(f: f64, ratio: f64, singular_ratio: f64) -> Result<(f64, f64, f64)
     let (y, z) = (eq.positions[10], eq.positions[11]);
     let phi = (-z).atan2(-y);
     let floor = eq.stats.residual.max(eq.stats.roundoff_floor) * r;
-    Ok((phi, k_hinge * phi - f * r * phi.cos(), floor))
+    Ok((phi, k_hinge * phi - f * r * phi.cos(), floor, eq.stats.iterations))
 }
 
 #[test]
 fn rigid_panel_fold_under_tip_load() {
     for f in [0.1, 0.4, 1.0] {
-        let (phi, residual, _) = panel_fold(f, 1e8, 1e-12).unwrap();
+        let (phi, residual, _, _) = panel_fold(f, 1e8, 1e-12).unwrap();
         assert!(
             residual.abs() < 1e-6 * f * 0.05,
             "F = {f}: phi = {phi}, k phi - F r cos phi = {residual}"
@@ -127,12 +132,13 @@ fn rigid_panel_fold_under_tip_load() {
 
 #[test]
 fn panel_fold_is_stable_at_huge_stiffness_ratios_and_near_flat() {
-    // bar/hinge stiffness ratios from 1e4 to 1e8 and folds from 2.5e-4 rad (near flat) to
+    // bar/hinge stiffness ratios from 1e4 to 1e10 and folds from 2.5e-4 rad (near flat) to
     // about 1 rad: the moment balance holds to the residual floor the solver reports
-    // (coordinate round-off in the stiffest bar, DESIGN.md 3b) plus the bars' compliance
-    for ratio in [1e4, 1e6, 1e8] {
+    // (coordinate round-off in the stiffest bar, DESIGN.md 3b) plus the bars' compliance,
+    // and the restoration of rejected full steps keeps Newton's iterations bounded
+    for ratio in [1e4, 1e6, 1e8, 1e10] {
         for f in [1e-4, 0.1, 1.0] {
-            let (phi, residual, floor) = panel_fold(f, ratio, 1e-12)
+            let (phi, residual, floor, iterations) = panel_fold(f, ratio, 1e-12)
                 .unwrap_or_else(|e| panic!("ratio {ratio:e}, F = {f}: {e}"));
             assert!(phi.is_finite() && phi > 0.0, "ratio {ratio:e}, F = {f}: phi = {phi}");
             // rigid-panel closed form, exact as ratio -> infinity: compliance ~ F r / ratio
@@ -141,32 +147,19 @@ fn panel_fold_is_stable_at_huge_stiffness_ratios_and_near_flat() {
                 residual.abs() <= 1e-6 * f * 0.05 + compliance + 10.0 * floor,
                 "ratio {ratio:e}, F = {f}: phi = {phi}, residual {residual:e}, floor {floor:e}"
             );
+            assert!(iterations < 60, "ratio {ratio:e}, F = {f}: {iterations} iterations");
         }
     }
 }
 
 #[test]
 fn panel_fold_beyond_the_conditioning_limit_is_a_typed_error() {
-    // at 1e12 the fold mode's eigenvalue is 1e-12 of the largest diagonal: the stability
-    // check names it (a smaller `singular_ratio` accepts small folds); at 1e10 a 1 rad fold
-    // of stiff-barred panels is beyond what Newton with line search follows (each linear
-    // step along the rotation stretches the bars by `r phi^2 / 2`): a NotConverged error with
-    // diagnostics, never a wrong equilibrium (docs/validation.md)
+    // at 1e12 a small fold's stiffness is 1e-12 of the largest diagonal: the stability check
+    // names the floppy node, and a smaller `singular_ratio` accepts the (correct) result
     match panel_fold(1e-4, 1e12, 1e-12) {
         Err(SolveError::SingularTangent { nodes, .. }) => assert_eq!(nodes, vec![3]),
         other => panic!("expected SingularTangent, got {other:?}"),
     }
-    let (phi, residual, floor) = panel_fold(1e-4, 1e12, 1e-15).unwrap();
+    let (phi, residual, floor, _) = panel_fold(1e-4, 1e12, 1e-15).unwrap();
     assert!(residual.abs() <= 1e-6 * 1e-4 * 0.05 + 10.0 * floor, "phi {phi}, {residual:e}");
-    match panel_fold(1.0, 1e10, 1e-15) {
-        Err(SolveError::NotConverged(d)) => {
-            assert_eq!(d.worst_node, 3);
-            assert!(d.lambda > 0.0 && d.lambda < 1.0 && !d.residuals.is_empty());
-        }
-        Ok((phi, residual, floor)) => {
-            // if a better solver gets there, it must be right
-            assert!(residual.abs() <= 1e-6 * 0.05 + 10.0 * floor, "phi {phi}, {residual:e}");
-        }
-        Err(other) => panic!("expected NotConverged, got {other:?}"),
-    }
 }

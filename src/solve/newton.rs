@@ -180,7 +180,6 @@ impl<'s> Newton<'s> {
         let mut trial = x.to_vec();
         let mut e0 =
             self.asm.energy(model, x).map_err(|e| fail(e.to_string(), 0, &residuals, 0, 0.0))?;
-        let mut tol = f64::NAN;
         let mut node = 0;
         for it in 0..=s.max_iterations {
             let scale = self
@@ -189,9 +188,10 @@ impl<'s> Newton<'s> {
                 .map_err(|e| fail(e.to_string(), it, &residuals, node, last_inc))?;
             let (res, worst) = max_abs_free(&self.asm, &self.grad);
             node = worst;
-            if it == 0 {
-                tol = rtol * scale + s.absolute_tolerance + self.roundoff_floor;
-            }
+            // relative to the forces of this iterate: a predictor or a rejected step may
+            // stretch stiff bars far beyond the equilibrium's forces, and a tolerance frozen
+            // at such a start would accept a wrong state
+            let tol = rtol * scale + s.absolute_tolerance + self.roundoff_floor;
             residuals.push(res);
             if !res.is_finite() {
                 return Err(fail(
@@ -227,9 +227,17 @@ impl<'s> Newton<'s> {
                 for (k, &d) in free.iter().enumerate() {
                     trial[d] += alpha * step[k];
                 }
+                let target = e0.total() + 1e-4 * alpha * slope + allowance;
                 if let Ok(e) = self.asm.energy(model, &trial) {
                     let e_t = e.total();
-                    if e_t.is_finite() && e_t <= e0.total() + 1e-4 * alpha * slope + allowance {
+                    if e_t.is_finite() && e_t <= target {
+                        accepted = true;
+                        e0 = e;
+                        break;
+                    }
+                }
+                if alpha == 1.0 {
+                    if let Some(e) = self.restoration(model, &free, &mut trial, target) {
                         accepted = true;
                         e0 = e;
                         break;
@@ -257,6 +265,46 @@ impl<'s> Newton<'s> {
             node,
             last_inc,
         ))
+    }
+
+    /// Restoration of a rejected full step `y = x + p` (a second-order correction, as SQP
+    /// methods use against the Maratos effect): Newton steps with the convex tangent at `y`
+    /// (fresh factorization), at most `max(chord_steps, 1)`, until the energy meets the
+    /// Armijo `target` of the full step. A step along a rotation stretches stiff bars by
+    /// `r dphi^2 / 2`, so its energy looks bad although it points the right way; the
+    /// restoration pulls the bars back to length along their *current* directions (the
+    /// factorization of `K(x)` cannot: its stiff directions are those of `x`), and without
+    /// the spurious transverse stiffness of the transient tension. On a stiff-barred panel
+    /// fold this takes Newton from 946 to 33 iterations at a bar/hinge ratio of 1e8
+    /// (docs/validation.md). The factorization of the last restoration step stays in place
+    /// (the chord corrections that follow keep a step only where it lowers the energy).
+    fn restoration(
+        &mut self,
+        model: &Model,
+        free: &[usize],
+        trial: &mut [f64],
+        target: f64,
+    ) -> Option<EnergyParts> {
+        let mut c = vec![0.0; free.len()];
+        for _ in 0..self.settings.chord_steps.max(1) {
+            self.asm.tangent(model, trial, &mut self.values, &mut self.grad).ok()?;
+            self.asm.modified_hessian(model, trial, TangentKind::Convex, &mut self.values).ok()?;
+            if !self.try_factorize(0.0).ok()? {
+                return None;
+            }
+            for (ci, &d) in c.iter_mut().zip(free) {
+                *ci = -self.grad[d];
+            }
+            self.lin.solve_in_place(&mut c);
+            for (ci, &d) in c.iter().zip(free) {
+                trial[d] += ci;
+            }
+            let e = self.asm.energy(model, trial).ok()?;
+            if e.total().is_finite() && e.total() <= target {
+                return Some(e);
+            }
+        }
+        None
     }
 
     /// Chord steps `x <- x - K^{-1} r(x)` with the factorization of the last Newton step, kept
