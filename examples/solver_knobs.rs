@@ -8,7 +8,7 @@
 //! Run: `cargo run --release --example solver_knobs` (prints the markdown tables that
 //! docs/validation.md quotes).
 
-use activeweave::robot::{walk, LoadSpec};
+use activeweave::robot::walk;
 use activeweave::scene::Problem;
 use std::path::Path;
 
@@ -45,7 +45,7 @@ fn main() -> anyhow::Result<()> {
         let mut p = problem(robot)?;
         let base = p.assemble_robot()?;
         for payload in [0.0, 70.0] {
-            let r = base.with_load(&LoadSpec { payload, gravity: true })?;
+            let r = base.with_payload(payload)?;
             let mut out = Vec::new();
             for increments in [1, 4] {
                 p.gait.actuation_increments = increments;

@@ -7,7 +7,7 @@
 
 use activeweave::gait::{actuation_cycle, GaitSettings, StickSlipRule};
 use activeweave::model::{ActiveBar, ActuatorState, Assembler, CoilSpring, DofMap};
-use activeweave::robot::{walk, LoadSpec, Robot};
+use activeweave::robot::{walk, Robot};
 use activeweave::scene::{Problem, RobotSpec};
 use activeweave::solve::NewtonSettings;
 use activeweave::weave::Diagonals;
@@ -202,7 +202,7 @@ fn step_falls_with_payload() {
     let robot = default_robot(&problem);
     let mut steps = Vec::new();
     for p in [0.0, 35.0, 70.0] {
-        let r = robot.with_load(&LoadSpec { payload: p, gravity: true }).unwrap();
+        let r = robot.with_payload(p).unwrap();
         steps.push(step_of(&problem, &r));
     }
     assert!(steps[0] > steps[1] && steps[1] > steps[2] && steps[2] > 0.0, "{steps:?}");

@@ -10,7 +10,7 @@
 mod common;
 
 use activeweave::model::{node_position, CoilSpring};
-use activeweave::robot::{install, resolve_hole, walk, ActuatorSpec, HoleRef, LoadSpec, Robot};
+use activeweave::robot::{install, resolve_hole, walk, ActuatorSpec, HoleRef, Robot};
 use activeweave::scene::{Problem, RobotSpec};
 use activeweave::weave::{build_cube, CubeSpec, Weave};
 use common::{robot_problem as problem, step_of, MODULAR_ROBOTS as ROBOTS};
@@ -157,10 +157,8 @@ fn step_size_from_0_to_70_times_self_weight() {
     for (robot, lo, hi) in bands {
         let p = problem(robot);
         let r = assemble(&p);
-        let steps: Vec<f64> = [0.0, 20.0, 70.0]
-            .iter()
-            .map(|&x| step_of(&p, &r.with_load(&LoadSpec { payload: x, gravity: true }).unwrap()))
-            .collect();
+        let steps: Vec<f64> =
+            [0.0, 20.0, 70.0].iter().map(|&x| step_of(&p, &r.with_payload(x).unwrap())).collect();
         let ratio = steps[2] / steps[0];
         println!(
             "| {robot} | {:.2} | {:.4} | {:.4} | {:.4} | {ratio:.3} |",
@@ -258,7 +256,7 @@ fn enumerate_sma_holes() {
             let mut r = base.clone();
             r.actuators = install(&mut r.model, &r.weave, &r.rest.positions, &[spec]).unwrap();
             let at = |q: f64| {
-                r.with_load(&LoadSpec { payload: q, gravity: true })
+                r.with_payload(q)
                     .ok()
                     .and_then(|rr| walk(&rr, &p.gait, &p.solver.equilibrium).ok())
                     .map_or(f64::NAN, |w| w.motion().step)
@@ -309,7 +307,7 @@ fn one_actuation_increment_gives_the_steps_of_four() {
         assert_eq!(p.gait.actuation_increments, 1, "{robot}: the default");
         let r = assemble(&p);
         for payload in [0.0, 70.0] {
-            let loaded = r.with_load(&LoadSpec { payload, gravity: true }).unwrap();
+            let loaded = r.with_payload(payload).unwrap();
             p.gait.actuation_increments = 1;
             let one = step_of(&p, &loaded);
             p.gait.actuation_increments = 4;

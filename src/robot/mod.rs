@@ -61,6 +61,8 @@ pub struct Robot {
     pub frame: FootFrame,
     /// Installed actuators.
     pub actuators: Vec<InstalledActuator>,
+    /// The load case applied.
+    pub load: LoadSpec,
     /// Load summary.
     pub loads: LoadSummary,
 }
@@ -107,13 +109,28 @@ impl Robot {
             rest.positions.chunks(3).map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).collect();
         let installed = install(&mut model, &weave, &rest.positions, actuators)?;
         let loads = apply_loads(&mut model, weave.set("tray")?, load)?;
-        Ok(Self { weave, model, rest, feet, frame, actuators: installed, loads })
+        Ok(Self {
+            weave,
+            model,
+            rest,
+            feet,
+            frame,
+            actuators: installed,
+            load: load.clone(),
+            loads,
+        })
     }
 
     /// The same robot under another load case (rest shape and actuators unchanged).
     pub fn with_load(&self, load: &LoadSpec) -> Result<Self, RobotError> {
         let mut robot = self.clone();
         robot.loads = apply_loads(&mut robot.model, self.weave.set("tray")?, load)?;
+        robot.load = load.clone();
         Ok(robot)
+    }
+
+    /// The same load case with another payload (multiple of the self-weight).
+    pub fn with_payload(&self, payload: f64) -> Result<Self, RobotError> {
+        self.with_load(&LoadSpec { payload, ..self.load.clone() })
     }
 }

@@ -2,7 +2,7 @@
 //! payloads, solved in parallel (rayon; faer runs sequentially inside each solve).
 
 use super::walk::{walk, GaitSpec};
-use super::{LoadSpec, Robot, RobotError};
+use super::{Robot, RobotError};
 use crate::solve::NewtonSettings;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -22,7 +22,8 @@ pub struct SweepPoint {
     pub iterations: usize,
 }
 
-/// Step size for each payload multiple; a point that fails reports its error.
+/// Step size for each payload multiple (the robot's load case otherwise); a point that fails
+/// reports its error.
 pub fn step_vs_payload(
     robot: &Robot,
     payloads: &[f64],
@@ -34,7 +35,7 @@ pub fn step_vs_payload(
     payloads
         .par_iter()
         .map(|&p| {
-            let loaded = robot.with_load(&LoadSpec { payload: p, gravity: true })?;
+            let loaded = robot.with_payload(p)?;
             let w = walk(&loaded, gait, newton)?;
             Ok(SweepPoint {
                 payload_multiple: p,
