@@ -6,9 +6,8 @@
 //!
 //! Run: `cargo run --release --example stiffness_ratio` (the table in docs/validation.md).
 
-use activeweave::model::{Bar, BarKind, Hinge, HingeKind, Model};
+use activeweave::model::sample::folding_panels;
 use activeweave::solve::{solve_static, NewtonSettings, StaticProblem, Supports};
-use nalgebra::Vector3;
 
 fn main() {
     let (r, k_hinge) = (0.05, 0.02);
@@ -16,31 +15,7 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     for ratio in [1e4, 1e6, 1e8, 1e10, 1e12] {
         for f in [1e-4, 0.1, 1.0] {
-            let nodes = vec![
-                Vector3::new(0.02, r, 0.0),
-                Vector3::new(0.0, 0.0, 0.0),
-                Vector3::new(0.04, 0.0, 0.0),
-                Vector3::new(0.02, -r, 0.0),
-            ];
-            let mut m = Model::with_nodes(nodes);
-            let x = m.reference_positions();
-            for (p, q) in [(0, 1), (0, 2), (1, 2), (1, 3), (2, 3)] {
-                let mut b = Bar {
-                    nodes: [p, q],
-                    stiffness: ratio * k_hinge / (r * r),
-                    rest_length: 0.0,
-                    kind: BarKind::Generic,
-                };
-                b.rest_length = b.length(&x);
-                m.bars.push(b);
-            }
-            m.hinges.push(Hinge {
-                nodes: [0, 1, 2, 3],
-                stiffness: k_hinge,
-                rest_angle: std::f64::consts::PI,
-                kind: HingeKind::Generic,
-            });
-            m.add_force(3, Vector3::new(0.0, 0.0, -f));
+            let m = folding_panels(r, ratio * k_hinge / (r * r), k_hinge, f);
             let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]).fix(2, [true; 3]);
             let settings = NewtonSettings { increments: 10, ..Default::default() };
             match solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings) {

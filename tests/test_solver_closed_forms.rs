@@ -8,7 +8,8 @@
 //! Newton must converge quadratically on the smooth truss problem.
 //! References: Bazant & Cedolin, "Stability of Structures" (von Mises truss); statics.
 
-use activeweave::model::{Bar, BarKind, Hinge, HingeKind, Model};
+use activeweave::model::sample::folding_panels;
+use activeweave::model::{Bar, BarKind, Model};
 use activeweave::solve::{solve_static, NewtonSettings, SolveError, StaticProblem, Supports};
 use nalgebra::Vector3;
 
@@ -90,26 +91,8 @@ fn panel_fold(
     ratio: f64,
     singular_ratio: f64,
 ) -> Result<(f64, f64, f64, usize), SolveError> {
-    let r = 0.05;
-    let k_hinge = 0.02;
-    let nodes = vec![
-        Vector3::new(0.02, r, 0.0),   // i: clamped wing
-        Vector3::new(0.0, 0.0, 0.0),  // j
-        Vector3::new(0.04, 0.0, 0.0), // k
-        Vector3::new(0.02, -r, 0.0),  // l: free tip
-    ];
-    let mut m = Model::with_nodes(nodes);
-    let kb = ratio * k_hinge / (r * r);
-    for (p, q) in [(0, 1), (0, 2), (1, 2), (1, 3), (2, 3)] {
-        m.bars.push(bar(&m, p, q, kb));
-    }
-    m.hinges.push(Hinge {
-        nodes: [0, 1, 2, 3],
-        stiffness: k_hinge,
-        rest_angle: std::f64::consts::PI,
-        kind: HingeKind::Generic,
-    });
-    m.add_force(3, Vector3::new(0.0, 0.0, -f));
+    let (r, k_hinge) = (0.05, 0.02);
+    let m = folding_panels(r, ratio * k_hinge / (r * r), k_hinge, f);
     let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]).fix(2, [true; 3]);
     let settings = NewtonSettings { increments: 10, singular_ratio, ..Default::default() };
     let eq = solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings)?;

@@ -1,4 +1,5 @@
-//! Small generated models for tests, benchmarks and examples: a triangulated sheet.
+//! Small generated models for tests, benchmarks and examples: a triangulated sheet and a
+//! pair of folding panels.
 
 use super::{Bar, BarKind, Hinge, HingeKind, Model};
 use nalgebra::Vector3;
@@ -61,5 +62,35 @@ pub fn sheet(n: usize, side: f64, wobble: f64, bar_k: f64, hinge_k: f64) -> Mode
             model.hinges.push(h);
         }
     }
+    model
+}
+
+/// Two triangular panels of bars (stiffness `bar_k`) folding about their shared axis, nodes
+/// `0` (wing), `1`, `2` (axis, along x) and `3` (the free tip), flat, with a hinge
+/// (`hinge_k`, rest angle pi) on the axis and a tip force `-tip_force` along z. The wing and
+/// axis nodes are meant to be clamped; the tip then moves on the circle of radius `r` about
+/// the axis, and for rigid panels `hinge_k phi = tip_force r cos phi`. Stress-free as built.
+pub fn folding_panels(r: f64, bar_k: f64, hinge_k: f64, tip_force: f64) -> Model {
+    let nodes = vec![
+        Vector3::new(0.4 * r, r, 0.0),
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.8 * r, 0.0, 0.0),
+        Vector3::new(0.4 * r, -r, 0.0),
+    ];
+    let mut model = Model::with_nodes(nodes);
+    let x = model.reference_positions();
+    for (p, q) in [(0, 1), (0, 2), (1, 2), (1, 3), (2, 3)] {
+        let mut b =
+            Bar { nodes: [p, q], stiffness: bar_k, rest_length: 0.0, kind: BarKind::Generic };
+        b.rest_length = b.length(&x);
+        model.bars.push(b);
+    }
+    model.hinges.push(Hinge {
+        nodes: [0, 1, 2, 3],
+        stiffness: hinge_k,
+        rest_angle: std::f64::consts::PI,
+        kind: HingeKind::Generic,
+    });
+    model.add_force(3, Vector3::new(0.0, 0.0, -tip_force));
     model
 }
