@@ -287,7 +287,7 @@ impl<'s> Newton<'s> {
     ) -> Option<EnergyParts> {
         let mut c = vec![0.0; free.len()];
         for _ in 0..self.settings.chord_steps.max(1) {
-            self.asm.tangent(model, trial, &mut self.values, &mut self.grad).ok()?;
+            self.asm.gradient(model, trial, &mut self.grad).ok()?;
             self.asm.modified_hessian(model, trial, TangentKind::Convex, &mut self.values).ok()?;
             if !self.try_factorize(0.0).ok()? {
                 return None;
