@@ -15,6 +15,7 @@
 // `!(x > 0.0)` is used on purpose: it is true for NaN, which must be rejected too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod check;
 pub mod gait;
 pub mod io;
 pub mod modal;

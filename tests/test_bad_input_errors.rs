@@ -76,7 +76,7 @@ fn hinge_repeating_a_node_and_index_out_of_range() {
     let e = build_err(&format!(r#"{{{TRI}, "supports": [{{"node": 0, "dofs": "xq"}}]}}"#));
     assert_eq!(
         e,
-        "supports[0].dofs: support dofs 'xq' is invalid: use letters from \"xyz\", e.g. \"xz\""
+        "supports[0].dofs: support dofs 'xq' is invalid: use each of the letters x, y, z at most once, e.g. \"xz\""
     );
 }
 
@@ -183,14 +183,15 @@ fn iteration_budget_exhausted_does_not_converge() {
 
 #[test]
 fn bar_softening_out_of_range_is_named() {
-    let m = Model::with_nodes(vec![Vector3::zeros(), Vector3::x()]);
+    let mut m = Model::with_nodes(vec![Vector3::zeros(), Vector3::x()]);
+    m.bars.push(Bar { nodes: [0, 1], stiffness: 1e3, rest_length: 1.0, kind: BarKind::Generic });
     let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]);
     for bad in [0.0, -0.5, 1.5, f64::NAN] {
         let settings = NewtonSettings { bar_softening: bad, ..Default::default() };
         let err = solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings).unwrap_err();
         assert_eq!(
             err.to_string(),
-            format!("invalid solver settings: newton.bar_softening = {bad} must satisfy 0 < bar_softening <= 1")
+            format!("invalid solver settings: newton.bar_softening = {bad} is out of range: 0 < bar_softening <= 1")
         );
     }
 }

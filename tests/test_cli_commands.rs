@@ -1,17 +1,8 @@
 //! Goal: the README's main command runs on the embedded default and prints the step size;
 //! bad problem files fail with the key and the reason, exit code 2, no panic.
 
-use std::process::Command;
-
-fn activeweave(args: &[&str]) -> (i32, String, String) {
-    let out =
-        Command::new(env!("CARGO_BIN_EXE_activeweave")).args(args).output().expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::cli::activeweave;
 
 #[test]
 fn run_prints_the_step_size_of_the_default_corner() {
@@ -44,7 +35,10 @@ fn unknown_key_in_a_problem_file_names_it() {
     assert_eq!(code, 2);
     assert_eq!(
         err.trim(),
-        "error: load.payload: -3 must be a non-negative multiple of the self-weight"
+        format!(
+            "error: {}: load.payload = -3 is out of range: 0 <= payload <= 1000000",
+            f.display()
+        )
     );
     std::fs::write(&f, "[robot.corner\n").unwrap();
     let (code, _, err) = activeweave(&["run", f.to_str().unwrap()]);
@@ -82,7 +76,7 @@ fn sweep_writes_csv_and_plots() {
 
 #[test]
 fn solve_a_raw_model() {
-    let (code, out, err) = activeweave(&["solve", "problems/von_mises_truss.json", "--json", "-"]);
+    let (code, out, err) = activeweave(&["solve", "problems/von_mises_truss.json", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let z = v["positions"][2][2].as_f64().unwrap();

@@ -18,10 +18,10 @@ eigenmodes, and raw bar & hinge models from elsewhere. SI units everywhere.";
 
 const EXAMPLES: &str = "Examples:
   activeweave run                              the paper's woven corner, default payload
-  activeweave run problems/woven_corner.toml --json out.json --vtk out/
+  activeweave run problems/woven_corner.toml --json=out.json --vtk out/
   activeweave sweep problems/woven_*.toml --out out/   five robots, one plot
   activeweave modes problems/woven_dog.toml --plots out/
-  activeweave solve problems/von_mises_truss.json --json -
+  activeweave solve problems/von_mises_truss.json --json   full result to stdout
   activeweave <command> --help                 options of one command";
 
 /// Top-level arguments.
@@ -44,8 +44,15 @@ enum Command {
         /// Problem file (.toml; see problems/ and docs/problem-format.md). Default: the
         /// paper's woven corner.
         file: Option<PathBuf>,
-        /// Write the report as JSON to this file ('-' or no value: standard output).
-        #[arg(long, num_args = 0..=1, default_missing_value = "-", value_name = "FILE")]
+        /// Write the report as JSON: `--json` alone to standard output, `--json=FILE` to a
+        /// file (never over an input file).
+        #[arg(
+            long,
+            num_args = 0..=1,
+            require_equals = true,
+            default_missing_value = "-",
+            value_name = "FILE"
+        )]
         json: Option<PathBuf>,
         /// Write trivial, rest, loaded and actuated shapes as VTK files into this folder.
         #[arg(long, value_name = "DIR")]
@@ -67,8 +74,15 @@ enum Command {
         /// Stiff-mode rule.
         #[arg(long, value_enum, default_value_t = activeweave::robot::StiffRule::WorkConjugate)]
         rule: activeweave::robot::StiffRule,
-        /// Write the analysis as JSON to this file ('-' or no value: standard output).
-        #[arg(long, num_args = 0..=1, default_missing_value = "-", value_name = "FILE")]
+        /// Write the analysis as JSON: `--json` alone to standard output, `--json=FILE` to a
+        /// file (never over an input file).
+        #[arg(
+            long,
+            num_args = 0..=1,
+            require_equals = true,
+            default_missing_value = "-",
+            value_name = "FILE"
+        )]
         json: Option<PathBuf>,
         /// Write the mode shapes (one vector field per mode) as VTK into this folder.
         #[arg(long, value_name = "DIR")]
@@ -94,8 +108,15 @@ enum Command {
     Solve {
         /// The model file (.json).
         file: PathBuf,
-        /// Write the full result as JSON to this file ('-' or no value: standard output).
-        #[arg(long, num_args = 0..=1, default_missing_value = "-", value_name = "FILE")]
+        /// Write the full result as JSON: `--json` alone to standard output, `--json=FILE`
+        /// to a file (never over the model file).
+        #[arg(
+            long,
+            num_args = 0..=1,
+            require_equals = true,
+            default_missing_value = "-",
+            value_name = "FILE"
+        )]
         json: Option<PathBuf>,
         /// Write the reference and deformed shapes as VTK files for ParaView into this folder.
         #[arg(long, value_name = "DIR")]

@@ -3,11 +3,12 @@
 //! suggestions; VTK mode shapes and PNG/SVG charts.
 
 use super::output::outln;
-use super::output::{ensure_dir, write_json};
+use super::output::{ensure_dir, refuse_overwrite, source_name, write_json};
 use super::run::{assemble, load_problem};
 use activeweave::io::plot::{bar_chart, line_plot, BarStack, PlotSpec, Series};
 use activeweave::io::vtk::{write_vtk, VtkData, VtkMesh};
 use activeweave::robot::{rest_modes, Robot, RobotModes, StiffRule};
+use anyhow::Context;
 use std::path::Path;
 
 /// Options of the `modes` subcommand.
@@ -28,9 +29,13 @@ pub struct ModesArgs<'a> {
 
 /// The `modes` subcommand.
 pub fn run(args: ModesArgs) -> anyhow::Result<()> {
+    refuse_overwrite(
+        &args.file.into_iter().collect::<Vec<_>>(),
+        &args.json.into_iter().collect::<Vec<_>>(),
+    )?;
     let problem = load_problem(args.file)?;
-    let robot = assemble(&problem)?;
-    let m = rest_modes(&robot, args.count, args.rule)?;
+    let robot = assemble(&problem, args.file)?;
+    let m = rest_modes(&robot, args.count, args.rule).with_context(|| source_name(args.file))?;
     if let Some(dir) = args.vtk {
         write_mode_shapes(dir, &robot, &m)?;
     }
@@ -48,14 +53,19 @@ fn print_table(m: &RobotModes) {
     let a = &m.analysis;
     outln!("mode  eigenvalue (N/m)  cluster  bars %  hinges %  z part.  load proj.");
     for s in &a.modes {
+        // rigid modes store no energy: their split is undefined, shown as a dash
+        let percent = |v: f64| match v.is_finite() {
+            true => format!("{:.1}", 100.0 * v),
+            false => "-".to_string(),
+        };
         let (bars, hinges) = s
             .fractions
             .as_ref()
-            .map_or((f64::NAN, f64::NAN), |f| (100.0 * f.bars, 100.0 * f.hinges));
+            .map_or(("-".to_string(), "-".to_string()), |f| (percent(f.bars), percent(f.hinges)));
         let lp = s.load_projection.map_or("-".to_string(), |p| format!("{p:.3}"));
         let tag = if s.rigid { "  rigid" } else { "" };
         outln!(
-            "{:>4}  {:>16.6e}  {:>7}  {:>6.1}  {:>8.1}  {:>7.3}  {:>10}{tag}",
+            "{:>4}  {:>16.6e}  {:>7}  {:>6}  {:>8}  {:>7.3}  {:>10}{tag}",
             s.mode,
             s.eigenvalue,
             s.cluster,

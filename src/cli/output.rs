@@ -47,3 +47,27 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
 pub fn ensure_dir(dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))
 }
+
+/// Refuses to start a command that would write one of its `outputs` over one of its
+/// `inputs` (e.g. `--json=m.json` with the model `m.json`): compared as canonical paths, so
+/// `./m.json` and `m.json` are the same file.
+pub fn refuse_overwrite(inputs: &[&Path], outputs: &[&Path]) -> anyhow::Result<()> {
+    for out in outputs.iter().filter(|o| o.as_os_str() != "-") {
+        let Ok(out_real) = out.canonicalize() else { continue };
+        for input in inputs {
+            if input.canonicalize().is_ok_and(|i| i == out_real) {
+                anyhow::bail!(
+                    "refusing to write {} over the input file {}: choose another output path",
+                    out.display(),
+                    input.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Where a problem came from, for messages: the file, or the embedded default.
+pub fn source_name(file: Option<&Path>) -> String {
+    file.map_or_else(|| "<embedded woven_corner.toml>".to_string(), |f| f.display().to_string())
+}

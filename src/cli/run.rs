@@ -2,11 +2,13 @@
 //! rest shape, loaded shape, actuated shape and step size.
 
 use super::output::outln;
-use super::output::{ensure_dir, write_json};
+use super::output::{ensure_dir, refuse_overwrite, source_name, write_json};
+use activeweave::check::{fixed, sci};
 use activeweave::io::vtk::{write_vtk, VtkData, VtkMesh};
 use activeweave::robot::{walk, RestShape, Robot, Walk};
 use activeweave::scene::Problem;
 use activeweave::weave::CalibrationSummary;
+use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -38,26 +40,45 @@ pub struct RunReport<'a> {
     seconds_walk: f64,
 }
 
-/// Loads the problem (or the embedded default) and runs it.
+/// Loads the problem (or the embedded default); errors name the file.
 pub fn load_problem(file: Option<&Path>) -> anyhow::Result<Problem> {
-    Ok(match file {
-        Some(f) => Problem::read(f)?,
-        None => Problem::default_corner(),
-    })
+    match file {
+        Some(f) => Problem::read(f).with_context(|| source_name(file)),
+        None => Ok(Problem::default_corner()),
+    }
 }
 
-/// Builds the robot of a problem.
-pub fn assemble(problem: &Problem) -> anyhow::Result<Robot> {
-    Ok(problem.assemble_robot()?)
+/// Builds the robot of a problem (from `file`, named in errors), with a spinner on a
+/// terminal while form-finding runs.
+pub fn assemble(problem: &Problem, file: Option<&Path>) -> anyhow::Result<Robot> {
+    let spinner = spinner("form-finding the rest shape");
+    let robot = problem.assemble_robot().with_context(|| source_name(file));
+    spinner.finish_and_clear();
+    robot
+}
+
+/// A spinner with elapsed time on standard error (drawn only on a terminal).
+pub fn spinner(message: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new_spinner().with_message(message.to_string());
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+        bar.set_style(style);
+    }
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
 }
 
 /// The `run` subcommand.
 pub fn run(file: Option<&Path>, json: Option<&Path>, vtk: Option<&Path>) -> anyhow::Result<()> {
+    refuse_overwrite(&file.into_iter().collect::<Vec<_>>(), &json.into_iter().collect::<Vec<_>>())?;
     let problem = load_problem(file)?;
     let t0 = Instant::now();
-    let robot = assemble(&problem)?;
+    let robot = assemble(&problem, file)?;
     let t1 = Instant::now();
-    let w = walk(&robot, &problem.gait, &problem.solver.equilibrium)?;
+    let spinner = spinner(&format!("loading and {} gait cycles", problem.gait.cycles));
+    let w =
+        walk(&robot, &problem.gait, &problem.solver.equilibrium).with_context(|| source_name(file));
+    spinner.finish_and_clear();
+    let w = w?;
     let t2 = Instant::now();
     let m = w.motion();
     let report = RunReport {
@@ -164,15 +185,15 @@ fn print_summary(r: &RunReport) {
         r.payload_n
     );
     outln!(
-        "  step size        {:.4} mm per cycle (cycles: {})",
-        r.step_m * 1e3,
-        r.cycle_steps_m.iter().map(|s| format!("{:.4}", s * 1e3)).collect::<Vec<_>>().join(", ")
+        "  step size        {} mm per cycle (cycles: {})",
+        fixed(r.step_m * 1e3, 4),
+        r.cycle_steps_m.iter().map(|s| fixed(s * 1e3, 4)).collect::<Vec<_>>().join(", ")
     );
     outln!(
-        "  steering         L1 {:.4} mm, theta1 {:.4} rad, theta2 {:.2e} rad",
-        r.l1_m * 1e3,
-        r.theta1_rad,
-        r.theta2_rad
+        "  steering         L1 {} mm, theta1 {} rad, theta2 {} rad",
+        fixed(r.l1_m * 1e3, 4),
+        fixed(r.theta1_rad, 4),
+        sci(r.theta2_rad, 2)
     );
     outln!(
         "  newton           {} increments, {} iterations",

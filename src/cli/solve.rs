@@ -7,15 +7,18 @@ use activeweave::model::Model;
 use activeweave::report::SolveReport;
 use activeweave::scene::RawModel;
 use activeweave::solve::{solve_static, StaticProblem};
+use anyhow::Context;
 use std::path::Path;
 use std::time::Instant;
 
 /// Solves the model in `file` and reports.
 pub fn run(file: &Path, json: Option<&Path>, vtk: Option<&Path>) -> anyhow::Result<()> {
-    let scene = RawModel::read(file)?.build()?;
+    super::output::refuse_overwrite(&[file], &json.into_iter().collect::<Vec<_>>())?;
+    let name = || file.display().to_string();
+    let scene = RawModel::read(file).and_then(|m| m.build()).with_context(name)?;
     let t0 = Instant::now();
     let problem = StaticProblem::loads_from_zero(&scene.model, &scene.supports);
-    let eq = solve_static(&problem, &scene.settings)?;
+    let eq = solve_static(&problem, &scene.settings).with_context(name)?;
     let elapsed = t0.elapsed();
     let supported: Vec<usize> = scene.supports.list.iter().map(|s| s.node).collect();
     let report = SolveReport::new(&scene.model, &eq, &supported);

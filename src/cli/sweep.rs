@@ -1,7 +1,7 @@
 //! `activeweave sweep [FILE...]`: step size against payload for one or more robots, as one
 //! CSV (a row per robot and payload) and one plot with a curve per robot.
 
-use super::output::{ensure_dir, outln};
+use super::output::{ensure_dir, outln, refuse_overwrite, source_name};
 use super::run::{assemble, load_problem};
 use activeweave::io::plot::{line_plot, PlotSpec, Series};
 use activeweave::robot::step_vs_payload;
@@ -16,6 +16,10 @@ pub fn run(files: &[PathBuf], out: &Path) -> anyhow::Result<()> {
     } else {
         files.iter().map(|f| Some(f.as_path())).collect()
     };
+    let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    let outputs: Vec<PathBuf> =
+        ["csv", "png", "svg"].iter().map(|e| out.join(format!("step_vs_payload.{e}"))).collect();
+    refuse_overwrite(&inputs, &outputs.iter().map(PathBuf::as_path).collect::<Vec<_>>())?;
     let mut csv = String::from("robot,payload_multiple,payload_n,step_m,loaded_apex_height_m\n");
     let mut series = Vec::new();
     for source in sources {
@@ -23,7 +27,7 @@ pub fn run(files: &[PathBuf], out: &Path) -> anyhow::Result<()> {
         let name = source
             .and_then(|p| p.file_stem())
             .map_or_else(|| "woven_corner".to_string(), |s| s.to_string_lossy().into_owned());
-        let robot = assemble(&problem).with_context(|| format!("robot {name}"))?;
+        let robot = assemble(&problem, source)?;
         let bar = indicatif::ProgressBar::new_spinner()
             .with_message(format!("{name}: {} payloads", problem.sweep.payloads.len()));
         bar.enable_steady_tick(std::time::Duration::from_millis(200));
@@ -39,10 +43,10 @@ pub fn run(files: &[PathBuf], out: &Path) -> anyhow::Result<()> {
             match r {
                 Ok(pt) => {
                     outln!(
-                        "{name}: payload {:>5.1} x self-weight ({:.4} N): step {:.4} mm",
+                        "{name}: payload {:>5.1} x self-weight ({:.4} N): step {} mm",
                         pt.payload_multiple,
                         pt.payload,
-                        pt.step * 1e3
+                        activeweave::check::fixed(pt.step * 1e3, 4)
                     );
                     writeln!(
                         csv,
@@ -51,7 +55,9 @@ pub fn run(files: &[PathBuf], out: &Path) -> anyhow::Result<()> {
                     )?;
                     curve.push((pt.payload_multiple, pt.step * 1e3));
                 }
-                Err(e) => outln!("{name}: payload {p:>5.1} x self-weight: failed: {e}"),
+                Err(e) => {
+                    outln!("{}: payload {p:>5.1} x self-weight: failed: {e}", source_name(source))
+                }
             }
         }
         series.push(Series::new(name, curve));

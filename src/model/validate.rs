@@ -7,7 +7,7 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ModelError {
     /// A coordinate is NaN or infinite.
-    #[error("node {node}: coordinate {axis} is not finite ({value})")]
+    #[error("node {node}: coordinate {axis} is not finite ({})", crate::check::short(*.value))]
     NonFiniteCoordinate {
         /// Node index.
         node: usize,
@@ -51,7 +51,7 @@ pub enum ModelError {
         nodes: Vec<usize>,
     },
     /// A stiffness, length or angle that is NaN, infinite, negative or zero where it must not be.
-    #[error("{kind} {index}: {field} = {value} is invalid ({reason})")]
+    #[error("{kind} {index}: {field} = {} is invalid ({reason})", crate::check::short(*.value))]
     InvalidValue {
         /// Element family.
         kind: &'static str,
@@ -82,6 +82,17 @@ pub enum ModelError {
         /// The kinematic failure.
         source: super::element::ElementError,
     },
+    /// A model without nodes, or without any element.
+    #[error("the model is empty: it has no {0}")]
+    Empty(&'static str),
+    /// An SMA coil spring that is not physical.
+    #[error("active bar {index}: spring {error}")]
+    InvalidSpring {
+        /// Active bar index.
+        index: usize,
+        /// The field and why.
+        error: super::element::SpringError,
+    },
     /// The load or mass vector has the wrong length.
     #[error("{what} has length {found}, expected {expected}")]
     WrongLength {
@@ -94,45 +105,19 @@ pub enum ModelError {
     },
 }
 
-/// Whether zero is allowed for a checked value.
-#[derive(Clone, Copy)]
-enum Sign {
-    Positive,
-    NonNegative,
-}
-
-fn check_value(
-    kind: &'static str,
-    index: usize,
-    field: &'static str,
-    value: f64,
-    sign: Sign,
-) -> Result<(), ModelError> {
-    let reason = match sign {
-        _ if !value.is_finite() => "not a finite number",
-        Sign::Positive if value <= 0.0 => "must be positive",
-        Sign::NonNegative if value < 0.0 => "must not be negative",
-        _ => return Ok(()),
-    };
-    Err(ModelError::InvalidValue { kind, index, field, value, reason })
-}
-
-fn positive(
-    kind: &'static str,
-    index: usize,
-    field: &'static str,
-    value: f64,
-) -> Result<(), ModelError> {
-    check_value(kind, index, field, value, Sign::Positive)
-}
-
+/// `Ok` for a finite, non-negative value.
 fn non_negative(
     kind: &'static str,
     index: usize,
     field: &'static str,
     value: f64,
 ) -> Result<(), ModelError> {
-    check_value(kind, index, field, value, Sign::NonNegative)
+    let reason = match value {
+        v if !v.is_finite() => "not a finite number",
+        v if v < 0.0 => "must not be negative",
+        _ => return Ok(()),
+    };
+    Err(ModelError::InvalidValue { kind, index, field, value, reason })
 }
 
 fn check_nodes(
@@ -159,6 +144,12 @@ impl Model {
     /// Validates topology, parameters and reference geometry.
     pub fn validate(&self) -> Result<(), ModelError> {
         let count = self.nodes.len();
+        if count == 0 {
+            return Err(ModelError::Empty("nodes"));
+        }
+        if self.bars.is_empty() && self.hinges.is_empty() && self.actuators.is_empty() {
+            return Err(ModelError::Empty("elements (bars, hinges or active bars)"));
+        }
         let axes = ["x", "y", "z"];
         for (node, p) in self.nodes.iter().enumerate() {
             for (a, axis) in axes.iter().enumerate() {
@@ -179,13 +170,9 @@ impl Model {
         }
         for (i, a) in self.actuators.iter().enumerate() {
             check_nodes("active bar", i, &a.nodes, count)?;
-            let s = &a.spring;
-            positive("active bar", i, "shear_modulus", s.shear_modulus)?;
-            positive("active bar", i, "wire_diameter", s.wire_diameter)?;
-            positive("active bar", i, "coil_diameter", s.coil_diameter)?;
-            positive("active bar", i, "active_coils", s.active_coils)?;
-            positive("active bar", i, "free_length", s.free_length)?;
-            positive("active bar", i, "installed_length", a.installed_length)?;
+            a.spring
+                .check_installed(a.installed_length)
+                .map_err(|error| ModelError::InvalidSpring { index: i, error })?;
             if a.length(&x) <= 0.0 {
                 return Err(ModelError::ZeroLengthBar {
                     kind: "active bar",
@@ -197,13 +184,13 @@ impl Model {
         for (i, h) in self.hinges.iter().enumerate() {
             check_nodes("hinge", i, &h.nodes, count)?;
             non_negative("hinge", i, "stiffness", h.stiffness)?;
-            if !h.rest_angle.is_finite() {
+            if !(0.0..std::f64::consts::TAU).contains(&h.rest_angle) {
                 return Err(ModelError::InvalidValue {
                     kind: "hinge",
                     index: i,
                     field: "rest_angle",
                     value: h.rest_angle,
-                    reason: "not a finite number",
+                    reason: "must be in [0, 2 pi) rad; flat is pi",
                 });
             }
             h.angle(&x).map_err(|e| ModelError::DegenerateHinge { index: i, source: e.at(i) })?;

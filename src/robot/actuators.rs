@@ -40,6 +40,21 @@ pub struct ActuatorSpec {
     pub installed_length: Option<f64>,
 }
 
+impl ActuatorSpec {
+    /// The paper's SMA pair on the woven corner (`problems/woven_corner.toml`): from hole
+    /// `xy [0, 3]` on the fold between the front face and the back-left face to `zx [1, 2]`,
+    /// mirrored, the paper's coil, installed at the hole distance (35.53 mm).
+    pub fn paper_corner() -> Self {
+        Self {
+            from: HoleRef { face: "xy".into(), at: [0, 3] },
+            to: HoleRef { face: "zx".into(), at: [1, 2] },
+            mirror: true,
+            spring: CoilSpring::paper(),
+            installed_length: None,
+        }
+    }
+}
+
 fn yes() -> bool {
     true
 }
@@ -128,12 +143,23 @@ pub fn install(
         for (nodes, mirrored) in pairs {
             let length = (node_position(x_rest, nodes[1]) - node_position(x_rest, nodes[0])).norm();
             let installed = spec.installed_length.unwrap_or(length);
-            if !(installed.is_finite() && installed > 0.0) {
-                return Err(RobotError::Invalid {
-                    key: format!("{key}.installed_length"),
-                    reason: format!("{installed} must be positive"),
-                });
-            }
+            spec.spring.check_installed(installed).map_err(|e| {
+                let field = match e.field {
+                    "installed_length" => "installed_length".to_string(),
+                    f => format!("spring.{f}"),
+                };
+                let reason = match spec.installed_length {
+                    None if e.field == "installed_length" => format!(
+                        "the hole distance in the rest shape (nodes {nodes:?}), {} m, is the \
+                         default installed length and is below the spring's free length {} m: \
+                         choose holes farther apart or a shorter spring",
+                        crate::check::short(installed),
+                        crate::check::short(spec.spring.free_length)
+                    ),
+                    _ => format!("{} {}", crate::check::short(e.value), e.reason),
+                };
+                RobotError::Invalid { key: format!("{key}.{field}"), reason }
+            })?;
             let bar = ActiveBar::new(nodes, spec.spring, installed);
             let pull = spec.spring.pull_at(installed);
             out.push(InstalledActuator {

@@ -37,18 +37,16 @@ pub struct LoadSummary {
     pub payload: f64,
 }
 
+/// Accepted payloads, multiples of the self-weight (the paper crushes the corner at 1300).
+pub const PAYLOAD_RANGE: crate::check::Range = crate::check::Range::closed(0.0, 1e6);
+
 /// Replaces the forces of `model` by self-weight (if asked) and the payload on `tray`.
 pub fn apply_loads(
     model: &mut Model,
     tray: &[usize],
     spec: &LoadSpec,
 ) -> Result<LoadSummary, RobotError> {
-    if !(spec.payload.is_finite() && spec.payload >= 0.0) {
-        return Err(RobotError::Invalid {
-            key: "load.payload".into(),
-            reason: format!("{} must be a non-negative multiple of the self-weight", spec.payload),
-        });
-    }
+    PAYLOAD_RANGE.check("load.payload", spec.payload).map_err(RobotError::OutOfRange)?;
     if tray.is_empty() {
         return Err(RobotError::Invalid {
             key: "load.payload".into(),

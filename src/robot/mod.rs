@@ -36,6 +36,12 @@ pub enum RobotError {
         /// Solver error.
         source: SolveError,
     },
+    /// A gait that cannot run on this robot (unknown foot, a half cycle that failed).
+    #[error(transparent)]
+    Gait(#[from] crate::gait::GaitError),
+    /// A value out of its range; the message names the key, the value and the range.
+    #[error("{0}")]
+    OutOfRange(String),
     /// A bad actuator or load specification.
     #[error("{key}: {reason}")]
     Invalid {

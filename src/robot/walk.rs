@@ -42,6 +42,57 @@ impl Default for GaitSpec {
     }
 }
 
+/// Most cycles one walk runs (each keeps its two states: about `100 x nodes` bytes).
+pub const MAX_CYCLES: usize = 10_000;
+
+/// Most increments the SMA ramp of a half cycle may start with.
+pub const MAX_ACTUATION_INCREMENTS: usize = 1_000;
+
+impl GaitSpec {
+    /// Range checks that need no robot: counts within their limits, `heated` non-empty and
+    /// without repeats.
+    pub fn validate(&self) -> Result<(), String> {
+        crate::check::count_in("gait.cycles", self.cycles, 1, MAX_CYCLES)?;
+        crate::check::count_in(
+            "gait.actuation_increments",
+            self.actuation_increments,
+            1,
+            MAX_ACTUATION_INCREMENTS,
+        )?;
+        if let Some(h) = &self.heated {
+            if h.is_empty() {
+                return Err("gait.heated = [] heats no actuator: list at least one actuator \
+                            index, or omit the key to heat them all"
+                    .into());
+            }
+            if let Some((k, a)) = h.iter().enumerate().find(|(k, a)| h[..*k].contains(a)) {
+                return Err(format!("gait.heated[{k}] = {a} repeats an actuator index"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The actuators heated each cycle on a robot with `count` actuators (all by default).
+    pub fn heated_actuators(&self, count: usize) -> Result<Vec<usize>, String> {
+        if count == 0 {
+            return Err("the robot has no SMA actuators, so it cannot step: add an \
+                        [[actuators]] section (see problems/)"
+                .into());
+        }
+        match &self.heated {
+            None => Ok((0..count).collect()),
+            Some(h) => match h.iter().enumerate().find(|(_, &a)| a >= count) {
+                Some((k, a)) => Err(format!(
+                    "gait.heated[{k}] = {a} is out of range: the robot has {count} actuators \
+                     (0 to {})",
+                    count - 1
+                )),
+                None => Ok(h.clone()),
+            },
+        }
+    }
+}
+
 /// The outcome of walking.
 #[derive(Debug, Clone, Serialize)]
 pub struct Walk {
@@ -85,20 +136,15 @@ impl Walk {
 
 /// Relaxes `robot` under its load and runs the gait.
 pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<Walk, RobotError> {
-    if gait.cycles == 0 {
-        return Err(RobotError::Invalid {
-            key: "gait.cycles".into(),
-            reason: "must be at least 1".into(),
-        });
-    }
+    gait.validate().map_err(RobotError::OutOfRange)?;
+    let heated =
+        gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;
     let loaded = relax_on_ground(&robot.model, &robot.rest.positions, &robot.feet, newton)
         .map_err(|source| RobotError::Solve { stage: "relaxed shape under load", source })?;
-    let heated: Vec<usize> =
-        gait.heated.clone().unwrap_or_else(|| (0..robot.model.actuators.len()).collect());
     let rule = StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() };
     let settings =
         GaitSettings { newton: newton.clone(), actuation_increments: gait.actuation_increments };
-    let mut cycles: Vec<CycleResult> = Vec::with_capacity(gait.cycles);
+    let mut cycles: Vec<CycleResult> = Vec::new();
     for _ in 0..gait.cycles {
         let start = cycles.last().map_or(&loaded.positions, |c| &c.relaxed.positions);
         let c = actuation_cycle(
@@ -109,8 +155,7 @@ pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<W
             &rule,
             &heated,
             &settings,
-        )
-        .map_err(|e| RobotError::Invalid { key: "gait".into(), reason: e.to_string() })?;
+        )?;
         cycles.push(c);
     }
     Ok(Walk { loaded, cycles })

@@ -40,6 +40,9 @@ pub enum SceneError {
         /// Why.
         reason: String,
     },
+    /// A value out of its range; the message names the key, the value and the range.
+    #[error("{0}")]
+    OutOfRange(String),
     /// The model built from the description is malformed.
     #[error("invalid model: {0}")]
     Model(#[from] ModelError),

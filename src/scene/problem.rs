@@ -97,7 +97,9 @@ pub struct Problem {
     pub title: String,
     /// The robot generator and its parameters.
     pub robot: RobotSpec,
-    /// SMA actuators.
+    /// SMA actuators. Omitted on the corner: the paper's pair
+    /// ([`ActuatorSpec::paper_corner`]); the other robots have no default (their problem
+    /// files in `problems/` list theirs), and a walk without any is an error.
     #[serde(default)]
     pub actuators: Vec<ActuatorSpec>,
     /// Load case.
@@ -117,8 +119,17 @@ pub struct Problem {
 impl Problem {
     /// Parses TOML text; `path` is only used in messages.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, SceneError> {
-        let p: Self = toml::from_str(text)
-            .map_err(|e| SceneError::Toml { path: path.to_path_buf(), message: e.to_string() })?;
+        let toml_error = |e: toml::de::Error| SceneError::Toml {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let mut p: Self = toml::from_str(text).map_err(toml_error)?;
+        if p.actuators.is_empty() && matches!(p.robot, RobotSpec::Corner(_)) {
+            let table: toml::Table = toml::from_str(text).map_err(toml_error)?;
+            if !table.contains_key("actuators") {
+                p.actuators = vec![ActuatorSpec::paper_corner()];
+            }
+        }
         p.validate()?;
         Ok(p)
     }
@@ -151,29 +162,20 @@ impl Problem {
     pub fn validate(&self) -> Result<(), SceneError> {
         self.solver
             .form_finding
-            .validate()
-            .map_err(|r| SceneError::invalid("solver.form_finding", r))?;
+            .validate_at("solver.form_finding")
+            .map_err(SceneError::OutOfRange)?;
         self.solver
             .equilibrium
-            .validate()
-            .map_err(|r| SceneError::invalid("solver.equilibrium", r))?;
+            .validate_at("solver.equilibrium")
+            .map_err(SceneError::OutOfRange)?;
+        use crate::robot::loading::PAYLOAD_RANGE;
         for (i, p) in self.sweep.payloads.iter().enumerate() {
-            if !(p.is_finite() && *p >= 0.0) {
-                return Err(SceneError::invalid(
-                    format!("sweep.payloads[{i}]"),
-                    format!("{p} must be a non-negative multiple of the self-weight"),
-                ));
-            }
+            PAYLOAD_RANGE
+                .check(&format!("sweep.payloads[{i}]"), *p)
+                .map_err(SceneError::OutOfRange)?;
         }
-        if !(self.load.payload.is_finite() && self.load.payload >= 0.0) {
-            return Err(SceneError::invalid(
-                "load.payload",
-                format!("{} must be a non-negative multiple of the self-weight", self.load.payload),
-            ));
-        }
-        if self.gait.cycles == 0 {
-            return Err(SceneError::invalid("gait.cycles", "must be at least 1"));
-        }
+        PAYLOAD_RANGE.check("load.payload", self.load.payload).map_err(SceneError::OutOfRange)?;
+        self.gait.validate().map_err(SceneError::OutOfRange)?;
         Ok(())
     }
 }

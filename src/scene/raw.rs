@@ -228,7 +228,7 @@ impl RawModel {
             })?;
             supports.list.push(Support { node: s.node, fixed });
         }
-        self.solver.validate().map_err(|r| SceneError::invalid("solver", r))?;
+        self.solver.validate_at("solver").map_err(SceneError::OutOfRange)?;
         model.validate()?;
         Ok(RawScene { model, supports, settings: self.solver.clone() })
     }

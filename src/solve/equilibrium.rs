@@ -116,11 +116,51 @@ pub enum SolveError {
         /// Which element and how.
         what: String,
     },
+    /// No support at all: the rigid-body motions are free.
+    #[error(
+        "the model has no supports: a static solve needs supports that remove the six \
+         rigid-body motions (e.g. a 3-2-1 support: one node xyz, a second two components, a \
+         third one)"
+    )]
+    NoSupports,
+    /// The residual meets the tolerance of the internal force scale but stalls above
+    /// [`super::LOAD_ACCURACY`] times the load: round-off of stiff elements swamps the load.
+    #[error(
+        "the load cannot be resolved in double precision: the residual stalls at {} N, more \
+         than {} x the largest external force on a free DOF ({} N); round-off of the \
+         coordinates alone makes forces of about {} N (8 eps max|x| max k): soften the \
+         stiffest elements or scale the load",
+        crate::check::sci(*.residual, 3), crate::check::short(*.accuracy),
+        crate::check::sci(*.load, 3), crate::check::sci(*.floor, 3)
+    )]
+    IllConditioned {
+        /// Last residual, N.
+        residual: f64,
+        /// Largest external force component on a free DOF, N.
+        load: f64,
+        /// Round-off floor estimate of the residual, N.
+        floor: f64,
+        /// The accepted fraction of the load ([`super::LOAD_ACCURACY`]).
+        accuracy: f64,
+    },
+    /// The reactions of a converged state do not balance the applied loads.
+    #[error(
+        "the reactions do not balance the applied loads: sum of reactions plus loads = \
+         [{}, {}, {}] N, tolerance {} N (the internal forces are dominated by round-off)",
+        crate::check::short(.imbalance[0]), crate::check::short(.imbalance[1]),
+        crate::check::short(.imbalance[2]), crate::check::short(*.tolerance)
+    )]
+    Unbalanced {
+        /// `sum_fixed r + sum f` per axis, N (zero in exact statics).
+        imbalance: [f64; 3],
+        /// The accepted imbalance, N.
+        tolerance: f64,
+    },
     /// The tangent at the equilibrium is singular or indefinite.
     #[error(
         "the stiffness at the equilibrium (lambda = {lambda:.6}) is singular or indefinite \
          (an eigenvalue below {ratio:e} x max diagonal): a mechanism, too few supports, or an \
-         unstable state; the floppy mode moves nodes {nodes:?} most"
+         unstable state{}", floppy(.nodes)
     )]
     SingularTangent {
         /// Load factor.
@@ -152,5 +192,12 @@ impl<'a> StaticProblem<'a> {
         let mut start = model.parameters();
         start.forces.iter_mut().for_each(|f| *f = 0.0);
         Self { model, supports, start, x0: model.reference_positions() }
+    }
+}
+
+fn floppy(nodes: &[usize]) -> String {
+    match nodes {
+        [] => String::new(),
+        n => format!("; the floppy mode moves nodes {n:?} most"),
     }
 }

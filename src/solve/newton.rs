@@ -7,13 +7,15 @@
 //! * chord corrections that reuse the factorization.
 //!
 //! Convergence is measured on `max|r|` relative to the force scale (largest external force
-//! or element force component) plus the round-off floor of the coordinates. The final check
+//! or element force component) plus the round-off floor of the coordinates, and never above
+//! [`LOAD_ACCURACY`] times the largest external force (a residual comparable to the load is
+//! no equilibrium, however large the internal forces). The final check
 //! that the tangent is positive definite beyond `singular_ratio * max|K_ii|` lives here too.
 //! The load path that calls it is [`super::path`].
 
 use super::equilibrium::SolveError;
 use super::linear::{Factorization, FactorizationError, TangentSolver};
-use super::settings::NewtonSettings;
+use super::settings::{NewtonSettings, LOAD_ACCURACY};
 use crate::model::assembly::EnergyParts;
 use crate::model::element::ElementError;
 use crate::model::{Assembler, Model, TangentKind};
@@ -21,6 +23,8 @@ use crate::model::{Assembler, Model, TangentKind};
 pub(super) struct Failure {
     pub(super) reason: String,
     pub(super) crushed: bool,
+    /// The residual met the tolerance but stalled above [`LOAD_ACCURACY`] times the load.
+    pub(super) ill_conditioned: bool,
     pub(super) iteration: usize,
     pub(super) residuals: Vec<f64>,
     pub(super) worst_node: usize,
@@ -68,6 +72,21 @@ pub(super) fn roundoff_floor(model: &Model, x: &[f64]) -> f64 {
     });
     let kmax = bars.chain(acts).chain(hinges).fold(0.0_f64, f64::max);
     8.0 * f64::EPSILON * xmax * kmax
+}
+
+/// Newton iterations that met the force-scale tolerance but not the load cap before the
+/// state is declared ill-conditioned ([`SolveError::IllConditioned`]).
+const STALL_ITERATIONS: usize = 4;
+
+/// Largest residual a converged state may keep: [`LOAD_ACCURACY`] times the largest
+/// external force on a free DOF (no cap without external forces).
+pub(super) fn load_cap(model: &Model, free: &[usize]) -> f64 {
+    let load = free.iter().map(|&d| model.forces[d].abs()).fold(0.0_f64, f64::max);
+    if load > 0.0 {
+        LOAD_ACCURACY * load
+    } else {
+        f64::INFINITY
+    }
 }
 
 fn max_abs_free(asm: &Assembler, g: &[f64]) -> (f64, usize) {
@@ -169,6 +188,7 @@ impl<'s> Newton<'s> {
         let fail = |reason: String, it: usize, res: &Vec<f64>, node: usize, inc: f64| Failure {
             reason,
             crushed: false,
+            ill_conditioned: false,
             iteration: it,
             residuals: res.clone(),
             worst_node: node,
@@ -181,6 +201,8 @@ impl<'s> Newton<'s> {
         let mut e0 =
             self.asm.energy(model, x).map_err(|e| fail(e.to_string(), 0, &residuals, 0, 0.0))?;
         let mut node = 0;
+        let cap = load_cap(model, &free);
+        let mut stalled = 0;
         for it in 0..=s.max_iterations {
             let scale = self
                 .asm
@@ -202,8 +224,24 @@ impl<'s> Newton<'s> {
                     last_inc,
                 ));
             }
-            if res <= tol {
+            if res <= tol && res <= cap {
                 return Ok((it, residuals));
+            }
+            if res <= tol {
+                // converged by the force scale, not by the load: round-off of stiff elements
+                // swamps the load; a few more steps tell a slow start from a stall
+                stalled += 1;
+                if stalled >= STALL_ITERATIONS {
+                    let mut f = fail(
+                        "the residual stalls above the load accuracy".into(),
+                        it,
+                        &residuals,
+                        node,
+                        last_inc,
+                    );
+                    f.ill_conditioned = true;
+                    return Err(f);
+                }
             }
             if it == s.max_iterations {
                 break;

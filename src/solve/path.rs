@@ -17,8 +17,8 @@
 //! plain ramp finds; it may find another equilibrium only where the path has several.
 
 use super::equilibrium::{Diagnostics, Equilibrium, SolveError, SolveStats, StaticProblem};
-use super::newton::{roundoff_floor, Failure, Newton};
-use super::settings::NewtonSettings;
+use super::newton::{load_cap, roundoff_floor, Failure, Newton};
+use super::settings::{NewtonSettings, LOAD_ACCURACY};
 use crate::model::{Assembler, Model, ModelParameters};
 
 /// Checks that no element passed through a degenerate state between two equilibria on the
@@ -71,6 +71,9 @@ pub fn solve_static(
             found: problem.x0.len(),
             expected: model.dof_count(),
         });
+    }
+    if problem.supports.list.is_empty() {
+        return Err(SolveError::NoSupports);
     }
     let asm = Assembler::new(model, problem.supports.dof_map(model));
     let mut nw = Newton::new(asm, settings, roundoff_floor(model, &problem.x0))?;
@@ -175,6 +178,7 @@ fn ramp(
                         Some(what) => Err(Some(Failure {
                             reason: what,
                             crushed: true,
+                            ill_conditioned: false,
                             iteration: ok.0,
                             residuals: ok.1,
                             worst_node: 0,
@@ -201,6 +205,16 @@ fn ramp(
                 if iters <= settings.easy_iterations {
                     step = (step * settings.growth).min(settings.max_step);
                 }
+            }
+            Err(f) if f.ill_conditioned => {
+                let residual = f.residuals.last().copied().unwrap_or(f64::NAN);
+                let cap = load_cap(work, nw.asm.dofs().free_dofs());
+                return Err(SolveError::IllConditioned {
+                    residual,
+                    load: cap / LOAD_ACCURACY,
+                    floor: nw.roundoff_floor,
+                    accuracy: LOAD_ACCURACY,
+                });
             }
             Err(f) => {
                 stats.step_cuts += 1;
@@ -240,6 +254,9 @@ fn finish(
             *r = nw.grad[d];
         }
     }
+    let free = nw.asm.dofs().free_dofs();
+    let accepted = (res.max(nw.roundoff_floor)).min(load_cap(model, free));
+    check_balance(model, &reactions, free.len() as f64 * accepted)?;
     stats.iterations = nw.iterations;
     stats.modified_tangent_steps = nw.modified;
     stats.shifted_factorizations = nw.shifted;
@@ -249,4 +266,24 @@ fn finish(
     stats.force_scale = scale;
     let energy = nw.asm.energy(model, &x)?;
     Ok(Equilibrium { positions: x, reactions, energy, stats })
+}
+
+/// Statics of the result: the reactions balance the applied loads,
+/// `|sum_fixed r_a + sum f_a| <= LOAD_ACCURACY sum |f_a| + tolerance` per axis `a`, where
+/// `tolerance` covers the residual left on the free DOFs (`n_free` times the accepted
+/// residual). The internal forces sum to zero exactly only in exact arithmetic, so this
+/// catches states whose internal forces are round-off.
+fn check_balance(model: &Model, reactions: &[f64], tolerance: f64) -> Result<(), SolveError> {
+    let mut imbalance = [0.0; 3];
+    let mut load = [0.0; 3];
+    for (d, (r, f)) in reactions.iter().zip(&model.forces).enumerate() {
+        imbalance[d % 3] += r + f;
+        load[d % 3] += f.abs();
+    }
+    let tolerance = LOAD_ACCURACY * load.iter().fold(0.0_f64, |m, l| m.max(*l)) + tolerance;
+    if imbalance.iter().all(|i| i.abs() <= tolerance) {
+        Ok(())
+    } else {
+        Err(SolveError::Unbalanced { imbalance, tolerance })
+    }
 }

@@ -66,44 +66,84 @@ impl Default for NewtonSettings {
     }
 }
 
+/// A converged state's largest residual component is at most this fraction of the largest
+/// external force on a free DOF, whatever the tolerances and the internal force scale say: a
+/// residual comparable to the load is never an equilibrium (issue 9: with `k = 1e17` the
+/// round-off floor alone exceeded the load and a state with all reactions zero passed).
+pub const LOAD_ACCURACY: f64 = 1e-3;
+
+/// Accepted ranges of the settings (documented in docs/problem-format.md).
+pub mod limits {
+    use crate::check::Range;
+    /// `relative_tolerance`: a looser tolerance is no equilibrium.
+    pub const RELATIVE_TOLERANCE: Range = Range::positive_up_to(1e-3);
+    /// `path_tolerance` of the intermediate increments.
+    pub const PATH_TOLERANCE: Range = Range::positive_up_to(1e-2);
+    /// `absolute_tolerance`, N.
+    pub const ABSOLUTE_TOLERANCE: Range = Range::closed(0.0, 1e-3);
+    /// `min_step` (a smaller step is round-off of lambda).
+    pub const MIN_STEP: Range = Range::closed(1e-12, 1.0);
+    /// `max_step`.
+    pub const MAX_STEP: Range = Range::positive_up_to(1.0);
+    /// `growth`.
+    pub const GROWTH: Range = Range::closed(1.0, 10.0);
+    /// `singular_ratio`.
+    pub const SINGULAR_RATIO: Range = Range::positive_up_to(1e-2);
+    /// `bar_softening`.
+    pub const BAR_SOFTENING: Range = Range::positive_up_to(1.0);
+    /// `max_iterations`.
+    pub const MAX_ITERATIONS: (usize, usize) = (1, 1000);
+    /// `increments`.
+    pub const INCREMENTS: (usize, usize) = (1, 100_000);
+    /// `max_backtracks` (a step halved 60 times is below round-off).
+    pub const MAX_BACKTRACKS: (usize, usize) = (0, 60);
+    /// `chord_steps`.
+    pub const CHORD_STEPS: (usize, usize) = (0, 100);
+    /// `easy_iterations`.
+    pub const EASY_ITERATIONS: (usize, usize) = (0, 1000);
+}
+
 impl NewtonSettings {
-    /// Checks ranges; the message names the field.
+    /// Checks every field against its range ([`limits`]); the message names the field
+    /// (`newton.<field>`), its value and the range.
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |v: f64, name: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("newton.{name} = {v} must be a positive number"))
-            }
-        };
-        pos(self.relative_tolerance, "relative_tolerance")?;
-        pos(self.path_tolerance, "path_tolerance")?;
-        if !(self.absolute_tolerance.is_finite() && self.absolute_tolerance >= 0.0) {
+        self.validate_at("newton")
+    }
+
+    /// [`Self::validate`] with the fields named `<prefix>.<field>` (the key path in a file,
+    /// e.g. `solver.equilibrium`).
+    pub fn validate_at(&self, prefix: &str) -> Result<(), String> {
+        use crate::check::count_in;
+        let key = |name: &str| format!("{prefix}.{name}");
+        let reals = [
+            ("relative_tolerance", self.relative_tolerance, limits::RELATIVE_TOLERANCE),
+            ("path_tolerance", self.path_tolerance, limits::PATH_TOLERANCE),
+            ("absolute_tolerance", self.absolute_tolerance, limits::ABSOLUTE_TOLERANCE),
+            ("min_step", self.min_step, limits::MIN_STEP),
+            ("max_step", self.max_step, limits::MAX_STEP),
+            ("growth", self.growth, limits::GROWTH),
+            ("singular_ratio", self.singular_ratio, limits::SINGULAR_RATIO),
+            ("bar_softening", self.bar_softening, limits::BAR_SOFTENING),
+        ];
+        for (name, value, range) in reals {
+            range.check(&key(name), value)?;
+        }
+        let counts = [
+            ("max_iterations", self.max_iterations, limits::MAX_ITERATIONS),
+            ("increments", self.increments, limits::INCREMENTS),
+            ("max_backtracks", self.max_backtracks, limits::MAX_BACKTRACKS),
+            ("chord_steps", self.chord_steps, limits::CHORD_STEPS),
+            ("easy_iterations", self.easy_iterations, limits::EASY_ITERATIONS),
+        ];
+        for (name, value, (lo, hi)) in counts {
+            count_in(&key(name), value, lo, hi)?;
+        }
+        if self.min_step > self.max_step {
             return Err(format!(
-                "newton.absolute_tolerance = {} must be zero or positive",
-                self.absolute_tolerance
+                "{prefix}.min_step = {} and max_step = {} must satisfy min_step <= max_step",
+                crate::check::short(self.min_step),
+                crate::check::short(self.max_step)
             ));
-        }
-        pos(self.min_step, "min_step")?;
-        pos(self.max_step, "max_step")?;
-        pos(self.singular_ratio, "singular_ratio")?;
-        if !(self.bar_softening > 0.0 && self.bar_softening <= 1.0) {
-            return Err(format!(
-                "newton.bar_softening = {} must satisfy 0 < bar_softening <= 1",
-                self.bar_softening
-            ));
-        }
-        if self.max_step > 1.0 || self.min_step > self.max_step {
-            return Err(format!(
-                "newton.min_step = {} and max_step = {} must satisfy 0 < min_step <= max_step <= 1",
-                self.min_step, self.max_step
-            ));
-        }
-        if !(self.growth.is_finite() && self.growth >= 1.0) {
-            return Err(format!("newton.growth = {} must be at least 1", self.growth));
-        }
-        if self.max_iterations == 0 || self.increments == 0 {
-            return Err("newton.max_iterations and newton.increments must be at least 1".into());
         }
         Ok(())
     }

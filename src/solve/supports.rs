@@ -39,7 +39,9 @@ pub enum SupportError {
         count: usize,
     },
     /// A DOF string with letters other than x, y, z.
-    #[error("support dofs '{0}' is invalid: use letters from \"xyz\", e.g. \"xz\"")]
+    #[error(
+        "support dofs '{0}' is invalid: use each of the letters x, y, z at most once, e.g. \"xz\""
+    )]
     BadDofs(String),
     /// The three nodes of a 3-2-1 support are not distinct or are collinear.
     #[error(
@@ -55,12 +57,16 @@ pub fn parse_dofs(s: &str) -> Result<[bool; 3], SupportError> {
         return Err(SupportError::BadDofs(s.to_string()));
     }
     for ch in s.chars() {
-        match ch {
-            'x' | 'X' => f[0] = true,
-            'y' | 'Y' => f[1] = true,
-            'z' | 'Z' => f[2] = true,
+        let axis = match ch {
+            'x' | 'X' => 0,
+            'y' | 'Y' => 1,
+            'z' | 'Z' => 2,
             _ => return Err(SupportError::BadDofs(s.to_string())),
+        };
+        if f[axis] {
+            return Err(SupportError::BadDofs(s.to_string()));
         }
+        f[axis] = true;
     }
     Ok(f)
 }

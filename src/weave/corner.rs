@@ -21,7 +21,7 @@
 //! x-z plane, so that mirror-image SMAs are mirror images about the x-z plane.
 
 use super::calibration::{woven_square, Calibration};
-use super::error::{at_least_one, non_negative, WeaveError};
+use super::error::{at_least_one, non_negative, side, WeaveError};
 use super::face::{Axis, Diagonals, Face, FaceEdge, FaceSpec, SideHinges};
 use super::grid::GridBuilder;
 use super::ribbon::RibbonSpec;
@@ -78,8 +78,10 @@ impl Default for CornerSpec {
 impl CornerSpec {
     /// Checks every parameter; errors name the parameter and the reason.
     pub fn validate(&self) -> Result<(), WeaveError> {
-        at_least_one("ribbons_per_group", self.ribbons_per_group)?;
+        side("ribbons_per_group", self.ribbons_per_group)?;
         at_least_one("refinement", self.refinement)?;
+        let n = self.ribbons_per_group as f64;
+        super::size::check_size(3.0 * n * n, self.refinement)?;
         self.ribbon.validate()?;
         self.calibration.validate()?;
         non_negative("extra_mass", self.extra_mass)?;

@@ -36,7 +36,7 @@
 //! stiff bottom face only). Tray: the interior of `top`. Holes: every grid corner of the four
 //! side faces. Apex: the centre of `top`.
 
-use super::error::{at_least_one, non_negative, WeaveError};
+use super::error::{at_least_one, non_negative, side, WeaveError};
 use super::face::{Axis, FaceSpec};
 use super::shared::{
     actuation_kit_mass, even, grid_corner_nodes, interior_nodes, lump_ribbon_ends, spread_mass,
@@ -90,11 +90,14 @@ fn axis_index(a: Axis) -> usize {
 impl CubeSpec {
     /// Checks every parameter; errors name the parameter and the reason.
     pub fn validate(&self) -> Result<(), WeaveError> {
-        at_least_one("squares", self.squares)?;
+        side("squares", self.squares)?;
+        at_least_one("weave.refinement", self.weave.refinement)?;
+        let s = self.squares as f64;
+        super::size::check_size(6.0 * s * s, self.weave.refinement)?;
         even("squares", self.squares, "must be even (mirror symmetry of the diagonal pattern)")?;
         self.weave.validate()?;
         non_negative("extra_mass", self.extra_mass)?;
-        if 2 * self.feet_inset >= self.squares {
+        if self.feet_inset.saturating_mul(2) >= self.squares {
             return Err(WeaveError::InvalidCount {
                 name: "feet_inset",
                 value: self.feet_inset,

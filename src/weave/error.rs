@@ -119,6 +119,24 @@ pub enum WeaveError {
         /// 3 x nodes.
         expected: usize,
     },
+    /// A model above the size limit ([`super::size::MAX_NODES`]), with its estimate.
+    #[error(
+        "refinement {refinement} of {} grid squares gives about {} nodes ({} DOF, about {} of \
+         memory and {} per run): above the limit of {limit} nodes; lower the refinement or the \
+         dimensions",
+        crate::check::short(*.squares), human(.estimate.nodes), human(3.0 * .estimate.nodes),
+        bytes(.estimate.bytes), duration(.estimate.seconds)
+    )]
+    TooLarge {
+        /// Grid squares of the robot's surface.
+        squares: f64,
+        /// Refinement `m`.
+        refinement: usize,
+        /// The estimate.
+        estimate: super::size::SizeEstimate,
+        /// The node limit.
+        limit: usize,
+    },
     /// A degenerate element in a generated mesh (a bug if it ever happens).
     #[error("generated mesh is degenerate: {0}")]
     Element(#[from] ElementError),
@@ -152,5 +170,44 @@ pub(crate) fn at_least_one(name: &'static str, value: usize) -> Result<(), Weave
         Err(WeaveError::InvalidCount { name, value, reason: "must be at least 1" })
     } else {
         Ok(())
+    }
+}
+
+/// A large count in three significant digits (`4.69e4`, `1200`).
+fn human(x: f64) -> String {
+    if x < 1e4 {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
+fn bytes(b: f64) -> String {
+    match b {
+        b if b < 1e9 => format!("{:.0} MB", b / 1e6),
+        b if b < 1e12 => format!("{:.1} GB", b / 1e9),
+        b => format!("{:.1e} GB", b / 1e9),
+    }
+}
+
+fn duration(s: f64) -> String {
+    match s {
+        s if s < 120.0 => format!("{s:.0} s"),
+        s if s < 7200.0 => format!("{:.0} min", s / 60.0),
+        s if s < 3.0e6 => format!("{:.0} h", s / 3600.0),
+        s => format!("{:.1e} h", s / 3600.0),
+    }
+}
+
+/// `Ok` when `1 <= value <= MAX_SIDE` grid squares (a side of a face, a body or a leg).
+pub(crate) fn side(name: &'static str, value: usize) -> Result<(), WeaveError> {
+    if (1..=super::size::MAX_SIDE).contains(&value) {
+        Ok(())
+    } else {
+        Err(WeaveError::InvalidCount {
+            name,
+            value,
+            reason: "must be between 1 and 40 grid squares (size limits: docs/problem-format.md)",
+        })
     }
 }

@@ -53,7 +53,7 @@
 //! `holes` (grid corners of skirts and legs, feet excluded), `leg_<leg>` (nodes of each leg),
 //! `face_<name>`.
 
-use super::error::{at_least_one, non_negative, WeaveError};
+use super::error::{at_least_one, non_negative, side, WeaveError};
 use super::face::{Axis, Face, FaceSpec};
 use super::shared::{
     actuation_kit_mass, even, grid_corner_nodes, interior_nodes, spread_mass, WeaveSpec,
@@ -170,16 +170,18 @@ impl LeggedSpec {
     /// Checks every parameter; errors name the parameter and the reason.
     pub fn validate(&self) -> Result<(), WeaveError> {
         let [a, b] = self.body;
-        at_least_one("body[0]", a)?;
-        at_least_one("body[1]", b)?;
+        side("body[0]", a)?;
+        side("body[1]", b)?;
         even("body[0]", a, "must be even (the apex is the centre node of the top)")?;
         even("body[1]", b, "must be even (mirror symmetry of the diagonal pattern)")?;
         if let Some(h) = self.body_height {
-            at_least_one("body_height", h)?;
+            side("body_height", h)?;
         }
-        at_least_one("leg_length", self.leg_length)?;
-        at_least_one("leg_width", self.leg_width)?;
-        if 2 * self.leg_width >= a.min(b) {
+        side("leg_length", self.leg_length)?;
+        side("leg_width", self.leg_width)?;
+        at_least_one("weave.refinement", self.weave.refinement)?;
+        super::size::check_size(self.squares_bound(), self.weave.refinement)?;
+        if self.leg_width.saturating_mul(2) >= a.min(b) {
             return Err(WeaveError::InvalidCount {
                 name: "leg_width",
                 value: self.leg_width,
@@ -187,7 +189,9 @@ impl LeggedSpec {
             });
         }
         at_least_one("tray_squares", self.tray_squares)?;
-        if 2 * self.tray_squares > a.min(b) || self.tray_squares > self.body_height.unwrap_or(1) {
+        if self.tray_squares.saturating_mul(2) > a.min(b)
+            || self.tray_squares > self.body_height.unwrap_or(1)
+        {
             return Err(WeaveError::InvalidCount {
                 name: "tray_squares",
                 value: self.tray_squares,
@@ -196,6 +200,17 @@ impl LeggedSpec {
         }
         self.weave.validate()?;
         non_negative("extra_mass", self.extra_mass)
+    }
+
+    /// An upper bound of [`Self::squares`] over every leg layout, in floating point (no
+    /// overflow on absurd dimensions): top, skirts of the highest default, and two ends of
+    /// the larger of a closed pair of corner legs and a closed wide leg.
+    fn squares_bound(&self) -> f64 {
+        let [a, b] = self.body.map(|v| v as f64);
+        let (w, hl) = (self.leg_width as f64, self.leg_length as f64);
+        let hb = self.body_height.map_or(3.0, |h| h as f64);
+        let end = (8.0 * w * hl).max((2.0 * b + 2.0 * w) * hl);
+        a * b + 2.0 * (a + b) * hb + 2.0 * end
     }
 
     /// The skirt height `h_b` in use for `layout`, grid squares.

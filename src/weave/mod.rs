@@ -19,6 +19,7 @@ mod legged;
 mod placement;
 mod ribbon;
 mod shared;
+pub mod size;
 mod strip;
 mod summary;
 mod woven;

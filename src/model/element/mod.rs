@@ -8,7 +8,7 @@ mod hinge;
 
 pub use active_bar::{ActiveBar, ActuatorState};
 pub use bar::{axial_spring, Bar, BarKind};
-pub use coil_spring::CoilSpring;
+pub use coil_spring::{CoilSpring, SpringError, MIN_SPRING_INDEX};
 pub use hinge::{fold_angle, fold_angle_derivatives, FoldAngle, Hinge, HingeKind};
 
 use nalgebra::{SMatrix, SVector};

@@ -15,7 +15,7 @@ fn bad_corner_specs_name_the_parameter() {
     let ribbon = RibbonSpec::default;
     assert_eq!(
         corner_error(CornerSpec { ribbons_per_group: 0, ..d() }),
-        "ribbons_per_group = 0 is invalid: must be at least 1"
+        "ribbons_per_group = 0 is invalid: must be between 1 and 40 grid squares (size limits: docs/problem-format.md)"
     );
     assert_eq!(
         corner_error(CornerSpec { ribbon: RibbonSpec { width: -0.013, ..ribbon() }, ..d() }),
@@ -87,7 +87,9 @@ fn bad_corner_specs_name_the_parameter() {
     );
     assert_eq!(
         corner_error(CornerSpec { refinement: 100_000, ..d() }),
-        "refinement = 100000 is invalid: makes a face of more than 4,000,000 sub-squares"
+        "refinement 100000 of 75 grid squares gives about 7.50e11 nodes (2.25e12 DOF, about \
+         1.3e7 GB of memory and 2.6e8 h per run): above the limit of 20000 nodes; lower the \
+         refinement or the dimensions"
     );
     let e = build_strip(&StripSpec { squares: 0, ..Default::default() }).unwrap_err();
     assert_eq!(e.to_string(), "squares = 0 is invalid: must be at least 1");
