@@ -64,7 +64,7 @@ pub enum IoError {
         len: usize,
     },
     /// A value that must be finite is NaN or infinite.
-    #[error("{array}[{entry}]: value {value} is not finite")]
+    #[error("{array}[{entry}]: value {} is not finite", crate::check::short(*.value))]
     NonFinite {
         /// Which array holds the value.
         array: String,

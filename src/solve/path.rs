@@ -287,3 +287,32 @@ fn check_balance(model: &Model, reactions: &[f64], tolerance: f64) -> Result<(),
         Err(SolveError::Unbalanced { imbalance, tolerance })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn reactions_must_balance_the_loads() {
+        let mut m = Model::with_nodes(vec![Vector3::zeros(), Vector3::x()]);
+        m.add_force(1, Vector3::new(0.0, 0.0, -40.0));
+        // reactions as reported (internal minus external force at the fixed DOFs): +40 N
+        // under a 40 N load pointing down
+        let mut r = vec![0.0; 6];
+        r[2] = 40.0;
+        assert!(check_balance(&m, &r, 0.0).is_ok());
+        r[2] = 47.7; // the k = 1e16 truss of issue 9 reported 47.7 N for 40 N
+        match check_balance(&m, &r, 1e-9) {
+            Err(SolveError::Unbalanced { imbalance, tolerance }) => {
+                assert_eq!(imbalance[0], 0.0);
+                assert!((imbalance[2] - 7.7).abs() < 1e-12, "{imbalance:?}");
+                assert!((tolerance - (40.0 * LOAD_ACCURACY + 1e-9)).abs() < 1e-15);
+            }
+            other => panic!("expected Unbalanced, got {other:?}"),
+        }
+        // within LOAD_ACCURACY of the load passes
+        r[2] = 40.0 + 0.5 * LOAD_ACCURACY * 40.0;
+        assert!(check_balance(&m, &r, 0.0).is_ok());
+    }
+}

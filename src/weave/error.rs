@@ -12,7 +12,7 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum WeaveError {
     /// A real-valued parameter that is NaN, infinite or out of its range.
-    #[error("{name} = {value} is invalid: {reason}")]
+    #[error("{name} = {} is invalid: {reason}", crate::check::short(*.value))]
     InvalidParameter {
         /// Parameter path, e.g. `ribbon.width`.
         name: &'static str,
@@ -33,8 +33,9 @@ pub enum WeaveError {
     },
     /// A weave shear factor below [`MIN_WEAVE_SHEAR_FACTOR`](super::MIN_WEAVE_SHEAR_FACTOR).
     #[error(
-        "calibration.weave_shear_factor = {value} is below the floor {floor}: with almost no \
-         shear stiffness the grid squares shear into rhombi and the corner flattens"
+        "calibration.weave_shear_factor = {} is below the floor {floor}: with almost no \
+         shear stiffness the grid squares shear into rhombi and the corner flattens",
+        crate::check::short(*.value)
     )]
     ShearFactorBelowFloor {
         /// The rejected factor.
@@ -44,7 +45,8 @@ pub enum WeaveError {
     },
     /// A ribbon too short to cover the faces it is woven into.
     #[error(
-        "ribbon.length = {length} m is too short: each ribbon covers two faces, {needed} m in all"
+        "ribbon.length = {} m is too short: each ribbon covers two faces, {} m in all",
+        crate::check::short(*.length), crate::check::short(*.needed)
     )]
     RibbonTooShort {
         /// The ribbon length, m.
