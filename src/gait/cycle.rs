@@ -6,7 +6,7 @@
 //! between the relaxed shapes before and after the cycle.
 
 use super::motion::{FootFrame, PlanarMotion};
-use super::supports::{ground_supports, minimum_slip, Foot};
+use super::supports::{ground_supports, minimum_slip, Foot, Slip};
 use crate::model::{ActuatorState, Model};
 use crate::solve::{solve_static, Equilibrium, NewtonSettings, SolveError, StaticProblem};
 use serde::{Deserialize, Serialize};
@@ -96,9 +96,16 @@ pub struct CycleResult {
     /// Largest |reaction| of the gauge components that remove the spin about the vertical
     /// (should be round-off: the closure exerts no force), N.
     pub gauge_reaction: f64,
+    /// Minimum-slip placement of the actuated and of the relaxed state.
+    pub slips: [Slip; 2],
 }
 
-fn resolve(half: &'static str, names: &[String], feet: &[Foot]) -> Result<Vec<usize>, GaitError> {
+/// Indices into `feet` of the feet named in `names` (a rule's `half`).
+pub(crate) fn resolve(
+    half: &'static str,
+    names: &[String],
+    feet: &[Foot],
+) -> Result<Vec<usize>, GaitError> {
     names
         .iter()
         .map(|n| {
@@ -125,7 +132,7 @@ fn half_cycle(
     feet: &[Foot],
     stick: &[usize],
     settings: &GaitSettings,
-) -> Result<(Equilibrium, f64), GaitError> {
+) -> Result<(Equilibrium, f64, Slip), GaitError> {
     let (supports, gauge) = ground_supports(x0, feet, stick);
     let problem = StaticProblem {
         model: target,
@@ -140,8 +147,8 @@ fn half_cycle(
     let mut eq =
         solve_static(&problem, &newton).map_err(|source| GaitError::Solve { half, source })?;
     let gauge_reaction = gauge.map_or(0.0, |(f, axis)| eq.reactions[3 * feet[f].node + axis].abs());
-    minimum_slip(x0, &mut eq.positions, feet, stick);
-    Ok((eq, gauge_reaction))
+    let slip = minimum_slip(x0, &mut eq.positions, feet, stick);
+    Ok((eq, gauge_reaction, slip))
 }
 
 /// The relaxed equilibrium of the cold, loaded `model` standing on frictionless ground,
@@ -151,13 +158,13 @@ pub fn relax_on_ground(
     x0: &[f64],
     feet: &[Foot],
     settings: &NewtonSettings,
-) -> Result<Equilibrium, SolveError> {
+) -> Result<(Equilibrium, Slip), SolveError> {
     let (supports, _) = ground_supports(x0, feet, &[]);
     let mut problem = StaticProblem::loads_from_zero(model, &supports);
     problem.x0 = x0.to_vec();
     let mut eq = solve_static(&problem, settings)?;
-    minimum_slip(x0, &mut eq.positions, feet, &[]);
-    Ok(eq)
+    let slip = minimum_slip(x0, &mut eq.positions, feet, &[]);
+    Ok((eq, slip))
 }
 
 /// Runs one cycle from the relaxed equilibrium `x_relaxed` of the cold, loaded `model`,
@@ -181,14 +188,16 @@ pub fn actuation_cycle(
             .ok_or(GaitError::UnknownActuator { index: a, count })?
             .set_state(ActuatorState::Hot);
     }
-    let (actuated, g1) = half_cycle("heating", &hot, model, x_relaxed, feet, &stick_hot, settings)?;
-    let (relaxed, g2) =
+    let (actuated, g1, s1) =
+        half_cycle("heating", &hot, model, x_relaxed, feet, &stick_hot, settings)?;
+    let (relaxed, g2, s2) =
         half_cycle("cooling", model, &hot, &actuated.positions, feet, &stick_cold, settings)?;
     Ok(CycleResult {
         motion: PlanarMotion::between(frame, x_relaxed, &relaxed.positions),
         heating_foot_motion: foot_motion(feet, x_relaxed, &actuated.positions),
         cooling_foot_motion: foot_motion(feet, &actuated.positions, &relaxed.positions),
         gauge_reaction: g1.max(g2),
+        slips: [s1, s2],
         actuated,
         relaxed,
     })

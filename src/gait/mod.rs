@@ -9,4 +9,4 @@ pub use cycle::{
     actuation_cycle, relax_on_ground, CycleResult, GaitError, GaitSettings, StickSlipRule,
 };
 pub use motion::{FootFrame, PlanarMotion};
-pub use supports::{ground_supports, minimum_slip, Foot};
+pub use supports::{ground_supports, minimum_slip, Foot, Slip};

@@ -79,10 +79,28 @@ pub fn ground_supports(
     (s, gauge)
 }
 
+/// The rigid in-plane motion that minimum slip applied: `p <- R(angle) (p - pivot_after) +
+/// pivot_before` on the (x, y) of every node. Kept so that sensitivities can undo and
+/// differentiate it (`crate::sensitivity`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Slip {
+    /// Rotation about the vertical, rad (counterclockwise).
+    pub angle: f64,
+    /// Pivot in the solved configuration (the sticking foot, or the sliding feet's centre).
+    pub pivot_after: [f64; 2],
+    /// Where the pivot goes (the same foot, or the centre, before the phase).
+    pub pivot_before: [f64; 2],
+}
+
+impl Slip {
+    /// No motion (more than one sticking foot).
+    pub const NONE: Slip = Slip { angle: 0.0, pivot_after: [0.0; 2], pivot_before: [0.0; 2] };
+}
+
 /// Moves `after` rigidly in the ground plane so that the feet not in `stick` slide least from
 /// `before` (see the module notes). With one sticking foot the motion is a rotation about the
 /// vertical through it; with none, a rotation and a translation; with more, nothing.
-pub fn minimum_slip(before: &[f64], after: &mut [f64], feet: &[Foot], stick: &[usize]) {
+pub fn minimum_slip(before: &[f64], after: &mut [f64], feet: &[Foot], stick: &[usize]) -> Slip {
     let xy = |x: &[f64], n: usize| Vector2::new(x[3 * n], x[3 * n + 1]);
     let sliding: Vec<usize> =
         (0..feet.len()).filter(|i| !stick.contains(i)).map(|i| feet[i].node).collect();
@@ -94,7 +112,7 @@ pub fn minimum_slip(before: &[f64], after: &mut [f64], feet: &[Foot], stick: &[u
             let cb: Vector2<f64> = sliding.iter().map(|&f| xy(before, f)).sum::<Vector2<f64>>() / n;
             (ca, cb)
         }
-        _ => return,
+        _ => return Slip::NONE,
     };
     let (mut sin, mut cos) = (0.0, 0.0);
     for &f in &sliding {
@@ -103,10 +121,16 @@ pub fn minimum_slip(before: &[f64], after: &mut [f64], feet: &[Foot], stick: &[u
         sin += a.x * b.y - a.y * b.x;
         cos += a.dot(&b);
     }
-    let rot = Rotation2::new(sin.atan2(cos));
+    let angle = sin.atan2(cos);
+    let rot = Rotation2::new(angle);
     for p in after.chunks_exact_mut(3) {
         let q = rot * (Vector2::new(p[0], p[1]) - pivot_after) + pivot_before;
         p[0] = q.x;
         p[1] = q.y;
+    }
+    Slip {
+        angle,
+        pivot_after: [pivot_after.x, pivot_after.y],
+        pivot_before: [pivot_before.x, pivot_before.y],
     }
 }

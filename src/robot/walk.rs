@@ -98,6 +98,8 @@ impl GaitSpec {
 pub struct Walk {
     /// Relaxed equilibrium under load before the first cycle.
     pub loaded: Equilibrium,
+    /// Its minimum-slip placement.
+    pub loaded_slip: crate::gait::Slip,
     /// Every cycle.
     pub cycles: Vec<CycleResult>,
 }
@@ -139,8 +141,9 @@ pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<W
     gait.validate().map_err(RobotError::OutOfRange)?;
     let heated =
         gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;
-    let loaded = relax_on_ground(&robot.model, &robot.rest.positions, &robot.feet, newton)
-        .map_err(|source| RobotError::Solve { stage: "relaxed shape under load", source })?;
+    let (loaded, loaded_slip) =
+        relax_on_ground(&robot.model, &robot.rest.positions, &robot.feet, newton)
+            .map_err(|source| RobotError::Solve { stage: "relaxed shape under load", source })?;
     let rule = StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() };
     let settings =
         GaitSettings { newton: newton.clone(), actuation_increments: gait.actuation_increments };
@@ -158,5 +161,5 @@ pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<W
         )?;
         cycles.push(c);
     }
-    Ok(Walk { loaded, cycles })
+    Ok(Walk { loaded, loaded_slip, cycles })
 }

@@ -1,0 +1,201 @@
+//! Design parameters: a named, bounded scalar that changes a robot's model, how a value is
+//! applied, and the direction in which it moves the model's element parameters and loads.
+//!
+//! Parameters act on the assembled robot (the rest shape is not form-found again): the SMA
+//! springs and the payload enter only the loaded and gait states, never the rest shape,
+//! since the cold SMAs are installed stress-free at their hole distance.
+//!
+//! **Coupled coils.** A closed-coil spring's coils touch at its free length, so its free
+//! length `L` and coil count `n` move together. We use `n = n0 L / L0`, proportional to the
+//! free length from the problem file's spring (`n0`, `L0`), so the file's spring is
+//! reproduced exactly at its own free length; for the paper's coil this is the closed-coil
+//! rule `n = L / d'` with `d' = 19 mm / 37 = 0.514 mm` (the wire is 0.51 mm: a quarter coil
+//! of ends). The rate `K = G d^4 / (8 n D^3)` then falls as `1 / L`: `dK/dL = -K / L`.
+
+use super::SensitivityError;
+use crate::model::{ActuatorState, CoilSpring, Model};
+use crate::robot::Robot;
+use serde::Serialize;
+
+/// What a parameter is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParameterKind {
+    /// Free length of the springs of actuator spec `spec` (both mirror images), m.
+    FreeLength {
+        /// Index of the `[[actuators]]` entry.
+        spec: usize,
+        /// Coil count proportional to the free length (module notes) or fixed.
+        coupled_coils: bool,
+    },
+    /// Installed (cold stress-free) length of actuator spec `spec`, m; pre-stretch is
+    /// installed / free length.
+    InstalledLength {
+        /// Index of the `[[actuators]]` entry.
+        spec: usize,
+    },
+    /// Payload on the tray, multiple of the self-weight.
+    Payload,
+}
+
+/// A named design parameter with its reference spring (for coupled coils).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Parameter {
+    /// Name in reports, e.g. `free_length[0]`, `payload`.
+    pub name: String,
+    /// What it is.
+    pub kind: ParameterKind,
+    /// The spring the coupled-coil rule is relative to (the robot's at creation).
+    #[serde(skip)]
+    reference: Option<CoilSpring>,
+}
+
+/// How one parameter moves a model: derivatives of the actuators' stress-free lengths and
+/// rates and of the external forces.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ModelDirection {
+    /// `d L0_a / dp` per actuator.
+    pub actuator_rest: Vec<f64>,
+    /// `d K_a / dp` per actuator, N/m per unit of `p`.
+    pub actuator_rate: Vec<f64>,
+    /// `d f / dp` per DOF, N per unit of `p`.
+    pub forces: Vec<f64>,
+}
+
+fn spec_actuators(robot: &Robot, spec: usize) -> impl Iterator<Item = usize> + '_ {
+    robot.actuators.iter().enumerate().filter(move |(_, a)| a.spec == spec).map(|(i, _)| i)
+}
+
+impl Parameter {
+    /// The parameter `kind` of `robot`, named by kind and spec.
+    pub fn new(robot: &Robot, kind: ParameterKind) -> Result<Self, SensitivityError> {
+        let (name, reference) = match kind {
+            ParameterKind::FreeLength { spec, .. } | ParameterKind::InstalledLength { spec } => {
+                let first = spec_actuators(robot, spec).next().ok_or_else(|| {
+                    SensitivityError::Parameter {
+                        name: format!("actuators[{spec}]"),
+                        reason: format!(
+                            "the robot has {} actuator specs",
+                            robot.actuators.iter().map(|a| a.spec + 1).max().unwrap_or(0)
+                        ),
+                    }
+                })?;
+                let prefix = match kind {
+                    ParameterKind::FreeLength { .. } => "free_length",
+                    _ => "installed_length",
+                };
+                (format!("{prefix}[{spec}]"), Some(robot.model.actuators[first].spring))
+            }
+            ParameterKind::Payload => ("payload".to_string(), None),
+        };
+        Ok(Self { name, kind, reference })
+    }
+
+    /// Every continuous parameter of the robot: per actuator spec, free length (coils
+    /// coupled) and installed length; the payload.
+    pub fn all(robot: &Robot) -> Vec<Self> {
+        let specs = robot.actuators.iter().map(|a| a.spec + 1).max().unwrap_or(0);
+        let mut out = Vec::new();
+        for spec in 0..specs {
+            for kind in [
+                ParameterKind::FreeLength { spec, coupled_coils: true },
+                ParameterKind::InstalledLength { spec },
+            ] {
+                out.extend(Self::new(robot, kind));
+            }
+        }
+        out.extend(Self::new(robot, ParameterKind::Payload));
+        out
+    }
+
+    /// Smallest admissible value: 0 for the payload, and for a free or installed length
+    /// the smallest positive number (the spring checks say more).
+    pub fn lower_bound(&self) -> f64 {
+        match self.kind {
+            ParameterKind::Payload => 0.0,
+            _ => f64::MIN_POSITIVE,
+        }
+    }
+
+    /// Current value in `robot`.
+    pub fn value(&self, robot: &Robot) -> f64 {
+        let first = |spec| spec_actuators(robot, spec).next().map(|i| &robot.model.actuators[i]);
+        match self.kind {
+            ParameterKind::FreeLength { spec, .. } => {
+                first(spec).map_or(f64::NAN, |a| a.spring.free_length)
+            }
+            ParameterKind::InstalledLength { spec } => {
+                first(spec).map_or(f64::NAN, |a| a.installed_length)
+            }
+            ParameterKind::Payload => robot.loads.payload_multiple,
+        }
+    }
+
+    /// `robot` with this parameter set to `value` (rest shape kept).
+    pub fn apply(&self, robot: &Robot, value: f64) -> Result<Robot, SensitivityError> {
+        let mut r = robot.clone();
+        match self.kind {
+            ParameterKind::FreeLength { spec, coupled_coils } => {
+                let reference = self.reference.unwrap_or_else(CoilSpring::paper);
+                for i in spec_actuators(robot, spec) {
+                    let a = &mut r.model.actuators[i];
+                    a.spring.free_length = value;
+                    if coupled_coils {
+                        a.spring.active_coils =
+                            reference.active_coils * value / reference.free_length;
+                    }
+                    a.set_state(a.state);
+                }
+            }
+            ParameterKind::InstalledLength { spec } => {
+                for i in spec_actuators(robot, spec) {
+                    let a = &mut r.model.actuators[i];
+                    a.installed_length = value;
+                    a.set_state(a.state);
+                }
+            }
+            ParameterKind::Payload => r = robot.with_payload(value)?,
+        }
+        Ok(r)
+    }
+
+    /// How the parameter moves `model` (a state of `robot`: same actuators, each hot or
+    /// cold) per unit of the parameter.
+    pub fn direction(&self, robot: &Robot, model: &Model) -> ModelDirection {
+        let na = model.actuators.len();
+        let mut d = ModelDirection {
+            actuator_rest: vec![0.0; na],
+            actuator_rate: vec![0.0; na],
+            forces: vec![0.0; model.dof_count()],
+        };
+        match self.kind {
+            ParameterKind::FreeLength { spec, coupled_coils } => {
+                for i in spec_actuators(robot, spec) {
+                    let a = &model.actuators[i];
+                    if a.state == ActuatorState::Hot {
+                        d.actuator_rest[i] = 1.0;
+                    }
+                    if coupled_coils {
+                        d.actuator_rate[i] = -a.rate() / a.spring.free_length;
+                    }
+                }
+            }
+            ParameterKind::InstalledLength { spec } => {
+                for i in spec_actuators(robot, spec) {
+                    if model.actuators[i].state == ActuatorState::Cold {
+                        d.actuator_rest[i] = 1.0;
+                    }
+                }
+            }
+            ParameterKind::Payload => {
+                if let Ok(tray) = robot.weave.set("tray") {
+                    let per_node = robot.loads.self_weight / tray.len() as f64;
+                    for &t in tray {
+                        d.forces[3 * t + 2] -= per_node;
+                    }
+                }
+            }
+        }
+        d
+    }
+}

@@ -1,0 +1,149 @@
+//! Functionals of a cycle's planar motion and their exact gradients with respect to the
+//! configurations `y` (start of the cycle) and `r` (end), as `crate::gait::PlanarMotion`
+//! defines them: `d = c(r) - c(y)` with `c` the centre of all feet, `h0 = unit(v(y))`,
+//! `h1 = unit(v(r))` with `v` from the mean of the back feet to the mean of the front feet.
+//!
+//! ```text
+//! step   = d . h0                         L1     = |d|
+//! theta1 = atan2(h0 x d, h0 . d)          theta2 = -atan2(h0 x h1, h0 . h1)
+//! ```
+//!
+//! Each is written through its partials in `d`, `h0`, `h1`, chained with
+//! `dh/dv = (I - h h^T) / |v|`.
+
+use crate::gait::{FootFrame, PlanarMotion};
+use nalgebra::{Matrix2, Vector2};
+use serde::Serialize;
+
+/// A scalar read out of a cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Functional {
+    /// Step along the initial centreline, m.
+    Step,
+    /// Translation of the feet centre, m.
+    L1,
+    /// Direction of the translation from the centreline, rad.
+    Theta1,
+    /// Clockwise rotation of the centreline, rad.
+    Theta2,
+}
+
+impl Functional {
+    /// All of them.
+    pub const ALL: [Functional; 4] =
+        [Functional::Step, Functional::L1, Functional::Theta1, Functional::Theta2];
+
+    /// Name in reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Functional::Step => "step",
+            Functional::L1 => "l1",
+            Functional::Theta1 => "theta1",
+            Functional::Theta2 => "theta2",
+        }
+    }
+
+    /// Value of the functional in a planar motion.
+    pub fn of(&self, m: &PlanarMotion) -> f64 {
+        match self {
+            Functional::Step => m.step,
+            Functional::L1 => m.l1,
+            Functional::Theta1 => m.theta1,
+            Functional::Theta2 => m.theta2,
+        }
+    }
+
+    /// Gradients `(dJ/dy, dJ/dr)` (full DOF vectors) of the functional of the motion from
+    /// `y` to `r`.
+    pub fn gradient(&self, frame: &FootFrame, y: &[f64], r: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
+        // d cross(a, b) / d a = (b_y, -b_x); / d b = (-a_y, a_x)
+        let d_first = |b: Vector2<f64>| Vector2::new(b.y, -b.x);
+        let d_second = |a: Vector2<f64>| Vector2::new(-a.y, a.x);
+        let d = frame.centre(r) - frame.centre(y);
+        let (h0, h1) = (frame.heading(y), frame.heading(r));
+        let zero = Vector2::zeros();
+        // partials in d, h0, h1
+        let (gd, gh0, gh1) = match self {
+            Functional::Step => (h0, d, zero),
+            Functional::L1 => (d / d.norm().max(f64::MIN_POSITIVE), zero, zero),
+            Functional::Theta1 => {
+                let (a, b) = (cross(h0, d), h0.dot(&d));
+                let q = (a * a + b * b).max(f64::MIN_POSITIVE);
+                ((b * d_second(h0) - a * h0) / q, (b * d_first(d) - a * d) / q, zero)
+            }
+            Functional::Theta2 => {
+                let (a, b) = (cross(h0, h1), h0.dot(&h1));
+                let q = (a * a + b * b).max(f64::MIN_POSITIVE);
+                (zero, -(b * d_first(h1) - a * h1) / q, -(b * d_second(h0) - a * h0) / q)
+            }
+        };
+        let (mut gy, mut gr) = (vec![0.0; y.len()], vec![0.0; r.len()]);
+        let all = frame.front.len() + frame.back.len();
+        let add = |g: &mut [f64], n: usize, v: Vector2<f64>| {
+            g[3 * n] += v.x;
+            g[3 * n + 1] += v.y;
+        };
+        for &n in frame.front.iter().chain(&frame.back) {
+            add(&mut gy, n, -gd / all as f64);
+            add(&mut gr, n, gd / all as f64);
+        }
+        for (g, x, gh) in [(&mut gy, y, gh0), (&mut gr, r, gh1)] {
+            let v = heading_vector(frame, x);
+            let h = v / v.norm();
+            let gv = (Matrix2::identity() - h * h.transpose()) * gh / v.norm();
+            for &n in &frame.front {
+                add(g, n, gv / frame.front.len() as f64);
+            }
+            for &n in &frame.back {
+                add(g, n, -gv / frame.back.len() as f64);
+            }
+        }
+        (gy, gr)
+    }
+}
+
+fn heading_vector(frame: &FootFrame, x: &[f64]) -> Vector2<f64> {
+    let mean = |nodes: &[usize]| -> Vector2<f64> {
+        nodes.iter().map(|&n| Vector2::new(x[3 * n], x[3 * n + 1])).sum::<Vector2<f64>>()
+            / nodes.len().max(1) as f64
+    };
+    mean(&frame.front) - mean(&frame.back)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Every functional's gradient against central differences of `PlanarMotion::between`
+    /// on random foot triangles moved by a random planar motion.
+    #[test]
+    fn gradients_match_central_differences() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let frame = FootFrame { front: vec![0], back: vec![1, 2] };
+        for _ in 0..20 {
+            let mut y: Vec<f64> = (0..9).map(|_| rng.gen_range(-0.05..0.05)).collect();
+            y[0] += 0.1; // front ahead of the back feet
+            let r: Vec<f64> = y.iter().map(|v| v + rng.gen_range(-2e-3..2e-3)).collect();
+            let (dy, dr): (Vec<f64>, Vec<f64>) = (
+                (0..9).map(|_| rng.gen_range(-1.0..1.0)).collect(),
+                (0..9).map(|_| rng.gen_range(-1.0..1.0)).collect(),
+            );
+            for f in Functional::ALL {
+                let (gy, gr) = f.gradient(&frame, &y, &r);
+                let at = |t: f64| {
+                    let yt: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a + t * b).collect();
+                    let rt: Vec<f64> = r.iter().zip(&dr).map(|(a, b)| a + t * b).collect();
+                    f.of(&PlanarMotion::between(&frame, &yt, &rt))
+                };
+                let h = 1e-7;
+                let fd = (at(h) - at(-h)) / (2.0 * h);
+                let adj: f64 =
+                    gy.iter().zip(&dy).chain(gr.iter().zip(&dr)).map(|(a, b)| a * b).sum();
+                assert!((fd - adj).abs() <= 1e-6 * fd.abs().max(1e-3), "{f:?}: {adj} vs {fd}");
+            }
+        }
+    }
+}

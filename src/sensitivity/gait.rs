@@ -1,0 +1,172 @@
+//! The reverse sweep over a walk: exact gradients of the last cycle's planar motion (step,
+//! L1, theta1, theta2) with respect to design parameters.
+//!
+//! States, in order: the loaded shape (no foot sticking), then per cycle heating (the
+//! `heating` feet stick) and cooling (the `cooling` feet stick). State `s` solves
+//! `R_s(u_s) = 0` with its prescribed DOFs (feet) at the values of the placed state
+//! before it, `b = x_{s-1}` (the rest shape for the first), and is placed by minimum slip,
+//! `x_s = M(u_s, b)`. For `J(y, r)` of the last cycle (`y` its start, `r` its end) the
+//! sweep runs from the last state back to the first:
+//!
+//! ```text
+//! (ubar, bbar) = M^T xbar_s             (crate::sensitivity::slip)
+//! K_ff lambda = ubar_f                  (exact tangent at u_s)
+//! dJ/dp -= lambda . dR_s/dp             (crate::sensitivity::residual)
+//! bbar_c += ubar_c - (K lambda)_c,      xbar_{s-1} += bbar
+//! ```
+
+use super::design::Parameter;
+use super::functional::Functional;
+use super::linearization::Linearization;
+use super::residual::residual_derivative;
+use super::slip::{placement_transpose, unplace};
+use super::SensitivityError;
+use crate::gait::cycle::resolve;
+use crate::gait::{ground_supports, Slip};
+use crate::model::{ActuatorState, Model};
+use crate::robot::{walk, GaitSpec, Robot, Walk};
+use crate::solve::NewtonSettings;
+use serde::Serialize;
+
+/// Gradients of functionals of the last cycle with respect to parameters.
+#[derive(Debug, Clone, Serialize)]
+pub struct GaitGradient {
+    /// Parameter names, in column order.
+    pub parameters: Vec<String>,
+    /// Parameter values at which the gradient is taken.
+    pub values: Vec<f64>,
+    /// Functionals, in row order.
+    pub functionals: Vec<Functional>,
+    /// Functional values.
+    pub functional_values: Vec<f64>,
+    /// `gradient[f][p] = dJ_f / dp_p`.
+    pub gradient: Vec<Vec<f64>>,
+}
+
+/// One converged state of the chain.
+struct State {
+    name: String,
+    model: Model,
+    stick: Vec<usize>,
+    slip: Slip,
+    /// Solved (before placement) configuration.
+    solved: Vec<f64>,
+    fixed: Vec<bool>,
+}
+
+fn states(robot: &Robot, gait: &GaitSpec, w: &Walk) -> Result<Vec<State>, SensitivityError> {
+    let hot_heated = gait.heated_actuators(robot.model.actuators.len());
+    let heated = hot_heated.map_err(crate::robot::RobotError::OutOfRange)?;
+    let gait_error = |e| SensitivityError::Robot(crate::robot::RobotError::Gait(e));
+    let stick_hot = resolve("heating", &gait.heating, &robot.feet).map_err(gait_error)?;
+    let stick_cold = resolve("cooling", &gait.cooling, &robot.feet).map_err(gait_error)?;
+    let mut hot = robot.model.clone();
+    for &a in &heated {
+        hot.actuators[a].set_state(ActuatorState::Hot);
+    }
+    let mut out = Vec::new();
+    let mut push =
+        |name: String, model: &Model, stick: &[usize], slip: Slip, before: &[f64], x: &[f64]| {
+            let (supports, _) = ground_supports(before, &robot.feet, stick);
+            out.push(State {
+                name,
+                model: model.clone(),
+                stick: stick.to_vec(),
+                slip,
+                solved: unplace(&slip, x),
+                fixed: supports.fixed_mask(model.node_count()),
+            });
+        };
+    push(
+        "loaded".into(),
+        &robot.model,
+        &[],
+        w.loaded_slip,
+        &robot.rest.positions,
+        &w.loaded.positions,
+    );
+    let mut before = &w.loaded.positions;
+    for (c, cycle) in w.cycles.iter().enumerate() {
+        let x = &cycle.actuated.positions;
+        push(format!("cycle {} heating", c + 1), &hot, &stick_hot, cycle.slips[0], before, x);
+        let r = &cycle.relaxed.positions;
+        push(format!("cycle {} cooling", c + 1), &robot.model, &stick_cold, cycle.slips[1], x, r);
+        before = r;
+    }
+    Ok(out)
+}
+
+/// Walks `robot` and returns the exact gradients of `functionals` of its last cycle with
+/// respect to `parameters`, by one reverse sweep per functional over the walk's states.
+pub fn gait_gradient(
+    robot: &Robot,
+    gait: &GaitSpec,
+    newton: &NewtonSettings,
+    parameters: &[Parameter],
+    functionals: &[Functional],
+) -> Result<GaitGradient, SensitivityError> {
+    let w = walk(robot, gait, newton)?;
+    let states = states(robot, gait, &w)?;
+    let placed: Vec<&[f64]> = std::iter::once(w.loaded.positions.as_slice())
+        .chain(
+            w.cycles
+                .iter()
+                .flat_map(|c| [c.actuated.positions.as_slice(), c.relaxed.positions.as_slice()]),
+        )
+        .collect();
+    let before = |s: usize| if s == 0 { robot.rest.positions.as_slice() } else { placed[s - 1] };
+    let mut linear = Vec::with_capacity(states.len());
+    let mut residuals = Vec::with_capacity(states.len());
+    for st in &states {
+        linear.push(Linearization::at(&st.model, &st.fixed, &st.solved, &st.name)?);
+        residuals.push(
+            parameters
+                .iter()
+                .map(|p| residual_derivative(&st.model, &st.solved, &p.direction(robot, &st.model)))
+                .collect::<Vec<_>>(),
+        );
+    }
+    let last = states.len() - 1;
+    let (y, r) = (placed[last - 2], placed[last]);
+    let motion = w.motion();
+    let mut gradient = Vec::with_capacity(functionals.len());
+    for f in functionals {
+        let (gy, gr) = f.gradient(&robot.frame, y, r);
+        let mut xbar = vec![vec![0.0; gr.len()]; states.len()];
+        xbar[last] = gr;
+        xbar[last - 2].iter_mut().zip(&gy).for_each(|(a, b)| *a += b);
+        let mut g = vec![0.0; parameters.len()];
+        for s in (0..states.len()).rev() {
+            let st = &states[s];
+            let (ubar, mut bbar) = placement_transpose(
+                &st.slip,
+                &st.solved,
+                before(s),
+                &robot.feet,
+                &st.stick,
+                &xbar[s],
+            );
+            let lambda = linear[s].solve(&ubar);
+            for (gk, dr) in g.iter_mut().zip(&residuals[s]) {
+                *gk -= lambda.iter().zip(dr).map(|(a, b)| a * b).sum::<f64>();
+            }
+            let k_lambda = linear[s].multiply(&lambda);
+            for (d, &fixed) in st.fixed.iter().enumerate() {
+                if fixed {
+                    bbar[d] += ubar[d] - k_lambda[d];
+                }
+            }
+            if s > 0 {
+                xbar[s - 1].iter_mut().zip(&bbar).for_each(|(a, b)| *a += b);
+            }
+        }
+        gradient.push(g);
+    }
+    Ok(GaitGradient {
+        parameters: parameters.iter().map(|p| p.name.clone()).collect(),
+        values: parameters.iter().map(|p| p.value(robot)).collect(),
+        functionals: functionals.to_vec(),
+        functional_values: functionals.iter().map(|f| f.of(&motion)).collect(),
+        gradient,
+    })
+}

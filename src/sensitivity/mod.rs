@@ -1,0 +1,67 @@
+//! Design sensitivities: exact derivatives of what the gait and the equilibria report with
+//! respect to design parameters, by the adjoint method.
+//!
+//! A step size comes from a chain of equilibria `R_s(u_s; p, x_{s-1}) = 0` (loaded, heating,
+//! cooling, ...), each placed by minimum slip, `x_s = M(u_s, x_{s-1})`. On a fixed branch the
+//! chain is smooth, and for a functional `J(x)` one reverse sweep with one adjoint solve per
+//! state gives every parameter's derivative at once:
+//!
+//! ```text
+//! K_s lambda_s = dJ/du_s (free DOFs),   dJ/dp = dJ/dp|explicit - sum_s lambda_s^T dR_s/dp
+//! ```
+//!
+//! with the exact tangent `K_s` at each converged state, the coupling block `K_cf` through
+//! which the prescribed DOFs (pinned feet at their previous positions) pass the adjoint to
+//! the previous state, and the minimum-slip placement differentiated exactly. The residual
+//! derivatives `dR/dp` come from element kernels, never from finite differences.
+//!
+//! - [`design`]: named design parameters, how they change a model, and applying values;
+//! - [`residual`]: `dR/dp` from the element kernels;
+//! - [`linearization`]: the exact linearization of a converged state;
+//! - [`slip`]: the minimum-slip placement and its transpose Jacobian;
+//! - [`functional`]: step, L1, theta1, theta2 and their gradients;
+//! - [`gait`]: the reverse sweep over a walk;
+//! - [`check`]: central finite differences with a step sweep, for `check-gradients`.
+
+pub mod check;
+pub mod design;
+pub mod functional;
+pub mod gait;
+pub mod linearization;
+pub mod residual;
+pub mod slip;
+
+pub use design::{Parameter, ParameterKind};
+pub use functional::Functional;
+pub use gait::{gait_gradient, GaitGradient};
+
+use thiserror::Error;
+
+/// Why a sensitivity could not be computed.
+#[derive(Debug, Error)]
+pub enum SensitivityError {
+    /// Building or walking the robot failed.
+    #[error(transparent)]
+    Robot(#[from] crate::robot::RobotError),
+    /// The exact tangent at a converged state is not positive definite: the state is not a
+    /// stable equilibrium and has no derivative on its branch.
+    #[error("{stage}: the exact tangent at the converged state is not positive definite")]
+    Unstable {
+        /// Which state of the chain.
+        stage: String,
+    },
+    /// The linear algebra failed.
+    #[error(transparent)]
+    Factorization(#[from] crate::solve::linear::FactorizationError),
+    /// An element kernel failed (collapsed element).
+    #[error(transparent)]
+    Element(#[from] crate::model::element::ElementError),
+    /// A parameter that does not apply to this robot.
+    #[error("parameter {name}: {reason}")]
+    Parameter {
+        /// Parameter name.
+        name: String,
+        /// Why.
+        reason: String,
+    },
+}
