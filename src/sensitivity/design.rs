@@ -50,10 +50,15 @@ pub struct Parameter {
     reference: Option<CoilSpring>,
 }
 
-/// How one parameter moves a model: derivatives of the actuators' stress-free lengths and
-/// rates and of the external forces.
+/// How one parameter moves a model: derivatives of element stiffnesses, of the actuators'
+/// stress-free lengths and rates and of the external forces. An empty vector means no
+/// change of that family.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelDirection {
+    /// `d k_b / dp` per bar, N/m per unit of `p`.
+    pub bar_stiffness: Vec<f64>,
+    /// `d k_h / dp` per hinge, N m/rad per unit of `p`.
+    pub hinge_stiffness: Vec<f64>,
     /// `d L0_a / dp` per actuator.
     pub actuator_rest: Vec<f64>,
     /// `d K_a / dp` per actuator, N/m per unit of `p`.
@@ -167,6 +172,7 @@ impl Parameter {
             actuator_rest: vec![0.0; na],
             actuator_rate: vec![0.0; na],
             forces: vec![0.0; model.dof_count()],
+            ..Default::default()
         };
         match self.kind {
             ParameterKind::FreeLength { spec, coupled_coils } => {

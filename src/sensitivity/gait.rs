@@ -123,7 +123,7 @@ pub fn gait_gradient(
             parameters
                 .iter()
                 .map(|p| residual_derivative(&st.model, &st.solved, &p.direction(robot, &st.model)))
-                .collect::<Vec<_>>(),
+                .collect::<Result<Vec<_>, _>>()?,
         );
     }
     let last = states.len() - 1;

@@ -16,6 +16,7 @@
 //! derivatives `dR/dp` come from element kernels, never from finite differences.
 //!
 //! - [`design`]: named design parameters, how they change a model, and applying values;
+//! - [`equilibrium`]: state derivative and adjoint of one equilibrium;
 //! - [`residual`]: `dR/dp` from the element kernels;
 //! - [`linearization`]: the exact linearization of a converged state;
 //! - [`slip`]: the minimum-slip placement and its transpose Jacobian;
@@ -25,6 +26,7 @@
 
 pub mod check;
 pub mod design;
+pub mod equilibrium;
 pub mod functional;
 pub mod gait;
 pub mod linearization;

@@ -1,37 +1,67 @@
 //! Residual derivatives `dR/dp` from the element kernels.
 //!
-//! `R(x) = dPi/dx = f_int(x) - f`. An active bar of rate `K` and stress-free length `L0`
-//! pulls its end `j` with `K (L - L0) e`, `e = (x_j - x_i) / L` (and `i` with the opposite),
-//! so along a [`ModelDirection`] `(dL0, dK, df)`:
+//! `R(x) = dPi/dx = f_int(x) - f`. A bar or active bar of stiffness `K` and stress-free
+//! length `L0` pulls its end `j` with `K (L - L0) e`, `e = (x_j - x_i) / L` (and `i` with
+//! the opposite); a hinge exerts `k (theta - theta0) dtheta/dx`. Along a
+//! [`ModelDirection`] `(dk_b, dk_h, dL0, dK, df)`:
 //!
 //! ```text
-//! dR_j = (-K dL0 + (L - L0) dK) e,   dR_i = -dR_j,   dR -= df
+//! bar:      dR_j = (L - L0) dk_b e
+//! hinge:    dR   = (theta - theta0) dk_h dtheta/dx
+//! actuator: dR_j = (-K dL0 + (L - L0) dK) e,   dR_i = -dR_j
+//! loads:    dR  -= df
 //! ```
 
 use super::design::ModelDirection;
+use crate::model::element::ElementError;
 use crate::model::{node_position, Model};
 
+fn axial(out: &mut [f64], x: &[f64], [i, j]: [usize; 2], scale: impl Fn(f64) -> f64) {
+    let d = node_position(x, j) - node_position(x, i);
+    let length = d.norm();
+    let s = scale(length) / length;
+    for c in 0..3 {
+        out[3 * j + c] += s * d[c];
+        out[3 * i + c] -= s * d[c];
+    }
+}
+
 /// `dR/dp` (all DOFs) of `model` at the configuration `x` along `direction`.
-pub fn residual_derivative(model: &Model, x: &[f64], direction: &ModelDirection) -> Vec<f64> {
-    let mut out: Vec<f64> = direction.forces.iter().map(|f| -f).collect();
-    out.resize(model.dof_count(), 0.0);
-    for (a, (dl0, dk)) in
-        model.actuators.iter().zip(direction.actuator_rest.iter().zip(&direction.actuator_rate))
-    {
-        if *dl0 == 0.0 && *dk == 0.0 {
-            continue;
-        }
-        let [i, j] = a.nodes;
-        let d = node_position(x, j) - node_position(x, i);
-        let length = d.norm();
-        let e = d / length;
-        let scale = -a.rate() * dl0 + (length - a.rest_length) * dk;
-        for c in 0..3 {
-            out[3 * j + c] += scale * e[c];
-            out[3 * i + c] -= scale * e[c];
+pub fn residual_derivative(
+    model: &Model,
+    x: &[f64],
+    direction: &ModelDirection,
+) -> Result<Vec<f64>, ElementError> {
+    let mut out = vec![0.0; model.dof_count()];
+    for (o, f) in out.iter_mut().zip(&direction.forces) {
+        *o -= f;
+    }
+    for (b, &dk) in model.bars.iter().zip(&direction.bar_stiffness) {
+        if dk != 0.0 {
+            axial(&mut out, x, b.nodes, |l| (l - b.rest_length) * dk);
         }
     }
-    out
+    for (e, (h, &dk)) in model.hinges.iter().zip(&direction.hinge_stiffness).enumerate() {
+        if dk != 0.0 {
+            // the gradient of a unit-stiffness copy is (theta - theta0) dtheta/dx
+            let unit = crate::model::Hinge { stiffness: 1.0, ..h.clone() };
+            let (_, g) = unit.energy_gradient(x).map_err(|err| err.at(e))?;
+            for (gs, &n) in g.iter().zip(&h.nodes) {
+                for c in 0..3 {
+                    out[3 * n + c] += dk * gs[c];
+                }
+            }
+        }
+    }
+    let none = 0.0;
+    for (i, a) in model.actuators.iter().enumerate() {
+        let dl0 = *direction.actuator_rest.get(i).unwrap_or(&none);
+        let dk = *direction.actuator_rate.get(i).unwrap_or(&none);
+        if dl0 != 0.0 || dk != 0.0 {
+            axial(&mut out, x, a.nodes, |l| -a.rate() * dl0 + (l - a.rest_length) * dk);
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -81,6 +111,7 @@ mod tests {
                     actuator_rest: vec![1.0],
                     actuator_rate: vec![0.0],
                     forces: vec![0.0; 6],
+                    ..Default::default()
                 },
                 &rest as &dyn Fn(f64) -> Model,
                 1e-6,
@@ -90,6 +121,7 @@ mod tests {
                     actuator_rest: vec![0.0],
                     actuator_rate: vec![1.0],
                     forces: vec![0.0; 6],
+                    ..Default::default()
                 },
                 &coils,
                 1e-3,
@@ -99,13 +131,14 @@ mod tests {
                     actuator_rest: vec![0.0],
                     actuator_rate: vec![0.0],
                     forces: vec![0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+                    ..Default::default()
                 },
                 &force,
                 1e-3,
             ),
         ];
         for (dir, f, h) in dirs {
-            let exact = residual_derivative(&m, &x, &dir);
+            let exact = residual_derivative(&m, &x, &dir).unwrap();
             let approx = fd(f, h);
             let scale = exact.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
             for (e, a) in exact.iter().zip(&approx) {
