@@ -9,7 +9,7 @@ mod common;
 
 use activeweave::robot::Robot;
 use activeweave::scene::Problem;
-use activeweave::sensitivity::check::central_difference;
+use activeweave::sensitivity::check::{central_difference, judge, Status};
 use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
 
 fn tight(mut p: Problem) -> Problem {
@@ -19,43 +19,40 @@ fn tight(mut p: Problem) -> Problem {
 }
 
 /// Every (functional, parameter) pair: adjoint vs differences to 1e-6 relative where the
-/// derivative is resolved; where the differences only see noise (a symmetric gait's
-/// steering angles), the adjoint must be zero to the same noise.
+/// derivative is resolved. Where the differences only see noise (a symmetric gait's
+/// steering angles), the adjoint must be within that noise, and for the steering angles of
+/// a symmetric gait zero: a change of the parameter by its own size turns the robot by less
+/// than 1e-8 rad (the rest shape is mirror-symmetric to round-off).
 fn check(problem: &Problem, robot: &Robot, symmetric: bool) {
     let params = Parameter::all(robot);
-    let g =
-        gait_gradient(robot, &problem.gait, &problem.solver.equilibrium, &params, &Functional::ALL)
-            .unwrap();
+    let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
+    let g = gait_gradient(robot, gait, newton, &params, &Functional::ALL).unwrap();
+    let mut resolved = 0;
     for (k, p) in params.iter().enumerate() {
-        let fd = central_difference(
-            robot,
-            &problem.gait,
-            &problem.solver.equilibrium,
-            p,
-            &Functional::ALL,
-        );
+        let fd = central_difference(robot, gait, newton, p, &Functional::ALL);
         for (f, func) in Functional::ALL.iter().enumerate() {
             let (a, d) = (g.gradient[f][k], &fd[f]);
             let steering = matches!(func, Functional::Theta1 | Functional::Theta2);
             if symmetric && steering {
-                // theta = 0 for every design of the mirror-symmetric family: a change of the
-                // parameter by its own size turns the robot by less than 1e-8 rad (the rest
-                // shape is mirror-symmetric to round-off)
                 let size = if g.values[k] != 0.0 { g.values[k].abs() } else { 1.0 };
                 assert!(a.abs() * size < 1e-8, "{} {}: {a}", p.name, func.name());
                 continue;
             }
-            assert!(d.note.is_none(), "{} {}: {:?}", p.name, func.name(), d.note);
-            let rel = (a - d.value).abs() / a.abs().max(d.value.abs());
-            assert!(
-                rel < 1e-6,
-                "{} {}: adjoint {a:e} vs differences {:e} (rel {rel:.1e})",
-                p.name,
-                func.name(),
-                d.value
-            );
+            match judge(a, d, 1e-6) {
+                Status::Ok => resolved += 1,
+                Status::Unresolved => {}
+                Status::Fail => panic!(
+                    "{} {}: adjoint {a:e} vs differences {:e} ({:?})",
+                    p.name,
+                    func.name(),
+                    d.value,
+                    d.note
+                ),
+            }
         }
     }
+    // step, L1 and the SMA pull and stress for every parameter at least
+    assert!(resolved >= 4 * params.len(), "only {resolved} rows resolved");
 }
 
 #[test]
@@ -89,4 +86,32 @@ fn walker_gradients() {
     let problem = tight(common::robot_problem("walker"));
     let robot = problem.assemble_robot().unwrap();
     check(&problem, &robot, true);
+}
+
+#[test]
+fn check_gradients_passes_and_fails_on_a_flipped_sign() {
+    use common::cli::activeweave;
+    let (code, out, err) = activeweave(&["check-gradients", "--params", "payload", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows.len(), 7);
+    let step = rows.iter().find(|r| r["functional"] == "step").unwrap();
+    assert_eq!(step["parameter"], "payload");
+    assert_eq!(step["value"], 20.0, "payload in multiples of the self-weight");
+    assert_eq!(step["status"], "ok");
+    assert!(step["relative_error"].as_f64().unwrap() < 1e-6);
+    let (a, d) = (step["adjoint"].as_f64().unwrap(), step["finite_difference"].as_f64().unwrap());
+    assert!(a < 0.0 && (a - d).abs() < 1e-6 * d.abs(), "the step falls with the payload");
+    // a deliberately wrong derivative (test-only sign flip) makes the check fail
+    let (code, out, _) =
+        activeweave(&["check-gradients", "--params", "payload", "--flip-sign", "payload"]);
+    assert_eq!(code, 1, "{out}");
+    let failed = out.lines().filter(|l| l.ends_with("fail")).count();
+    assert!(failed >= 2, "{out}");
+    let (code, _, err) = activeweave(&["check-gradients", "--params", "stiffness"]);
+    assert_eq!(code, 2);
+    assert_eq!(
+        err.trim(),
+        "error: unknown parameter 'stiffness' (parameters: free_length[0], installed_length[0], payload)"
+    );
 }

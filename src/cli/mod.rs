@@ -1,5 +1,6 @@
 //! Command-line interface: argument definitions and one function per subcommand.
 
+mod check_gradients;
 mod modes;
 mod output;
 mod run;
@@ -22,6 +23,7 @@ const EXAMPLES: &str = "Examples:
   activeweave sweep problems/woven_*.toml --out out/   five robots, one plot
   activeweave modes problems/woven_dog.toml --plots out/
   activeweave solve problems/von_mises_truss.json --json   full result to stdout
+  activeweave check-gradients --params payload          adjoint vs finite differences
   activeweave <command> --help                 options of one command";
 
 /// Top-level arguments.
@@ -100,6 +102,37 @@ enum Command {
         #[arg(long, default_value = "out", value_name = "DIR")]
         out: PathBuf,
     },
+    /// Check the adjoint gradients of the walk against central finite differences.
+    ///
+    /// For every design parameter (SMA free length with coupled coils, installed length,
+    /// payload in multiples of the self-weight) and every functional of the last cycle
+    /// (step, L1, theta1, theta2): the adjoint value, central differences of whole walks
+    /// with a step sweep (one-sided at a bound), absolute and relative error. Walks run at
+    /// relative_tolerance 1e-13. Exits with 1 when a row's relative error is above the
+    /// tolerance (rows whose derivative is below the differences' noise are "unresolved").
+    CheckGradients {
+        /// Problem file (default: the embedded woven corner).
+        file: Option<PathBuf>,
+        /// Comma-separated parameter names, e.g. "payload,free_length[0]" (default: all).
+        #[arg(long, value_name = "NAMES")]
+        params: Option<String>,
+        /// Largest accepted relative error.
+        #[arg(long, default_value_t = 1e-6)]
+        tolerance: f64,
+        /// Write the rows as JSON: `--json` alone to standard output, `--json=FILE` to a
+        /// file (never over an input file).
+        #[arg(
+            long,
+            num_args = 0..=1,
+            require_equals = true,
+            default_missing_value = "-",
+            value_name = "FILE"
+        )]
+        json: Option<PathBuf>,
+        /// Test only: flip the sign of this parameter's adjoint (the check must fail).
+        #[arg(long, hide = true, value_name = "NAME")]
+        flip_sign: Option<String>,
+    },
     /// Solve the equilibrium of a raw bar & hinge model (JSON; schema in docs/model-format.md).
     ///
     /// Loads (and gravity on lumped masses) are ramped from zero over load increments with
@@ -124,21 +157,35 @@ enum Command {
     },
 }
 
-/// Runs the parsed command.
-pub fn run(cli: Cli) -> anyhow::Result<()> {
+/// Runs the parsed command; `Ok(false)` when a check (check-gradients) failed.
+pub fn run(cli: Cli) -> anyhow::Result<bool> {
+    let done = |r: anyhow::Result<()>| r.map(|()| true);
     match cli.command {
         Command::Run { file, json, vtk } => {
-            run::run(file.as_deref(), json.as_deref(), vtk.as_deref())
+            done(run::run(file.as_deref(), json.as_deref(), vtk.as_deref()))
         }
-        Command::Modes { file, count, rule, json, vtk, plots } => modes::run(modes::ModesArgs {
-            file: file.as_deref(),
-            count,
-            rule,
-            json: json.as_deref(),
-            vtk: vtk.as_deref(),
-            plots: plots.as_deref(),
-        }),
-        Command::Sweep { files, out } => sweep::run(&files, &out),
-        Command::Solve { file, json, vtk } => solve::run(&file, json.as_deref(), vtk.as_deref()),
+        Command::Modes { file, count, rule, json, vtk, plots } => {
+            done(modes::run(modes::ModesArgs {
+                file: file.as_deref(),
+                count,
+                rule,
+                json: json.as_deref(),
+                vtk: vtk.as_deref(),
+                plots: plots.as_deref(),
+            }))
+        }
+        Command::Sweep { files, out } => done(sweep::run(&files, &out)),
+        Command::Solve { file, json, vtk } => {
+            done(solve::run(&file, json.as_deref(), vtk.as_deref()))
+        }
+        Command::CheckGradients { file, params, tolerance, json, flip_sign } => {
+            check_gradients::run(check_gradients::CheckArgs {
+                file: file.as_deref(),
+                params: params.as_deref(),
+                tolerance,
+                json: json.as_deref(),
+                flip_sign: flip_sign.as_deref(),
+            })
+        }
     }
 }

@@ -18,6 +18,12 @@ use serde::Serialize;
 /// Relative steps of the sweep.
 pub const STEPS: [f64; 5] = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6];
 
+/// A derivative that changes `J` by less than this fraction of `|J|` when the parameter
+/// changes by its own size is judged against that size, not against itself: such
+/// sensitivities are practically zero and differences cannot resolve them (e.g. the apex
+/// height under load against the SMA free length, 5e-9 relative for the walker).
+pub const NEGLIGIBLE: f64 = 1e-3;
+
 /// One functional's central difference with respect to one parameter.
 #[derive(Debug, Clone, Serialize)]
 pub struct Difference {
@@ -27,6 +33,12 @@ pub struct Difference {
     pub value: f64,
     /// Relative disagreement of the estimates at the chosen and the next step.
     pub agreement: f64,
+    /// Largest difference between any two estimates of the sweep (the differences' noise
+    /// where the derivative is not resolved).
+    pub spread: f64,
+    /// `NEGLIGIBLE |J| / |p|` (with `|p|` replaced by 1 at zero): the size below which a
+    /// derivative is judged in absolute terms ([`judge`]).
+    pub negligible: f64,
     /// Why the estimate may not be trusted, if at all.
     pub note: Option<String>,
 }
@@ -40,8 +52,8 @@ fn functionals_at(
     functionals: &[Functional],
 ) -> Result<Vec<f64>, SensitivityError> {
     let r = p.apply(robot, value)?;
-    let m = walk(&r, gait, newton)?.motion();
-    Ok(functionals.iter().map(|f| f.of(&m)).collect())
+    let w = walk(&r, gait, newton)?;
+    Ok(functionals.iter().map(|f| f.of(&r, gait, &w)).collect())
 }
 
 /// Differences of `functionals` with respect to `p` at its value in `robot`: central, or
@@ -99,6 +111,8 @@ pub fn central_difference(
                     step: f64::NAN,
                     value: f64::NAN,
                     agreement: f64::NAN,
+                    spread: f64::NAN,
+                    negligible: f64::NAN,
                     note: Some(format!("fewer than two steps evaluated: {}", failures.join("; "))),
                 };
             };
@@ -110,12 +124,50 @@ pub fn central_difference(
                      zero, or a walk that changes branch within the sweep"
                 ));
             }
+            let values = estimates.iter().map(|e| e.1[f]);
+            let (lo, hi) =
+                values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
             Difference {
                 step: estimates[i].0,
                 value: estimates[i].1[f],
                 agreement,
+                spread: hi - lo,
+                negligible: NEGLIGIBLE * nominal.as_ref().map_or(0.0, |n| n[f].abs()) / scale,
                 note: (!notes.is_empty()).then(|| notes.join("; ")),
             }
         })
         .collect()
+}
+
+/// The verdict on one adjoint value against its differences.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Relative error within the tolerance.
+    Ok,
+    /// The differences do not converge over the sweep (a derivative at the level of their
+    /// noise) and the adjoint is no larger than that noise: nothing to judge.
+    Unresolved,
+    /// A wrong derivative.
+    Fail,
+}
+
+/// Judges `adjoint` against `fd` with relative tolerance `tolerance`: the error relative to
+/// `max(|adjoint|, |differences|, NEGLIGIBLE |J| / |p|)` decides; where it is above the
+/// tolerance and the sweep's estimates do not converge (`fd.note`), they are noise of size
+/// `max(spread, |value|)`, and an adjoint no larger than that cannot be judged.
+pub fn judge(adjoint: f64, fd: &Difference, tolerance: f64) -> Status {
+    if relative_error(adjoint, fd) <= tolerance {
+        Status::Ok
+    } else if fd.note.is_some() && adjoint.abs() <= fd.spread.max(fd.value.abs()) {
+        Status::Unresolved
+    } else {
+        Status::Fail
+    }
+}
+
+/// `|adjoint - fd| / max(|adjoint|, |fd|, NEGLIGIBLE |J| / |p|)`.
+pub fn relative_error(adjoint: f64, fd: &Difference) -> f64 {
+    let size = adjoint.abs().max(fd.value.abs()).max(fd.negligible);
+    (adjoint - fd.value).abs() / size.max(f64::MIN_POSITIVE)
 }

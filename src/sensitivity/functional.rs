@@ -11,27 +11,47 @@
 //! Each is written through its partials in `d`, `h0`, `h1`, chained with
 //! `dh/dv = (I - h h^T) / |v|`.
 
-use crate::gait::{FootFrame, PlanarMotion};
+use crate::gait::FootFrame;
+use crate::model::{ActiveBar, ActuatorState};
+use crate::robot::{GaitSpec, Robot, Walk};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
 
-/// A scalar read out of a cycle.
+/// A scalar read out of a walk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Functional {
-    /// Step along the initial centreline, m.
+    /// Step along the initial centreline, m (last cycle).
     Step,
-    /// Translation of the feet centre, m.
+    /// Translation of the feet centre, m (last cycle).
     L1,
-    /// Direction of the translation from the centreline, rad.
+    /// Direction of the translation from the centreline, rad (last cycle).
     Theta1,
-    /// Clockwise rotation of the centreline, rad.
+    /// Clockwise rotation of the centreline, rad (last cycle).
     Theta2,
+    /// Height of the apex node in the loaded shape, m.
+    ApexHeight,
+    /// Pull of the first SMA at the actuated state of the last cycle (hot if heated), N.
+    SmaPull,
+    /// Wahl-corrected wire shear stress of the first SMA there,
+    /// `tau = K_W 8 F D / (pi d^3)`, Pa.
+    SmaStress,
 }
 
 impl Functional {
     /// All of them.
-    pub const ALL: [Functional; 4] =
+    pub const ALL: [Functional; 7] = [
+        Functional::Step,
+        Functional::L1,
+        Functional::Theta1,
+        Functional::Theta2,
+        Functional::ApexHeight,
+        Functional::SmaPull,
+        Functional::SmaStress,
+    ];
+
+    /// The four of the planar motion.
+    pub const MOTION: [Functional; 4] =
         [Functional::Step, Functional::L1, Functional::Theta1, Functional::Theta2];
 
     /// Name in reports.
@@ -41,22 +61,52 @@ impl Functional {
             Functional::L1 => "l1",
             Functional::Theta1 => "theta1",
             Functional::Theta2 => "theta2",
+            Functional::ApexHeight => "apex_height",
+            Functional::SmaPull => "sma_pull",
+            Functional::SmaStress => "sma_stress",
         }
     }
 
-    /// Value of the functional in a planar motion.
-    pub fn of(&self, m: &PlanarMotion) -> f64 {
+    /// Whether it is read from the last cycle's planar motion.
+    pub fn is_motion(&self) -> bool {
+        Self::MOTION.contains(self)
+    }
+
+    /// Value of the functional in a walk of `robot` with `gait` (`NaN` where it does not
+    /// apply: an SMA functional on a robot without SMAs).
+    pub fn of(&self, robot: &Robot, gait: &GaitSpec, w: &Walk) -> f64 {
+        let m = w.motion();
+        let hot = || w.cycles.last().map(|c| &c.actuated.positions);
         match self {
             Functional::Step => m.step,
             Functional::L1 => m.l1,
             Functional::Theta1 => m.theta1,
             Functional::Theta2 => m.theta2,
+            Functional::ApexHeight => match robot.weave.set("apex") {
+                Ok([apex, ..]) => w.loaded.positions[3 * apex + 2],
+                _ => f64::NAN,
+            },
+            Functional::SmaPull | Functional::SmaStress => {
+                match (hot(), robot.model.actuators.first()) {
+                    (Some(x), Some(cold)) => {
+                        let heated = gait.heated.as_ref().is_none_or(|h| h.contains(&0));
+                        let a = if heated { hot_actuator(cold) } else { cold.clone() };
+                        let pull = a.tension(x);
+                        if *self == Functional::SmaPull {
+                            pull
+                        } else {
+                            a.spring.shear_stress(pull)
+                        }
+                    }
+                    _ => f64::NAN,
+                }
+            }
         }
     }
 
-    /// Gradients `(dJ/dy, dJ/dr)` (full DOF vectors) of the functional of the motion from
-    /// `y` to `r`.
-    pub fn gradient(&self, frame: &FootFrame, y: &[f64], r: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    /// Gradients `(dJ/dy, dJ/dr)` (full DOF vectors) of a motion functional of the motion
+    /// from `y` to `r` (zero for the others).
+    pub fn motion_gradient(&self, frame: &FootFrame, y: &[f64], r: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
         // d cross(a, b) / d a = (b_y, -b_x); / d b = (-a_y, a_x)
         let d_first = |b: Vector2<f64>| Vector2::new(b.y, -b.x);
@@ -78,6 +128,7 @@ impl Functional {
                 let q = (a * a + b * b).max(f64::MIN_POSITIVE);
                 (zero, -(b * d_first(h1) - a * h1) / q, -(b * d_second(h0) - a * h0) / q)
             }
+            _ => (zero, zero, zero),
         };
         let (mut gy, mut gr) = (vec![0.0; y.len()], vec![0.0; r.len()]);
         let all = frame.front.len() + frame.back.len();
@@ -104,6 +155,13 @@ impl Functional {
     }
 }
 
+/// The hot copy of an installed (cold) actuator.
+pub(crate) fn hot_actuator(cold: &ActiveBar) -> ActiveBar {
+    let mut a = cold.clone();
+    a.set_state(ActuatorState::Hot);
+    a
+}
+
 fn heading_vector(frame: &FootFrame, x: &[f64]) -> Vector2<f64> {
     let mean = |nodes: &[usize]| -> Vector2<f64> {
         nodes.iter().map(|&n| Vector2::new(x[3 * n], x[3 * n + 1])).sum::<Vector2<f64>>()
@@ -115,6 +173,7 @@ fn heading_vector(frame: &FootFrame, x: &[f64]) -> Vector2<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gait::PlanarMotion;
     use rand::{Rng, SeedableRng};
 
     /// Every functional's gradient against central differences of `PlanarMotion::between`
@@ -131,12 +190,13 @@ mod tests {
                 (0..9).map(|_| rng.gen_range(-1.0..1.0)).collect(),
                 (0..9).map(|_| rng.gen_range(-1.0..1.0)).collect(),
             );
-            for f in Functional::ALL {
-                let (gy, gr) = f.gradient(&frame, &y, &r);
+            for f in Functional::MOTION {
+                let (gy, gr) = f.motion_gradient(&frame, &y, &r);
                 let at = |t: f64| {
                     let yt: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a + t * b).collect();
                     let rt: Vec<f64> = r.iter().zip(&dr).map(|(a, b)| a + t * b).collect();
-                    f.of(&PlanarMotion::between(&frame, &yt, &rt))
+                    let m = PlanarMotion::between(&frame, &yt, &rt);
+                    [m.step, m.l1, m.theta1, m.theta2][f as usize]
                 };
                 let h = 1e-7;
                 let fd = (at(h) - at(-h)) / (2.0 * h);

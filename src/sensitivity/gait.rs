@@ -1,5 +1,6 @@
 //! The reverse sweep over a walk: exact gradients of the last cycle's planar motion (step,
-//! L1, theta1, theta2) with respect to design parameters.
+//! L1, theta1, theta2) and of state functionals (apex height under load, SMA pull and wire
+//! stress when actuated) with respect to design parameters.
 //!
 //! States, in order: the loaded shape (no foot sticking), then per cycle heating (the
 //! `heating` feet stick) and cooling (the `cooling` feet stick). State `s` solves
@@ -126,16 +127,9 @@ pub fn gait_gradient(
                 .collect::<Result<Vec<_>, _>>()?,
         );
     }
-    let last = states.len() - 1;
-    let (y, r) = (placed[last - 2], placed[last]);
-    let motion = w.motion();
     let mut gradient = Vec::with_capacity(functionals.len());
     for f in functionals {
-        let (gy, gr) = f.gradient(&robot.frame, y, r);
-        let mut xbar = vec![vec![0.0; gr.len()]; states.len()];
-        xbar[last] = gr;
-        xbar[last - 2].iter_mut().zip(&gy).for_each(|(a, b)| *a += b);
-        let mut g = vec![0.0; parameters.len()];
+        let (mut xbar, mut g) = seeds(f, robot, parameters, &states, &placed);
         for s in (0..states.len()).rev() {
             let st = &states[s];
             let (ubar, mut bbar) = placement_transpose(
@@ -166,7 +160,58 @@ pub fn gait_gradient(
         parameters: parameters.iter().map(|p| p.name.clone()).collect(),
         values: parameters.iter().map(|p| p.value(robot)).collect(),
         functionals: functionals.to_vec(),
-        functional_values: functionals.iter().map(|f| f.of(&motion)).collect(),
+        functional_values: functionals.iter().map(|f| f.of(robot, gait, &w)).collect(),
         gradient,
     })
+}
+
+/// The adjoint seeds of `f`: `dJ/dx_s` per state and the explicit `dJ/dp` per parameter.
+fn seeds(
+    f: &Functional,
+    robot: &Robot,
+    parameters: &[Parameter],
+    states: &[State],
+    placed: &[&[f64]],
+) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let n = placed[0].len();
+    let last = states.len() - 1;
+    let mut xbar = vec![vec![0.0; n]; states.len()];
+    let mut explicit = vec![0.0; parameters.len()];
+    match f {
+        _ if f.is_motion() => {
+            let (gy, gr) = f.motion_gradient(&robot.frame, placed[last - 2], placed[last]);
+            xbar[last] = gr;
+            xbar[last - 2] = gy;
+        }
+        Functional::ApexHeight => {
+            if let Ok([apex, ..]) = robot.weave.set("apex") {
+                xbar[0][3 * apex + 2] = 1.0;
+            }
+        }
+        Functional::SmaPull | Functional::SmaStress => {
+            // F = K (L - L0) of actuator 0 at the last heating state; tau = c F with
+            // c = K_W 8 D / (pi d^3), which no parameter here changes
+            let s = last - 1;
+            let Some(a) = states[s].model.actuators.first() else { return (xbar, explicit) };
+            let c = match f {
+                Functional::SmaStress => a.spring.shear_stress(1.0),
+                _ => 1.0,
+            };
+            let x = placed[s];
+            let [i, j] = a.nodes;
+            let d = crate::model::node_position(x, j) - crate::model::node_position(x, i);
+            let e = d / d.norm();
+            for k in 0..3 {
+                xbar[s][3 * j + k] += c * a.rate() * e[k];
+                xbar[s][3 * i + k] -= c * a.rate() * e[k];
+            }
+            for (g, p) in explicit.iter_mut().zip(parameters) {
+                let dir = p.direction(robot, &states[s].model);
+                let (dl0, dk) = (dir.actuator_rest[0], dir.actuator_rate[0]);
+                *g += c * (dk * (d.norm() - a.rest_length) - a.rate() * dl0);
+            }
+        }
+        _ => {}
+    }
+    (xbar, explicit)
 }

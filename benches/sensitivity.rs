@@ -1,0 +1,56 @@
+//! Cost of the adjoint gradient of the step against the step evaluation itself (issue 10):
+//! for the corner at m = 1, 2, 4 (rest shape assembled once, as an optimizer would):
+//! * `walk`: one evaluation of the step (loading and two cycles);
+//! * `walk_and_gradient`: the same walk plus the adjoint gradient of step, L1, theta1 and
+//!   theta2 with respect to every parameter (free length, installed length, payload);
+//! * `central_differences`: the step's gradient by central differences (two walks per
+//!   parameter).
+//! Run: `cargo bench --bench sensitivity` (ratios in docs/performance.md).
+
+use activeweave::robot::walk;
+use activeweave::scene::{Problem, RobotSpec};
+use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+
+fn bench(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let mut group = c.benchmark_group("sensitivity");
+    group.sample_size(10);
+    for m in [1usize, 2, 4] {
+        let mut problem = Problem::default_corner();
+        if let RobotSpec::Corner(spec) = &mut problem.robot {
+            spec.refinement = m;
+        }
+        let robot = problem.assemble_robot().expect("robot");
+        let params = Parameter::all(&robot);
+        let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
+        group.bench_with_input(BenchmarkId::new("walk", m), &m, |b, _| {
+            b.iter(|| walk(&robot, gait, newton).expect("walk").motion().step)
+        });
+        group.bench_with_input(BenchmarkId::new("walk_and_gradient", m), &m, |b, _| {
+            b.iter(|| {
+                gait_gradient(&robot, gait, newton, &params, &Functional::ALL).expect("gradient")
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("central_differences", m), &m, |b, _| {
+            b.iter(|| {
+                params
+                    .iter()
+                    .map(|p| {
+                        let v = p.value(&robot);
+                        let h = 1e-4 * v.abs().max(1.0);
+                        let step = |x: f64| {
+                            let r = p.apply(&robot, x).expect("apply");
+                            walk(&r, gait, newton).expect("walk").motion().step
+                        };
+                        (step(v + h) - step(v - h)) / (2.0 * h)
+                    })
+                    .collect::<Vec<_>>()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

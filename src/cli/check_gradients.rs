@@ -1,0 +1,146 @@
+//! `activeweave check-gradients [FILE]`: the adjoint gradients of the walk against central
+//! differences, row by row (like OpenMDAO's `check_partials`); exit code 1 when a row fails.
+
+use super::output::{outln, refuse_overwrite, source_name, write_json};
+use super::run::{assemble, load_problem};
+use activeweave::sensitivity::check::{central_difference, judge, relative_error, Status};
+use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
+use anyhow::Context;
+use serde::Serialize;
+use std::path::Path;
+
+/// Relative solver tolerance of the check's walks: differences must resolve 1e-6.
+const CHECK_TOLERANCE: f64 = 1e-13;
+
+/// One row of the check.
+#[derive(Debug, Serialize)]
+pub struct Row {
+    functional: &'static str,
+    parameter: String,
+    value: f64,
+    adjoint: f64,
+    finite_difference: f64,
+    absolute_error: f64,
+    relative_error: f64,
+    step: f64,
+    /// `ok`, `fail`, or `unresolved` (the derivative is below the differences' noise).
+    /// `relative_error` is relative to `max(|adjoint|, |differences|, 1e-3 |J| / |p|)`.
+    status: &'static str,
+    note: Option<String>,
+}
+
+/// Options of the subcommand.
+pub struct CheckArgs<'a> {
+    /// Problem file (default: the embedded corner).
+    pub file: Option<&'a Path>,
+    /// Parameter names to check (default: all).
+    pub params: Option<&'a str>,
+    /// Largest accepted relative error.
+    pub tolerance: f64,
+    /// JSON output.
+    pub json: Option<&'a Path>,
+    /// Test only: flip the sign of this parameter's adjoint (the check must then fail).
+    pub flip_sign: Option<&'a str>,
+}
+
+/// The `check-gradients` subcommand; `Ok(false)` when a row fails.
+pub fn run(args: CheckArgs) -> anyhow::Result<bool> {
+    refuse_overwrite(
+        &args.file.into_iter().collect::<Vec<_>>(),
+        &args.json.into_iter().collect::<Vec<_>>(),
+    )?;
+    let mut problem = load_problem(args.file)?;
+    problem.solver.equilibrium.relative_tolerance = CHECK_TOLERANCE;
+    problem.solver.equilibrium.path_tolerance = problem.solver.equilibrium.path_tolerance.min(1e-9);
+    let robot = assemble(&problem, args.file)?;
+    let mut params = Parameter::all(&robot);
+    if let Some(list) = args.params {
+        let wanted: Vec<&str> = list.split(',').map(str::trim).collect();
+        let known: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
+        if let Some(bad) = wanted.iter().find(|w| !known.iter().any(|k| k == *w)) {
+            anyhow::bail!("unknown parameter '{bad}' (parameters: {})", known.join(", "));
+        }
+        params.retain(|p| wanted.contains(&p.name.as_str()));
+    }
+    let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
+    let g = gait_gradient(&robot, gait, newton, &params, &Functional::ALL)
+        .with_context(|| source_name(args.file))?;
+    let bar = indicatif::ProgressBar::new(params.len() as u64).with_message("finite differences");
+    let mut rows = Vec::new();
+    for (k, p) in params.iter().enumerate() {
+        let fd = central_difference(&robot, gait, newton, p, &Functional::ALL);
+        for (f, func) in Functional::ALL.iter().enumerate() {
+            let flip = args.flip_sign == Some(p.name.as_str());
+            let adjoint = if flip { -g.gradient[f][k] } else { g.gradient[f][k] };
+            rows.push(row(func, p, g.values[k], adjoint, &fd[f], args.tolerance));
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    match args.json {
+        Some(path) => write_json(path, &rows)?,
+        None => print_table(&rows, args.tolerance),
+    }
+    Ok(rows.iter().all(|r| r.status != "fail"))
+}
+
+fn row(
+    func: &Functional,
+    p: &Parameter,
+    value: f64,
+    adjoint: f64,
+    fd: &activeweave::sensitivity::check::Difference,
+    tolerance: f64,
+) -> Row {
+    let absolute_error = (adjoint - fd.value).abs();
+    let relative_error = relative_error(adjoint, fd);
+    let status = match judge(adjoint, fd, tolerance) {
+        Status::Ok => "ok",
+        Status::Unresolved => "unresolved",
+        Status::Fail => "fail",
+    };
+    Row {
+        functional: func.name(),
+        parameter: p.name.clone(),
+        value,
+        adjoint,
+        finite_difference: fd.value,
+        absolute_error,
+        relative_error,
+        step: fd.step,
+        status,
+        note: fd.note.clone(),
+    }
+}
+
+fn print_table(rows: &[Row], tolerance: f64) {
+    outln!(
+        "{:<8} {:<20} {:>16} {:>16} {:>9} {:>9}  status",
+        "function",
+        "parameter",
+        "adjoint",
+        "differences",
+        "rel. err",
+        "step"
+    );
+    for r in rows {
+        outln!(
+            "{:<8} {:<20} {:>16.9e} {:>16.9e} {:>9.1e} {:>9.1e}  {}",
+            r.functional,
+            r.parameter,
+            r.adjoint,
+            r.finite_difference,
+            r.relative_error,
+            r.step,
+            r.status
+        );
+    }
+    let fails = rows.iter().filter(|r| r.status == "fail").count();
+    let unresolved = rows.iter().filter(|r| r.status == "unresolved").count();
+    outln!(
+        "{} rows: {} ok, {unresolved} unresolved (below the differences' noise), {fails} failed \
+         (relative error above {tolerance:e})",
+        rows.len(),
+        rows.len() - fails - unresolved
+    );
+}
