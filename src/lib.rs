@@ -19,6 +19,7 @@ pub mod gait;
 pub mod io;
 pub mod modal;
 pub mod model;
+pub mod numeric;
 pub mod report;
 pub mod robot;
 pub mod scene;
