@@ -14,7 +14,14 @@
 //! balance at `h = eps^(1/3) scale` ([`step_for`], about `6.1e-6 scale`), where each is about
 //! `eps^(2/3) ~ 4e-11` of `|f| / scale`. Choose `scale` as the smallest length on which the
 //! function changes (for an element: its shortest edge, or the distance of a wing from the
-//! hinge axis), not the size of the coordinates.
+//! hinge axis).
+//!
+//! When the coordinates are much larger than that length (`magnitude >> scale`: an element
+//! far from the origin, a wing nearly on its axis), rounding a coordinate moves the point by
+//! `eps magnitude`, a relative change `eps magnitude / scale` of the function, and the
+//! balance moves to `h = (eps magnitude / scale)^(1/3) scale` ([`step_with_offset`]), where
+//! the relative error is about `(eps magnitude / scale)^(2/3)` (2e-8 at `magnitude / scale
+//! = 1e4`): a difference cannot resolve a derivative better than that.
 //!
 //! A comparison reports the worst entry of the relative error
 //!
@@ -38,6 +45,13 @@ pub fn step_for(scale: f64) -> f64 {
     STEP_FACTOR * scale
 }
 
+/// The balanced step for a function that varies on the length `scale` of coordinates of
+/// size `magnitude`: `h = (eps max(magnitude, scale) / scale)^(1/3) scale` (module
+/// documentation); [`step_for`] when `magnitude <= scale`.
+pub fn step_with_offset(scale: f64, magnitude: f64) -> f64 {
+    (f64::EPSILON * magnitude.max(scale) / scale).cbrt() * scale
+}
+
 /// Central-difference gradient of `f` at `x` with step `h`.
 pub fn gradient<F: FnMut(&[f64]) -> f64>(mut f: F, x: &[f64], h: f64) -> Vec<f64> {
     let mut y = x.to_vec();
@@ -56,7 +70,12 @@ pub fn gradient<F: FnMut(&[f64]) -> f64>(mut f: F, x: &[f64], h: f64) -> Vec<f64
 /// Central-difference Jacobian `J_ij = dG_i/dx_j` (`m x n`) of `g`, which writes `G(x)`
 /// (length `m`) into its second argument, at `x` with step `h`. With `g` a gradient, this
 /// is the Hessian.
-pub fn jacobian<G: FnMut(&[f64], &mut [f64])>(mut g: G, x: &[f64], m: usize, h: f64) -> DMatrix<f64> {
+pub fn jacobian<G: FnMut(&[f64], &mut [f64])>(
+    mut g: G,
+    x: &[f64],
+    m: usize,
+    h: f64,
+) -> DMatrix<f64> {
     let n = x.len();
     let mut y = x.to_vec();
     let (mut gp, mut gm) = (vec![0.0; m], vec![0.0; m]);
@@ -180,6 +199,9 @@ mod tests {
     fn step_factor_is_the_cube_root_of_epsilon() {
         assert!(relative_error(STEP_FACTOR, f64::EPSILON.cbrt(), 1e-300) < 1e-15);
         assert_eq!(step_for(2.0), 2.0 * STEP_FACTOR);
+        assert!(relative_error(step_with_offset(2.0, 1.0), step_for(2.0), 1e-300) < 1e-15);
+        let h = step_with_offset(1e-4, 1.0);
+        assert!(relative_error(h, (f64::EPSILON * 1e4).cbrt() * 1e-4, 1e-300) < 1e-15);
     }
 
     #[test]

@@ -94,8 +94,12 @@ impl ActiveBar {
         )
         .ok_or(ElementError::CollapsedBar {
             kind: "active bar",
-            index: usize::MAX,
+            index: None,
             nodes: self.nodes,
         })
     }
 }
+
+#[cfg(test)]
+#[path = "active_bar_tests.rs"]
+mod tests;

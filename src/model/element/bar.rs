@@ -149,7 +149,7 @@ impl Bar {
 
     #[cold]
     fn zero_length(&self) -> ElementError {
-        ElementError::CollapsedBar { kind: "bar", index: usize::MAX, nodes: self.nodes }
+        ElementError::CollapsedBar { kind: "bar", index: None, nodes: self.nodes }
     }
 
     /// Energy, gradient and (optionally) Hessian with respect to the 6 end coordinates.
@@ -189,29 +189,49 @@ mod tests {
         (x, bar)
     }
 
+    /// Relative tolerances of the energy-level finite-difference test (docs/validation.md):
+    /// gradient, Hessian; entries below `FLOOR x` the largest are compared against that floor.
+    const TOLERANCE: [f64; 2] = [1e-8, 1e-7];
+    const FLOOR: f64 = 1e-3;
+
     #[test]
     fn derivatives_match_central_differences() {
+        use crate::numeric::finite_difference::{
+            compare, gradient, jacobian, scaled_floor, step_with_offset,
+        };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        for _ in 0..100 {
+        let mut worst = [0.0_f64; 2];
+        let (mut stretched, mut compressed) = (0, 0);
+        for trial in 0..100 {
             let (x, bar) = random_bar(&mut rng, [0, 1]);
+            let length = bar.length(&x);
+            if length > bar.rest_length {
+                stretched += 1;
+            } else {
+                compressed += 1;
+            }
             let (_, g, h) = bar.derivatives(&x, true).unwrap();
             let h = h.unwrap();
-            let step = 1e-6;
-            for d in 0..6 {
-                let mut xp = x.clone();
-                let mut xm = x.clone();
-                xp[d] += step;
-                xm[d] -= step;
-                let fd = (bar.energy(&xp) - bar.energy(&xm)) / (2.0 * step);
-                assert!((fd - g[d]).abs() < 1e-6 * (1.0 + g[d].abs()));
-                let (_, gp, _) = bar.derivatives(&xp, false).unwrap();
-                let (_, gm, _) = bar.derivatives(&xm, false).unwrap();
-                for e in 0..6 {
-                    let fd2 = (gp[e] - gm[e]) / (2.0 * step);
-                    assert!((fd2 - h[(e, d)]).abs() < 1e-5 * (1.0 + h[(e, d)].abs()));
-                }
-            }
+            let magnitude = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let step = step_with_offset(length, magnitude);
+            let fd = gradient(|y| bar.energy(y), &x, step);
+            let m = compare(g.as_slice(), &fd, scaled_floor(g.as_slice(), FLOOR));
+            assert!(m.worst <= TOLERANCE[0], "trial {trial}: gradient {m}");
+            let fd2 = jacobian(
+                |y, out| out.copy_from_slice(bar.derivatives(y, false).unwrap().1.as_slice()),
+                &x,
+                6,
+                step,
+            );
+            let m2 = compare(h.as_slice(), fd2.as_slice(), scaled_floor(h.as_slice(), FLOOR));
+            assert!(m2.worst <= TOLERANCE[1], "trial {trial}: Hessian {m2}");
+            worst = [worst[0].max(m.worst), worst[1].max(m2.worst)];
         }
+        assert!(
+            stretched > 20 && compressed > 20,
+            "{stretched} stretched, {compressed} compressed"
+        );
+        println!("bar: worst relative error, gradient {:.1e}, Hessian {:.1e}", worst[0], worst[1]);
     }
 
     #[test]
@@ -266,9 +286,8 @@ mod tests {
         assert_eq!(e, 0.5 * 5.0 * 0.25);
         assert_eq!(g.as_slice(), &[-2.5, 0.0, 0.0, 2.5, 0.0, 0.0]);
         let zero = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
-        assert_eq!(
-            bar.derivatives(&zero, false).unwrap_err().at(2).to_string(),
-            "bar 2 (nodes [0, 1]) has zero length"
-        );
+        let err = bar.derivatives(&zero, false).unwrap_err();
+        assert_eq!(err.to_string(), "bar (nodes [0, 1]) has zero length");
+        assert_eq!(err.at(2).to_string(), "bar 2 (nodes [0, 1]) has zero length");
     }
 }

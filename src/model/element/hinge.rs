@@ -301,7 +301,7 @@ impl Hinge {
 
     #[cold]
     fn collapsed(&self, c: Collapse) -> ElementError {
-        ElementError::CollapsedHinge { index: usize::MAX, nodes: self.nodes, what: c.describe() }
+        ElementError::CollapsedHinge { index: None, nodes: self.nodes, what: c.describe() }
     }
 
     /// Current fold angle in `[0, 2 pi)`, rad.

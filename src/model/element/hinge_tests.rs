@@ -28,14 +28,16 @@ fn random_hinge(rng: &mut ChaCha8Rng, target: Option<f64>) -> [Vector3<f64>; 4] 
             );
             l = j + rot * (l - j);
         }
+        let reached = fold_angle(&[i, j, k, l]).unwrap();
+        assert!(angle_distance(reached, t) < 1e-12, "built {reached}, target {t}");
     }
     [i, j, k, l]
 }
 
-fn perturbed(p: &[Vector3<f64>; 4], dof: usize, h: f64) -> [Vector3<f64>; 4] {
-    let mut q = *p;
-    q[dof / 3][dof % 3] += h;
-    q
+/// `|a - b|` on the circle (angles modulo 2 pi).
+fn angle_distance(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(2.0 * PI);
+    d.min(2.0 * PI - d)
 }
 
 #[test]
@@ -47,48 +49,176 @@ fn flat_is_pi_and_orientation() {
         Vector3::new(0.5, -1.0, 0.0),
     ];
     assert!((fold_angle(&p).unwrap() - PI).abs() < 1e-15);
+    // wing i along +y; wing l folded from -y up to +z (towards the side of -m, m = r_ij x
+    // r_kj = -z): the angle closes from pi to pi/2; folded down to -z it opens to 3 pi/2
     let mut q = p;
-    q[3] = Vector3::new(0.5, 0.0, 1.0); // wing l folded up by 90 degrees
-    let t = fold_angle(&q).unwrap();
-    assert!((t - PI / 2.0).abs() < 1e-14 || (t - 3.0 * PI / 2.0).abs() < 1e-14, "{t}");
+    q[3] = Vector3::new(0.5, 0.0, 1.0);
+    assert!((fold_angle(&q).unwrap() - PI / 2.0).abs() < 1e-15);
+    q[3] = Vector3::new(0.5, 0.0, -1.0);
+    assert!((fold_angle(&q).unwrap() - 3.0 * PI / 2.0).abs() < 1e-15);
+    // swapping the wings (i <-> l) and the axis (j <-> k) is the same hinge seen from the
+    // other side: the same angle
+    let swapped = [q[3], q[2], q[1], q[0]];
+    assert!((fold_angle(&swapped).unwrap() - 3.0 * PI / 2.0).abs() < 1e-15);
+    // a wing folded almost onto the other (theta -> 0) and almost through it (theta -> 2 pi)
+    q[3] = Vector3::new(0.5, (1e-3f64).cos(), (1e-3f64).sin());
+    assert!((fold_angle(&q).unwrap() - 1e-3).abs() < 1e-15);
+    q[3].z = -q[3].z;
+    assert!((fold_angle(&q).unwrap() - (2.0 * PI - 1e-3)).abs() < 1e-15);
 }
 
-#[test]
-fn gradient_and_hessian_match_central_differences() {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let targets = [None, Some(PI), Some(PI - 1e-7), Some(0.05), Some(2.0 * PI - 0.05), Some(1.0)];
-    for trial in 0..200 {
-        let p = random_hinge(&mut rng, targets[trial % targets.len()]);
-        let fa = fold_angle_derivatives(&p, true).unwrap();
-        let h = 1e-6;
-        let hess = fa.hessian.unwrap();
-        for d in 0..12 {
-            let tp = fold_angle(&perturbed(&p, d, h)).unwrap();
-            let tm = fold_angle(&perturbed(&p, d, -h)).unwrap();
-            let mut diff = tp - tm;
-            if diff > PI {
-                diff -= 2.0 * PI;
-            } else if diff < -PI {
-                diff += 2.0 * PI;
-            }
-            let fd = diff / (2.0 * h);
-            assert!(
-                (fd - fa.gradient[d]).abs() < 1e-7 * (1.0 + fa.gradient[d].abs()),
-                "trial {trial} dof {d}: fd {fd} vs {}",
-                fa.gradient[d]
-            );
-            let gp = fold_angle_derivatives(&perturbed(&p, d, h), false).unwrap().gradient;
-            let gm = fold_angle_derivatives(&perturbed(&p, d, -h), false).unwrap().gradient;
-            for e in 0..12 {
-                let fd2 = (gp[e] - gm[e]) / (2.0 * h);
-                assert!(
-                    (fd2 - hess[(e, d)]).abs() < 1e-6 * (1.0 + hess[(e, d)].abs()),
-                    "trial {trial} H[{e},{d}]: fd {fd2} vs {}",
-                    hess[(e, d)]
-                );
-            }
-        }
+/// Hinge nodes `[x_i, x_j, x_k, x_l]` with fold angle `theta`, by construction: axis
+/// `j = 0`, `k = c e_x`; wing `i` at axial position `a_i`, distance `d_i` from the axis along
+/// `e_y`; wing `l` at axial position `a_l`, distance `d_l` along `(0, cos theta, sin theta)`
+/// (`theta = pi`: flat, `l` opposite `i`; `flat_is_pi_and_orientation` pins the sense); then
+/// the rigid motion `x -> rot x + shift`. Checks that the angle reached is `theta`.
+fn hinge_at(
+    theta: f64,
+    c: f64,
+    wing_i: (f64, f64),
+    wing_l: (f64, f64),
+    rot: &nalgebra::Rotation3<f64>,
+    shift: Vector3<f64>,
+) -> [Vector3<f64>; 4] {
+    let local = [
+        Vector3::new(wing_i.0, wing_i.1, 0.0),
+        Vector3::zeros(),
+        Vector3::new(c, 0.0, 0.0),
+        Vector3::new(wing_l.0, wing_l.1 * theta.cos(), wing_l.1 * theta.sin()),
+    ];
+    let p = local.map(|v| rot * v + shift);
+    let reached = fold_angle(&p).unwrap();
+    // round-off of the rigid motion: a few eps of the coordinates over the wing distance
+    let size = shift.norm() + c + wing_i.0.abs() + wing_l.0.abs();
+    let tol = 1e-13 * size / wing_i.1.min(wing_l.1);
+    assert!(angle_distance(reached, theta) <= tol, "built {reached}, target {theta}");
+    p
+}
+
+/// A random element shape for the finite-difference tests: the fold angle `theta` given,
+/// axis length, wing positions along the axis (also beyond its ends) and wing distances
+/// random, wing distances scaled by `wing_scale` (`1e-4`: wings nearly collapsed onto the
+/// axis, sine of the wing-axis angle about 1e-4), random rigid motion and overall size.
+/// Returns the nodes, the shortest length on which the shape varies and the size of the
+/// coordinates (the difference step's scale and offset).
+fn random_shape(
+    rng: &mut ChaCha8Rng,
+    theta: f64,
+    wing_scale: (f64, f64),
+) -> ([Vector3<f64>; 4], f64, f64) {
+    let size = if rng.gen_bool(0.5) { 0.013 } else { 1.0 };
+    let c = size * rng.gen_range(0.5..2.0);
+    let wing_i = (size * rng.gen_range(-0.5..1.5), size * wing_scale.0 * rng.gen_range(0.5..1.5));
+    let wing_l = (size * rng.gen_range(-0.5..1.5), size * wing_scale.1 * rng.gen_range(0.5..1.5));
+    let rot = nalgebra::Rotation3::from_euler_angles(
+        rng.gen_range(-PI..PI),
+        rng.gen_range(-1.5..1.5),
+        rng.gen_range(-PI..PI),
+    );
+    let shift = size * Vector3::new(rng.gen_range(-1.0..1.0), 0.5, rng.gen_range(-1.0..1.0));
+    let p = hinge_at(theta, c, wing_i, wing_l, &rot, shift);
+    let magnitude = p.iter().map(|v| v.amax()).fold(0.0, f64::max);
+    // a node moved by h tilts the axis by h / c, which moves a wing's offset from the axis
+    // by up to (lever / c) h: the wing distance over that leverage is the length scale
+    let lever = [p[0] - p[1], p[0] - p[2], p[3] - p[1], p[3] - p[2]]
+        .iter()
+        .map(|v| v.norm())
+        .fold(c, f64::max);
+    (p, wing_i.1.min(wing_l.1).min(c) * c / lever, magnitude)
+}
+
+/// Fold angles of the finite-difference tests: within 1e-3 of 0, pi and 2 pi, and random.
+fn test_angle(rng: &mut ChaCha8Rng, trial: usize) -> f64 {
+    match trial % 6 {
+        0 => rng.gen_range(1e-4..1e-3),
+        1 => PI + rng.gen_range(-1e-3..1e-3),
+        2 => 2.0 * PI - rng.gen_range(1e-4..1e-3),
+        3 => PI,
+        _ => rng.gen_range(0.05..2.0 * PI - 0.05),
     }
+}
+
+/// Relative tolerances of the finite-difference tests (docs/validation.md), gradient and
+/// Hessian, for well-shaped elements (every fold angle, also within 1e-3 of 0, pi and 2 pi)
+/// and for nearly collapsed wings (sine of the wing-axis angle 1e-3): there a rounding of
+/// the coordinates moves the angle by about `eps |x| / (1e-3 |r|)`, a thousand times more,
+/// (both wings: a million times), and differences resolve the derivatives only to about
+/// 1e-5 (measured worst with this seed: 2.6e-8 and 8.7e-8 well-shaped, 1.7e-5 and 2.1e-5
+/// nearly collapsed).
+const TOLERANCE: [f64; 2] = [1e-7, 1e-6];
+const COLLAPSED_TOLERANCE: [f64; 2] = [1e-4, 1e-4];
+/// Entries below this fraction of the largest entry are compared against it (the floor).
+const FLOOR: f64 = 1e-3;
+
+#[test]
+fn energy_gradient_and_hessian_match_central_differences() {
+    use crate::numeric::finite_difference::{
+        compare, gradient, jacobian, scaled_floor, step_with_offset,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut worst = [[0.0_f64; 2]; 2];
+    for trial in 0..240 {
+        let theta = test_angle(&mut rng, trial);
+        // wing distances relative to the element size: one of every two shapes has a nearly
+        // collapsed wing (i, l or both)
+        let wings: (f64, f64) = match (trial / 6) % 4 {
+            0 => (1e-3, rng.gen_range(0.3..1.0)),
+            1 => (rng.gen_range(0.3..1.0), 1e-3),
+            2 => (1e-3, 1e-3),
+            _ => (rng.gen_range(0.3..1.0), rng.gen_range(0.3..1.0)),
+        };
+        let wings = if trial % 48 < 24 { wings } else { (wings.0.max(0.3), wings.1.max(0.3)) };
+        let collapsed = usize::from(wings.0.min(wings.1) < 0.01);
+        let [tol_g, tol_h] = if collapsed == 1 { COLLAPSED_TOLERANCE } else { TOLERANCE };
+        let (p, scale, magnitude) = random_shape(&mut rng, theta, wings);
+        let what = format!("trial {trial} (theta {theta}, wings {wings:?})");
+        let hinge = Hinge {
+            nodes: [0, 1, 2, 3],
+            stiffness: rng.gen_range(0.1..10.0),
+            rest_angle: theta + rng.gen_range(-0.5..0.5),
+            kind: HingeKind::Generic,
+        };
+        let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+        let h = step_with_offset(scale, magnitude);
+        // the element energy: its gradient and Hessian
+        let (_, g, k) = hinge.derivatives(&x, true).unwrap();
+        let k = k.unwrap();
+        let fd = gradient(|y| hinge.derivatives(y, false).unwrap().0, &x, h);
+        let m = compare(g.as_slice(), &fd, scaled_floor(g.as_slice(), FLOOR));
+        assert!(m.worst <= tol_g, "{what}: energy gradient {m}");
+        let grad = |y: &[f64], out: &mut [f64]| {
+            out.copy_from_slice(hinge.derivatives(y, false).unwrap().1.as_slice())
+        };
+        let fd2 = jacobian(grad, &x, 12, h);
+        let m2 = compare(k.as_slice(), fd2.as_slice(), scaled_floor(k.as_slice(), FLOOR));
+        assert!(m2.worst <= tol_h, "{what}: energy Hessian {m2}");
+        // the fold angle itself: its gradient and closed-form Hessian
+        let fa = fold_angle_derivatives(&p, true).unwrap();
+        let nodes =
+            |y: &[f64]| [0, 1, 2, 3].map(|n| Vector3::new(y[3 * n], y[3 * n + 1], y[3 * n + 2]));
+        // unwrapped about theta: the differences stay off the cut at 0 = 2 pi
+        let angle = |y: &[f64]| {
+            let t = fold_angle(&nodes(y)).unwrap();
+            t + 2.0 * PI * ((fa.theta - t) / (2.0 * PI)).round()
+        };
+        let fd = gradient(angle, &x, h);
+        let m3 = compare(fa.gradient.as_slice(), &fd, scaled_floor(fa.gradient.as_slice(), FLOOR));
+        assert!(m3.worst <= tol_g, "{what}: angle gradient {m3}");
+        let angle_grad = |y: &[f64], out: &mut [f64]| {
+            out.copy_from_slice(
+                fold_angle_derivatives(&nodes(y), false).unwrap().gradient.as_slice(),
+            )
+        };
+        let fd2 = jacobian(angle_grad, &x, 12, h);
+        let hess = fa.hessian.unwrap();
+        let m4 = compare(hess.as_slice(), fd2.as_slice(), scaled_floor(hess.as_slice(), FLOOR));
+        assert!(m4.worst <= tol_h, "{what}: angle Hessian {m4}");
+        let w = &mut worst[collapsed];
+        w[0] = w[0].max(m.worst).max(m3.worst);
+        w[1] = w[1].max(m2.worst).max(m4.worst);
+    }
+    println!("hinge, worst relative error (gradient, Hessian): well-shaped {:.1e}, {:.1e}; nearly collapsed {:.1e}, {:.1e}",
+        worst[0][0], worst[0][1], worst[1][0], worst[1][1]);
 }
 
 /// Four random points: wing projections anywhere along (and beyond) the axis.
@@ -203,7 +333,11 @@ fn collapsed_wing_is_reported_not_nan() {
     let h = Hinge { nodes: [0, 1, 2, 3], stiffness: 1.0, rest_angle: PI, kind: HingeKind::Generic };
     let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
     let err = h.derivatives(&x, true).unwrap_err();
-    assert_eq!(err.to_string(), "hinge 18446744073709551615 (nodes [0, 1, 2, 3]) is collapsed: wing node i lies on the axis line");
+    // the kernel does not know its index; the assembly names it
+    assert_eq!(
+        err.to_string(),
+        "hinge (nodes [0, 1, 2, 3]) is collapsed: wing node i lies on the axis line"
+    );
     assert_eq!(
         err.at(4).to_string(),
         "hinge 4 (nodes [0, 1, 2, 3]) is collapsed: wing node i lies on the axis line"

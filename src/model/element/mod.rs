@@ -18,23 +18,26 @@ use thiserror::Error;
 pub type Derivatives<const D: usize> = (f64, SVector<f64, D>, Option<SMatrix<f64, D, D>>);
 
 /// A configuration in which an element's kinematics are undefined.
+///
+/// An element kernel does not know its place in the model: it reports `index: None`, and the
+/// caller that does names the element with [`ElementError::at`] ("hinge 4 (nodes ...)").
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ElementError {
     /// A bar (or active bar) whose end nodes coincide.
-    #[error("{kind} {index} (nodes {nodes:?}) has zero length")]
+    #[error("{kind}{} (nodes {nodes:?}) has zero length", numbered(.index))]
     CollapsedBar {
         /// "bar" or "active bar".
         kind: &'static str,
-        /// Element index in its list.
-        index: usize,
+        /// Element index in its list, when the caller has named it.
+        index: Option<usize>,
         /// End nodes.
         nodes: [usize; 2],
     },
     /// A hinge whose axis has zero length or whose wing lies on the axis line.
-    #[error("hinge {index} (nodes {nodes:?}) is collapsed: {what}")]
+    #[error("hinge{} (nodes {nodes:?}) is collapsed: {what}", numbered(.index))]
     CollapsedHinge {
-        /// Element index in the hinge list.
-        index: usize,
+        /// Element index in the hinge list, when the caller has named it.
+        index: Option<usize>,
         /// Nodes `[i, j, k, l]` (axis `j`-`k`).
         nodes: [usize; 4],
         /// Which part collapsed.
@@ -42,12 +45,17 @@ pub enum ElementError {
     },
 }
 
+/// `" 4"` for `Some(4)`, nothing for `None`.
+fn numbered(index: &Option<usize>) -> String {
+    index.map_or_else(String::new, |i| format!(" {i}"))
+}
+
 impl ElementError {
     /// The same error attributed to element `index`.
     pub fn at(mut self, i: usize) -> Self {
         match &mut self {
             ElementError::CollapsedBar { index, .. }
-            | ElementError::CollapsedHinge { index, .. } => *index = i,
+            | ElementError::CollapsedHinge { index, .. } => *index = Some(i),
         }
         self
     }
