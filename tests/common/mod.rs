@@ -19,9 +19,19 @@ pub fn step_of(problem: &Problem, robot: &Robot) -> f64 {
     walk(robot, &problem.gait, &problem.solver.equilibrium).unwrap().motion().step
 }
 
-/// A 1e3 N/m bar, 1e-2 N m/rad hinge sheet with out-of-plane wobble (see `model::sample`).
-pub fn sheet(n: usize, side: f64, wobble: f64, _seed: u64) -> Model {
-    activeweave::model::sample::sheet(n, side, wobble, 1e3, 1e-2)
+/// A triangulated `n x n` sheet of squares of side `side` (1e3 N/m bars, 1e-2 N m/rad
+/// hinges, `model::sample::sheet`) with out-of-plane wobble: every node moved along z by
+/// `wobble * side * U(-1, 1)` drawn from `seed`, stress-free in that shape.
+pub fn sheet(n: usize, side: f64, wobble: f64, seed: u64) -> Model {
+    use rand::{Rng, SeedableRng};
+    let mut model = activeweave::model::sample::sheet(n, side, 0.0, 1e3, 1e-2);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    for p in &mut model.nodes {
+        p.z += wobble * side * rng.gen_range(-1.0..1.0);
+    }
+    let x = model.reference_positions();
+    model.set_rest_state_to(&x).expect("a wobbled sheet has well-formed hinges");
+    model
 }
 
 /// Dense symmetric eigenvalues (ascending) of a faer matrix.
