@@ -3,14 +3,19 @@
 //! 10 g, payload 20 x self-weight, stick-slip rule (front sticks while heating, back feet
 //! while cooling). Checks: SMA law, rest shape stays a corner, free-free rest shape has exactly
 //! six rigid modes, form-finding independent of the ramp, step forward, invariance under
-//! rigid motion and mirror, the stick-slip closure, and the step-vs-payload trend.
+//! rigid motion and mirror, the stick-slip closure, and the step-vs-payload trend; every row
+//! of the corner table of docs/validation.md at its printed precision (the shape and the
+//! step are regression values of this model: the paper gives no number for them).
+
+mod common;
 
 use activeweave::gait::{actuation_cycle, GaitSettings, StickSlipRule};
 use activeweave::model::{ActiveBar, ActuatorState, Assembler, CoilSpring, DofMap};
 use activeweave::robot::{walk, Robot};
 use activeweave::scene::{Problem, RobotSpec};
 use activeweave::solve::NewtonSettings;
-use activeweave::weave::Diagonals;
+use activeweave::weave::{build_corner, CornerSpec, Diagonals, PAPER_CORNER_MASS};
+use common::doc;
 use nalgebra::{Rotation3, Vector3};
 
 fn default_robot(problem: &Problem) -> Robot {
@@ -22,9 +27,12 @@ fn step_of(problem: &Problem, robot: &Robot) -> f64 {
     walk(robot, &problem.gait, &problem.solver.equilibrium).unwrap().motion().step
 }
 
+const CORNER_TABLE: &str = "| quantity | paper / formula | computed |";
+
 #[test]
 fn sma_rate_pull_and_cold_force() {
     let s = CoilSpring::paper();
+    // the paper's numbers: 146.4 N/m and 2.43 N at 35.6 mm
     assert!((s.rate() - 146.4).abs() < 0.05);
     assert!((s.pull_at(35.6e-3) - 2.43).abs() < 5e-3);
     let x = [0.0, 0.0, 0.0, 0.0356, 0.0, 0.0];
@@ -32,6 +40,101 @@ fn sma_rate_pull_and_cold_force() {
     assert_eq!(a.tension(&x), 0.0);
     a.set_state(ActuatorState::Hot);
     assert!((a.tension(&x) - 2.43).abs() < 5e-3);
+    // Wahl factor against its tabulated values (spring index C = 6, 8, 10: 1.2525, 1.1840,
+    // 1.1448), and the wire stress against the torsion of a straight wire, 16 T / (pi d^3)
+    // with torque T = F D / 2, which the Wahl factor corrects for curvature and direct shear
+    for (c, k_w) in [(6.0, 1.2525), (8.0, 1.1840), (10.0, 1.1448)] {
+        let spring = CoilSpring { coil_diameter: c * s.wire_diameter, ..s };
+        assert!((spring.wahl_factor() - k_w).abs() < 5e-5, "C = {c}: {}", spring.wahl_factor());
+    }
+    let torque = 2.43 * s.coil_diameter / 2.0;
+    let straight = 16.0 * torque / (std::f64::consts::PI * s.wire_diameter.powi(3));
+    let tau = s.shear_stress(2.43);
+    assert!((tau / s.wahl_factor() - straight).abs() < 1e-9 * straight, "{tau} vs {straight}");
+    // the table's rows
+    let row = doc::row_starting(CORNER_TABLE, "SMA rate");
+    doc::assert_cell_has(&row[2], &format!("{:.2} N/m", s.rate()), "SMA rate");
+    let row = doc::row_starting(CORNER_TABLE, "hot pull at 35.6 mm");
+    doc::assert_cell_has(&row[2], &format!("{:.2} N (", s.pull_at(35.6e-3)), "hot pull");
+}
+
+#[test]
+fn corner_table_of_the_docs() {
+    let problem = Problem::default_corner();
+    let robot = default_robot(&problem);
+    let r = &robot.rest;
+    // ribbon mass: 15 ribbons by hand, to 1e-12
+    let by_hand = 15.0 * 135e-3 * 13e-3 * 0.2159e-3 * 1390.0;
+    let bare = build_corner(&CornerSpec { extra_mass: 0.0, ..Default::default() }).unwrap();
+    let ribbons = bare.model.total_mass();
+    assert!((ribbons - by_hand).abs() <= 1e-12 * by_hand, "{ribbons} vs {by_hand}");
+    let row = doc::row_starting(CORNER_TABLE, "ribbon mass");
+    doc::assert_cell_has(&row[2], &format!("{:.3} g (1e-12)", ribbons * 1e3), "ribbon mass");
+    // robot mass: an input (the paper's 10 g); the test is where the 2.10 g that is not
+    // ribbon goes: only onto the tray nodes, equally
+    assert_eq!(robot.loads.mass, robot.model.total_mass());
+    assert!((robot.loads.mass - PAPER_CORNER_MASS).abs() <= 1e-15);
+    let tray = robot.weave.set("tray").unwrap();
+    let extra = PAPER_CORNER_MASS - ribbons;
+    for (n, (m, m0)) in robot.model.masses.iter().zip(&bare.model.masses).enumerate() {
+        let expected = if tray.contains(&n) { extra / tray.len() as f64 } else { 0.0 };
+        assert!((m - m0 - expected).abs() <= 1e-15, "node {n}: {m} vs {m0} + {expected}");
+    }
+    let row = doc::row(CORNER_TABLE, "robot mass");
+    doc::assert_cell_has(&row[2], &format!("{:.2} g (input", robot.loads.mass * 1e3), "mass");
+    doc::assert_cell_has(&row[2], &format!("{:.2} g of ribbon", ribbons * 1e3), "mass");
+    doc::assert_cell_has(&row[2], &format!("{:.2} g of SMAs", extra * 1e3), "mass");
+    // the installed SMAs at the default holes
+    assert_eq!(robot.actuators.len(), 2);
+    let a = &robot.actuators[0];
+    let mirror = &robot.actuators[1];
+    assert!((a.installed_length - mirror.installed_length).abs() < 1e-12 * a.installed_length);
+    let row = doc::row_starting(CORNER_TABLE, "hot pull at 35.6 mm");
+    doc::assert_cell_has(
+        &row[2],
+        &format!("{:.2} N at the default holes' {:.2} mm", a.hot_pull, a.installed_length * 1e3),
+        "hot pull at the holes",
+    );
+    let row = doc::row_starting(CORNER_TABLE, "wire shear stress");
+    let (paper, pull) = (CoilSpring::paper(), CoilSpring::paper().pull_at(35.6e-3));
+    let at_paper = format!("{:.0} MPa at {pull:.2} N", paper.shear_stress(pull) * 1e-6);
+    doc::assert_cell_has(&row[2], &at_paper, "stress at the paper's pull");
+    let at_holes =
+        format!("{:.0} MPa at the default holes' {:.2} N", a.hot_stress * 1e-6, a.hot_pull);
+    doc::assert_cell_has(&row[2], &at_holes, "stress at the default holes");
+    // the rest shape (regression values)
+    let row = doc::row_starting(CORNER_TABLE, "rest apex height");
+    doc::assert_cell_has(&row[0], &format!("{:.2} mm", r.trivial_height * 1e3), "trivial height");
+    let big_l = 5.0 * 13e-3;
+    assert!((r.trivial_height - 2.0 * big_l / 3f64.sqrt()).abs() < 1e-12, "trivial height by hand");
+    doc::assert_cell_has(&row[2], &format!("{:.2} mm", r.height * 1e3), "rest apex height");
+    let row = doc::row_starting(CORNER_TABLE, "foot triangle side");
+    doc::assert_cell_has(
+        &row[0],
+        &format!("trivial {:.1} mm", r.trivial_foot_triangle[0] * 1e3),
+        "trivial feet",
+    );
+    assert!(
+        (r.trivial_foot_triangle[0] - big_l * 2f64.sqrt()).abs() < 1e-12,
+        "trivial feet by hand"
+    );
+    doc::assert_cell_has(&row[2], &format!("{:.1} mm", r.foot_triangle[0] * 1e3), "foot triangle");
+    let [fa, fb, fc] = r.foot_triangle;
+    assert!((fa - fb).abs() < 1e-9 * fa && (fb - fc).abs() < 1e-9 * fa, "{:?}", r.foot_triangle);
+    doc::assert_cell_has(&row[2], "three-fold symmetric to 1e-9", "foot triangle");
+    // the step at 20 x self-weight (regression values) and the straight gait
+    let w = walk(&robot, &problem.gait, &problem.solver.equilibrium).unwrap();
+    assert_eq!(problem.load.payload, 20.0);
+    let row = doc::row_starting(CORNER_TABLE, "step at 20 x self-weight");
+    let (periodic, first) = (w.motion().step, w.cycles[0].motion.step);
+    assert!(periodic > 0.0, "forward");
+    doc::assert_cell_has(&row[2], &format!("{:+.4} mm per cycle", periodic * 1e3), "step");
+    doc::assert_cell_has(&row[2], &format!("first cycle {:.3} mm", first * 1e3), "first step");
+    let row = doc::row_starting(CORNER_TABLE, "theta2 of the symmetric gait");
+    doc::assert_cell_has(&row[2], "below 1e-13 rad", "theta2");
+    for c in &w.cycles {
+        assert!(c.motion.theta2.abs() < 1e-13, "theta2 {:e}", c.motion.theta2);
+    }
 }
 
 #[test]
@@ -39,25 +142,8 @@ fn rest_shape_is_a_prestressed_corner_with_six_rigid_modes() {
     let problem = Problem::default_corner();
     let robot = default_robot(&problem);
     let r = &robot.rest;
-    // the corner keeps its shape: apex drops by less than a third, the feet spread by less than half
-    assert!(
-        r.height > 0.67 * r.trivial_height && r.height < r.trivial_height,
-        "height {} vs {}",
-        r.height,
-        r.trivial_height
-    );
-    for (s, t) in r.foot_triangle.iter().zip(&r.trivial_foot_triangle) {
-        assert!(
-            *s > *t && *s < 1.5 * t,
-            "foot triangle {:?} vs {:?}",
-            r.foot_triangle,
-            r.trivial_foot_triangle
-        );
-    }
+    // pre-stressed (the values of the shape: `corner_table_of_the_docs`)
     assert!(r.energy.strain() > 0.0);
-    // three-fold symmetry: equal feet triangle sides
-    let [a, b, c] = r.foot_triangle;
-    assert!((a - b).abs() < 1e-9 * a && (b - c).abs() < 1e-9 * a);
     // free-free Hessian at the rest shape (no SMAs, no load)
     let model = &robot.weave.model;
     let asm = Assembler::new(model, DofMap::all_free(model.dof_count()));
@@ -70,6 +156,8 @@ fn rest_shape_is_a_prestressed_corner_with_six_rigid_modes() {
     let zeros = ev.iter().filter(|e| e.abs() < 1e-9 * top).count();
     assert_eq!(zeros, 6, "lowest eigenvalues {:?}", &ev[..9]);
     assert!(ev[6] > 1e-7 * top, "first elastic eigenvalue {} vs top {top}", ev[6]);
+    let row = doc::row(CORNER_TABLE, "free-free rest shape");
+    doc::assert_cell_has(&row[2], &format!("exactly {zeros}"), "rigid modes");
 }
 
 fn max_difference(a: &[f64], b: &[f64]) -> f64 {
@@ -118,7 +206,9 @@ fn default_corner_steps_forward_and_is_invariant() {
     let problem = Problem::default_corner();
     let robot = default_robot(&problem);
     let step = step_of(&problem, &robot);
-    assert!(step > 1e-4, "step {step}");
+    assert!(step > 0.0, "step {step}");
+    let row = doc::row_starting(CORNER_TABLE, "step invariant under rigid motion");
+    doc::assert_cell_has(&row[2], "to 1e-8 relative", "invariance");
     // rigid motion and mirror image of the generated geometry
     let rot = Rotation3::from_euler_angles(0.4, -0.9, 2.2);
     for transform in [0, 1] {
@@ -134,10 +224,7 @@ fn default_corner_steps_forward_and_is_invariant() {
             Robot::assemble(weave, &problem.actuators, &problem.load, &problem.solver.form_finding)
                 .unwrap();
         let s = step_of(&problem, &moved);
-        assert!(
-            (s - step).abs() < 1e-8 * step.abs().max(1e-3),
-            "transform {transform}: step {s} vs {step}"
-        );
+        assert!((s - step).abs() < 1e-8 * step.abs(), "transform {transform}: step {s} vs {step}");
     }
 }
 
@@ -151,6 +238,8 @@ fn stick_slip_closure_exerts_no_force_and_is_gauge_independent() {
         "gauge reactions {:?}",
         w.cycles.iter().map(|c| c.gauge_reaction).collect::<Vec<_>>()
     );
+    let row = doc::row_starting(CORNER_TABLE, "gauge reaction of the stick-slip closure");
+    doc::assert_cell_has(&row[2], "below 1e-9 N", "gauge reaction");
     // the same cycle with the robot turned by 70 degrees: the solver's gauge lands on another
     // foot component, the minimum-slip closure gives the same motion
     let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), 70f64.to_radians());
@@ -190,9 +279,12 @@ fn stick_slip_closure_exerts_no_force_and_is_gauge_independent() {
     )
     .unwrap();
     assert!((a.motion.step - b.motion.step).abs() < 1e-9, "{:?} vs {:?}", a.motion, b.motion);
+    // the default orientation to 1e-13 rad (`corner_table_of_the_docs`), turned to 1e-12
     assert!(
-        a.motion.theta2.abs() < 1e-9 && b.motion.theta2.abs() < 1e-9,
-        "a symmetric gait goes straight"
+        a.motion.theta2.abs() < 1e-13 && b.motion.theta2.abs() < 1e-12,
+        "a symmetric gait goes straight: {:?} vs {:?}",
+        a.motion,
+        b.motion
     );
 }
 

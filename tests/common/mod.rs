@@ -1,6 +1,8 @@
 //! Shared builders for the integration tests.
 #![allow(dead_code)]
 
+pub mod doc;
+
 use activeweave::model::Model;
 use activeweave::robot::{walk, Robot};
 use activeweave::scene::Problem;
