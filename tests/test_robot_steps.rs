@@ -3,8 +3,8 @@
 //! symmetries; the step at 0, 20 and 70 x self-weight (compared with the paper's fall to
 //! about 1/3 in the report this test prints); the same steps with one or four SMA-ramp
 //! increments (the five robots).
-//! The ignored test `enumerate_sma_holes` is the enumeration behind the SMA holes of the
-//! problem files: `ROBOT=dog cargo test --release --test test_robot_steps
+//! `problem_files_use_the_best_hole_pair` checks that the problem files use the best SMA
+//! holes of the enumeration; the ignored `enumerate_sma_holes` prints its table: `ROBOT=dog cargo test --release --test test_robot_steps
 //! enumerate_sma_holes -- --ignored --nocapture`.
 
 mod common;
@@ -144,31 +144,43 @@ fn cube_is_invariant_under_its_symmetries() {
     }
 }
 
+const ROBOT_TABLE: &str = "| robot | nodes / bars / hinges | mass |";
+
+/// A step as the robot table prints it: mm, three decimals (four below 0.01 mm).
+fn step_mm(step: f64) -> String {
+    let mm = step * 1e3;
+    if mm.abs() < 0.01 {
+        format!("{mm:.4}")
+    } else {
+        format!("{mm:.3}")
+    }
+}
+
 #[test]
 fn step_size_from_0_to_70_times_self_weight() {
     // The paper: the step of every robot falls by about 2/3 from 0 to 70 x self-weight.
-    // This model: the legged robots step further under load (their payload runs down the legs
-    // and softens the leg bending that the SMAs drive), the closed cube hardly changes.
-    // Bands: the values of this model, so that a change of behaviour is seen.
-    let bands =
-        [("cube", 0.9, 1.05), ("walker", 1.05, 1.3), ("crawler", 1.05, 1.3), ("dog", 1.2, 1.5)];
-    println!("| robot | mass (g) | step at 0 x (mm) | 20 x | 70 x | ratio 70/0 (paper ~1/3) |");
-    println!("|---|---|---|---|---|---|");
-    for (robot, lo, hi) in bands {
+    // This model: the corner's falls further, the legged robots step further under load
+    // (their payload runs down the legs and softens the leg bending that the SMAs drive), the
+    // closed cube hardly changes (docs/validation.md). The robot table of the docs, row by
+    // row at its printed precision (regression values of this model).
+    for robot in ["corner", "cube", "walker", "crawler", "dog"] {
         let p = problem(robot);
         let r = assemble(&p);
         let steps: Vec<f64> =
             [0.0, 20.0, 70.0].iter().map(|&x| step_of(&p, &r.with_payload(x).unwrap())).collect();
-        let ratio = steps[2] / steps[0];
-        println!(
-            "| {robot} | {:.2} | {:.4} | {:.4} | {:.4} | {ratio:.3} |",
-            r.loads.mass * 1e3,
-            steps[0] * 1e3,
-            steps[1] * 1e3,
-            steps[2] * 1e3
-        );
         assert!(steps.iter().all(|&s| s > 0.0), "{robot}: {steps:?}");
-        assert!(ratio > lo && ratio < hi, "{robot}: step(70)/step(0) = {ratio}");
+        let ratio = steps[2] / steps[0];
+        let m = &r.model;
+        let got = [
+            format!("{} / {} / {}", m.node_count(), m.bars.len(), m.hinges.len()),
+            format!("{:.1} g", r.loads.mass * 1e3),
+            step_mm(steps[0]),
+            step_mm(steps[1]),
+            step_mm(steps[2]),
+            format!("{ratio:.2}"),
+        ];
+        let row = common::doc::row(ROBOT_TABLE, robot);
+        assert_eq!(row[1..], got, "docs/validation.md, robot table, {robot}");
     }
 }
 
@@ -196,17 +208,10 @@ fn hole_refs(w: &Weave) -> Vec<(HoleRef, usize)> {
     out
 }
 
-/// The enumeration behind the SMA holes of the problem files: every mirror pair of holes in
-/// one side plane (for holes in the end planes, both on the left half) whose rest-shape
-/// distance is within 1 mm of the paper's installed length 35.6 mm, with its step at the
-/// problem's payload and at 0 / 20 / 70 x self-weight; sorted by step.
-#[test]
-#[ignore]
-fn enumerate_sma_holes() {
-    let which = std::env::var("ROBOT").unwrap_or_else(|_| "cube".into());
-    let p = problem(&which);
-    let weave = p.robot.build().unwrap();
-    let base = Robot::assemble(weave.clone(), &[], &p.load, &p.solver.form_finding).unwrap();
+/// The candidates of the enumeration behind the SMA holes of the problem files: every
+/// mirror pair of holes in one side plane (for holes in the end planes, both on the left
+/// half) whose rest-shape distance is within 1 mm of the paper's installed length 35.6 mm.
+fn candidate_pairs(weave: &Weave, base: &Robot) -> Vec<(HoleRef, HoleRef, f64)> {
     let a = weave.calibration.square_side;
     let lat = |n: usize| weave.model.nodes[n] / a;
     let ymax = weave.model.nodes.iter().map(|q| q.y).fold(0.0, f64::max) / a;
@@ -225,9 +230,9 @@ fn enumerate_sma_holes() {
             None
         }
     };
-    let holes = hole_refs(&weave);
+    let holes = hole_refs(weave);
     let x = &base.rest.positions;
-    let mut results = Vec::new();
+    let mut out = Vec::new();
     for (i, (ha, na)) in holes.iter().enumerate() {
         for (hb, nb) in &holes[i + 1..] {
             let (pa, pb) = (plane(*na), plane(*nb));
@@ -243,32 +248,89 @@ fn enumerate_sma_holes() {
                 continue;
             }
             let d = (node_position(x, *na) - node_position(x, *nb)).norm();
-            if (d - 35.6e-3).abs() > 1.0e-3 {
-                continue;
+            if (d - 35.6e-3).abs() <= 1.0e-3 {
+                out.push((ha.clone(), hb.clone(), d));
             }
-            let spec = ActuatorSpec {
-                from: ha.clone(),
-                to: hb.clone(),
-                mirror: true,
-                spring: CoilSpring::paper(),
-                installed_length: None,
-            };
-            let mut r = base.clone();
-            r.actuators = install(&mut r.model, &r.weave, &r.rest.positions, &[spec]).unwrap();
-            let at = |q: f64| {
-                r.with_payload(q)
-                    .ok()
-                    .and_then(|rr| walk(&rr, &p.gait, &p.solver.equilibrium).ok())
-                    .map_or(f64::NAN, |w| w.motion().step)
-            };
-            results.push((
-                ha.clone(),
-                hb.clone(),
-                d,
-                at(p.load.payload),
-                [at(0.0), at(20.0), at(70.0)],
-            ));
         }
+    }
+    out
+}
+
+/// `base` with the mirror pair of SMAs `from`-`to` installed, or why not.
+fn with_pair(base: &Robot, from: &HoleRef, to: &HoleRef) -> Robot {
+    let spec = ActuatorSpec {
+        from: from.clone(),
+        to: to.clone(),
+        mirror: true,
+        spring: CoilSpring::paper(),
+        installed_length: None,
+    };
+    let mut r = base.clone();
+    r.actuators = install(&mut r.model, &r.weave, &r.rest.positions, &[spec]).unwrap();
+    r
+}
+
+#[test]
+fn problem_files_use_the_best_hole_pair() {
+    // the rule of the problem files: among the candidate pairs, the largest forward step at
+    // the problem's payload (20 x). A pair whose gait does not solve is no candidate (the
+    // count of such pairs is part of the record: it changes when the solver does)
+    let expected_failures = [("cube", 0), ("walker", 0), ("crawler", 0), ("dog", 0)];
+    for (robot, failures) in expected_failures {
+        let p = problem(robot);
+        assert_eq!(p.actuators.len(), 1, "{robot}: one mirrored SMA spec");
+        let weave = p.robot.build().unwrap();
+        let base = Robot::assemble(weave.clone(), &[], &p.load, &p.solver.form_finding).unwrap();
+        let mut best: Option<(f64, HoleRef, HoleRef)> = None;
+        let mut failed = Vec::new();
+        let pairs = candidate_pairs(&weave, &base);
+        for (ha, hb, _) in &pairs {
+            let r = with_pair(&base, ha, hb);
+            match walk(&r, &p.gait, &p.solver.equilibrium) {
+                Ok(w) => {
+                    let s = w.motion().step;
+                    if best.as_ref().is_none_or(|b| s > b.0) {
+                        best = Some((s, ha.clone(), hb.clone()));
+                    }
+                }
+                Err(e) => {
+                    failed.push(format!("{} {:?} - {} {:?}: {e}", ha.face, ha.at, hb.face, hb.at))
+                }
+            }
+        }
+        assert_eq!(failed.len(), failures, "{robot}: pairs whose gait fails: {failed:#?}");
+        let (step, from, to) = best.unwrap();
+        assert!(step > 0.0, "{robot}: no pair walks forward");
+        let spec = &p.actuators[0];
+        assert!(
+            (spec.from == from && spec.to == to) || (spec.from == to && spec.to == from),
+            "{robot}: the best of {} pairs is {} {:?} - {} {:?} ({:.4} mm), the problem file has {} {:?} - {} {:?}",
+            pairs.len(), from.face, from.at, to.face, to.at, step * 1e3,
+            spec.from.face, spec.from.at, spec.to.face, spec.to.at
+        );
+    }
+}
+
+/// The enumeration behind the SMA holes of the problem files (`candidate_pairs`), with each
+/// pair's step at the problem's payload and at 0 / 20 / 70 x self-weight; sorted by step.
+#[test]
+#[ignore = "prints the table behind problem_files_use_the_best_hole_pair; ROBOT=dog, --nocapture"]
+fn enumerate_sma_holes() {
+    let which = std::env::var("ROBOT").unwrap_or_else(|_| "cube".into());
+    let p = problem(&which);
+    let weave = p.robot.build().unwrap();
+    let base = Robot::assemble(weave.clone(), &[], &p.load, &p.solver.form_finding).unwrap();
+    let holes = hole_refs(&weave);
+    let mut results = Vec::new();
+    for (ha, hb, d) in candidate_pairs(&weave, &base) {
+        let r = with_pair(&base, &ha, &hb);
+        let at = |q: f64| {
+            r.with_payload(q)
+                .ok()
+                .and_then(|rr| walk(&rr, &p.gait, &p.solver.equilibrium).ok())
+                .map_or(f64::NAN, |w| w.motion().step)
+        };
+        results.push((ha, hb, d, at(p.load.payload), [at(0.0), at(20.0), at(70.0)]));
     }
     results.sort_by(|u, v| v.3.total_cmp(&u.3));
     let forward = results.iter().filter(|r| r.3 > 0.0).count();
