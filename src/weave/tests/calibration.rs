@@ -4,7 +4,9 @@
 //! Supports: "clamp" = every DOF of the first two node lines (`x = 0` and `x = s`) fixed, which
 //! leaves a hinged length `L - s` (no hinge sits on the boundary line `x = 0`).
 
-use super::{linear_solve, trapezoid};
+use super::{doc_row, linear_solve, trapezoid};
+
+const CALIBRATION_TABLE: &str = "| load case | reference | result |";
 use crate::weave::calibration::bending_hinge_stiffness as bending_k;
 use crate::weave::{
     build_strip, BendingModulus, BendingScale, Calibration, Diagonals, RibbonSpec, ShearBasis,
@@ -77,13 +79,23 @@ fn strip_reproduces_ea_over_l() {
     assert!(rel(axial_stiffness(1, Diagonals::One), expected).abs() < 1e-9);
     // Otherwise the diagonals add stiffness, at most f G / E (7.2% at f = 0.2).
     let bound = 0.2 / (2.0 * 1.38);
+    let (mut lo, mut hi) = (f64::MAX, f64::MIN);
     for (m, d) in
         [(2, Diagonals::One), (3, Diagonals::One), (1, Diagonals::Two), (2, Diagonals::Two)]
     {
         let e = rel(axial_stiffness(m, d), expected);
         println!("stretch m={m} {d:?}: K/(EA/L) - 1 = {e:.3e}");
         assert!(e > -1e-9 && e < bound, "m={m} {d:?}: {e}");
+        (lo, hi) = (lo.min(e), hi.max(e));
     }
+    let row = doc_row(CALIBRATION_TABLE, "stretching, one diagonal, m = 1");
+    let range = format!(
+        "to 1e-9 (other patterns: {:+.1}% to {:+.1}% from the shear diagonals, below the derived bound f G/E = {:.1}%)",
+        100.0 * lo,
+        100.0 * hi,
+        100.0 * bound
+    );
+    assert_eq!(row[2], range, "docs/validation.md");
 }
 
 /// Couple `M = F s` on the last segment; `k = M / Phi` (work-conjugate end rotation).
@@ -126,9 +138,12 @@ fn strip_reproduces_ei_over_l() {
                 "bending m={m} {d:?}: k (L-s)/EI - 1 = {e:.2e}, k L/EI - 1 = {:.3e}",
                 rel(k, ei / big_l)
             );
-            assert!(e.abs() < 1e-9, "m={m} {d:?}: {e}");
+            // docs/validation.md: "to 1e-10"
+            assert!(e.abs() < 1e-10, "m={m} {d:?}: {e}");
         }
     }
+    let row = doc_row(CALIBRATION_TABLE, "bending, both patterns, m = 1, 2, 4");
+    assert_eq!(row[2], "to 1e-10");
     // The bending scale and the plate modulus multiply the result.
     let scaled = Calibration { bending_modulus: BendingModulus::Plate, ..Default::default() };
     let s = r.square_side();
@@ -150,6 +165,7 @@ fn triangle_wing_side_hinges_are_softer_as_derived() {
     let (kb, kd) = (ei / s, r.shear_modulus() * r.torsion_constant() / (2.0 * s));
     let ratio = 2.0 * kd / (kb + 2.0 * kd);
     assert!((ratio - 0.5917).abs() < 1e-4);
+    let mut measured = Vec::new();
     for d in [Diagonals::One, Diagonals::Two] {
         let k = bending_stiffness(1, d, SideHinges::TriangleWings, bare());
         let e = rel(k, ratio * ei / (big_l - s));
@@ -159,7 +175,14 @@ fn triangle_wing_side_hinges_are_softer_as_derived() {
         );
         // The derivation is for an infinite strip; the clamp and the free end add a few %.
         assert!(e.abs() < 0.05, "{d:?}: {e}");
+        measured.push(k * (big_l - s) / ei);
     }
+    // docs/validation.md (cantilever section): "measured 0.605-0.613 EI, derived 0.592"
+    let (lo, hi) = (measured[0].min(measured[1]), measured[0].max(measured[1]));
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/validation.md");
+    let doc = std::fs::read_to_string(path).unwrap().replace('\n', " ");
+    let claim = format!("(measured {lo:.3}-{hi:.3} EI, derived {ratio:.3})");
+    assert!(doc.contains(&claim), "docs/validation.md should say {claim}");
 }
 
 /// Strip length of the torsion test, grid squares (390 mm: end effects decay over ~0.4 a).
@@ -208,10 +231,14 @@ fn strip_reproduces_gj_over_l() {
             // Away from the ends the twist rate is St-Venant's. Near the clamp, non-uniform
             // twist bends the sub-grid lines (kappa_x = phi'' y, restrained warping, decay
             // length ~0.4 a) and stiffens the whole strip slightly.
-            assert!(e_rate.abs() < 1e-9, "m={m} {d:?}: {e_rate}");
-            assert!(e_end > -1e-9 && e_end < 0.01, "m={m} {d:?}: {e_end}");
+            // docs/validation.md: the twist rate "to 5e-12", the whole strip "+0.5%" (at the
+            // printed precision: 0.45% to 0.55%)
+            assert!(e_rate.abs() < 5e-12, "m={m} {d:?}: {e_rate}");
+            assert!(e_end > 0.0045 && e_end < 0.0055, "m={m} {d:?}: {e_end}");
         }
     }
+    let row = doc_row(CALIBRATION_TABLE, "torsion, twist rate away from the ends");
+    assert_eq!(row[2], "to 5e-12 (whole strip: +0.5%, warping restraint at the clamp)");
 }
 
 /// Tip deflection under a tip load `P = 1` N spread across the end line.
@@ -247,6 +274,15 @@ fn cantilever_converges_to_euler_bernoulli() {
             let e_full = rel(delta, big_l.powi(3) / (3.0 * ei));
             let e_mid = rel(delta, (big_l - 0.5 * s).powi(3) / (3.0 * ei));
             println!("{m:>4}  {d:?}      {e_full:>12.4e}        {e_mid:>12.4e}");
+            // the doc's table, both patterns, at its printed precision
+            let row = doc_row("| m | error vs full length L | error vs L - s/2 |", &m.to_string());
+            let digits = |v: f64, cell: &str| {
+                let mantissa = cell.split('e').next().unwrap();
+                let decimals = mantissa.split('.').nth(1).map_or(0, str::len);
+                format!("{v:.decimals$e}")
+            };
+            assert_eq!(digits(e_full, &row[1]), row[1], "m={m} {d:?}: vs L");
+            assert_eq!(digits(e_mid, &row[2]), row[2], "m={m} {d:?}: vs L - s/2");
             assert!(e_full.abs() < previous, "error must fall with m");
             assert!(e_mid.abs() < 0.3 / (n * n), "second order against L - s/2");
 

@@ -36,3 +36,17 @@ pub(super) fn trapezoid(count: usize) -> Vec<f64> {
     let m = (count - 1) as f64;
     (0..count).map(|k| if k == 0 || k + 1 == count { 0.5 / m } else { 1.0 / m }).collect()
 }
+
+/// The cells of the row of `docs/validation.md` whose first cell is `first`, in the first
+/// table whose header starts with `header` (so that a test fails when the doc drifts).
+pub(super) fn doc_row(header: &str, first: &str) -> Vec<String> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/validation.md");
+    let doc = std::fs::read_to_string(path).expect("docs/validation.md");
+    doc.lines()
+        .skip_while(|l| !l.starts_with(header))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.trim().trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
+        .find(|cells: &Vec<String>| cells[0] == first)
+        .unwrap_or_else(|| panic!("docs/validation.md: no row {first:?} under {header:?}"))
+}
