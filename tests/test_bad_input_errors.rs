@@ -1,4 +1,5 @@
-//! Goal: every bad input is rejected with its exact, named error; no panic.
+//! Goal: every bad input is rejected with its exact, named error (the whole message is
+//! compared, and the structured fields where a caller reads them); no panic.
 //! Covers malformed JSON, unknown keys, NaN/negative stiffness, zero-length bars, duplicate
 //! nodes, hinges repeating a node, out-of-range indices, mechanisms/too few supports, and a
 //! load that cannot be carried.
@@ -29,9 +30,11 @@ fn malformed_json() {
 #[test]
 fn unknown_key() {
     let e = build_err(&format!(r#"{{{TRI}, "barz": []}}"#));
-    assert!(
-        e.starts_with("m.json: invalid JSON model: unknown field `barz`, expected one of"),
-        "{e}"
+    assert_eq!(
+        e,
+        "m.json: invalid JSON model: unknown field `barz`, expected one of `nodes`, `bars`, \
+         `hinges`, `actuators`, `masses`, `gravity`, `supports`, `loads`, `solver` at line 1 \
+         column 43"
     );
 }
 
@@ -107,11 +110,11 @@ fn mechanism_or_too_few_supports_is_singular() {
         SolveError::SingularTangent { nodes, .. } => assert!(nodes.contains(&2), "{nodes:?}"),
         other => panic!("expected SingularTangent, got {other:?}"),
     }
-    assert!(
-        err.to_string().starts_with(
-            "the stiffness at the equilibrium (lambda = 1.000000) is singular or indefinite"
-        ),
-        "{err}"
+    assert_eq!(
+        err.to_string(),
+        "the stiffness at the equilibrium (lambda = 1.000000) is singular or indefinite (an \
+         eigenvalue below 1e-12 x max diagonal): a mechanism, too few supports, or an unstable \
+         state; the floppy mode moves nodes [2, 1] most"
     );
     // the minimal 3-2-1 support removes exactly the rigid motions: no error
     let s = Supports::minimal_321(&m.reference_positions(), 0, 1, 2).unwrap();
@@ -145,7 +148,11 @@ fn load_that_cannot_be_carried_crushes() {
         SolveError::Crushed { lambda, .. } => assert!(*lambda <= 0.5 && *lambda > 0.49, "{lambda}"),
         other => panic!("expected Crushed, got {other:?}"),
     }
-    assert!(err.to_string().ends_with("bar 0 (nodes [0, 1]) passed through zero length"), "{err}");
+    assert_eq!(
+        err.to_string(),
+        "the load crushes the structure at lambda = 0.499993: bar 0 (nodes [0, 1]) passed \
+         through zero length"
+    );
 }
 
 #[test]
@@ -174,10 +181,11 @@ fn iteration_budget_exhausted_does_not_converge() {
         }
         other => panic!("expected NotConverged, got {other:?}"),
     }
-    assert!(
-        err.to_string()
-            .starts_with("Newton did not converge: reached lambda = 0.000000 of the load path"),
-        "{err}"
+    assert_eq!(
+        err.to_string(),
+        "Newton did not converge: reached lambda = 0.000000 of the load path, step 1.25e-1; no \
+         convergence in 1 iterations after 1 iterations, last residual 1.210e-3 N at node 2, \
+         last increment 2.500e-2 m"
     );
 }
 

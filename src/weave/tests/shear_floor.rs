@@ -175,13 +175,16 @@ fn corner_flattens_below_the_shear_floor() {
         }
     }
     // At the floor the corner keeps its shape (sharper than trivial at the apex, height within
-    // a few % of the default's); 20x below it, it flattens (apex angle sum past 270 deg) or the
-    // ramp loses the branch.
-    if let Some((_, s)) = results.iter().find(|(f, _)| *f == MIN_WEAVE_SHEAR_FACTOR) {
-        assert!(s.apex_angle_sum_deg < 270.0 && s.height_ratio > 0.75);
-    }
-    let flat = |f: f64| {
-        results.iter().find(|(g, _)| *g == f).is_none_or(|(_, s)| s.apex_angle_sum_deg > 270.0)
+    // a few % of the default's); 20 or 50 times below it, it flattens (apex angle sum past 270
+    // deg). Each of these rest shapes must be found: a solve that fails there is a failure of
+    // the test, not evidence for the floor (the factors must be in the sweep).
+    let shape = |f: f64| {
+        let r = results.iter().find(|(g, _)| *g == f);
+        &r.unwrap_or_else(|| panic!("f = {f}: no rest shape (not in the sweep, or no convergence)"))
+            .1
     };
+    let at_floor = shape(MIN_WEAVE_SHEAR_FACTOR);
+    assert!(at_floor.apex_angle_sum_deg < 270.0 && at_floor.height_ratio > 0.75);
+    let flat = |f: f64| shape(f).apex_angle_sum_deg > 270.0;
     assert!(flat(MIN_WEAVE_SHEAR_FACTOR / 20.0) || flat(MIN_WEAVE_SHEAR_FACTOR / 50.0));
 }
