@@ -1,8 +1,9 @@
 //! Where does the corner flatten? Rest shapes of the default corner for a sweep of the weave
 //! shear factor, by a small self-contained damped Newton (dense, minimal 3-2-1 support) that
 //! ramps the hinge rest angles from their trivial values to pi. This is the evidence for
-//! `MIN_WEAVE_SHEAR_FACTOR`. `SHEAR_FLOOR_FACTORS=0.1,0.01` and `SHEAR_FLOOR_STEPS=400`
-//! override the sweep. Run:
+//! `MIN_WEAVE_SHEAR_FACTOR`, checked by `corner_flattens_below_the_shear_floor` at the floor
+//! and 20 and 50 times below it. The whole sweep (`SHEAR_FLOOR_FACTORS=0.1,0.01` and
+//! `SHEAR_FLOOR_STEPS=400` override it):
 //!
 //! ```text
 //! cargo test --release --lib weave::tests::shear_floor -- --ignored --nocapture
@@ -142,9 +143,9 @@ fn rest_shape(w: &Weave, factor: f64, steps: usize) -> Option<Shape> {
     Some(Shape { height_ratio, apex_angle_sum_deg, max_shear_deg })
 }
 
-#[test]
-#[ignore = "sweep for the shear floor (about a minute); run with --ignored --nocapture"]
-fn corner_flattens_below_the_shear_floor() {
+/// The rest shapes of the default corner (shear factor replaced by each of `factors`),
+/// printed as a table; `None` where the ramp does not converge.
+fn sweep(factors: &[f64], steps: usize) -> Vec<(f64, Option<Shape>)> {
     let spec = CornerSpec {
         calibration: Calibration { weave_shear_factor: 1.0, ..Default::default() },
         ..Default::default()
@@ -153,7 +154,43 @@ fn corner_flattens_below_the_shear_floor() {
     println!(
         "shear factor f | apex height / trivial | angle sum at apex (deg) | max square shear (deg)"
     );
-    let mut results = Vec::new();
+    factors
+        .iter()
+        .map(|&f| {
+            let shape = rest_shape(&w, f, steps);
+            match &shape {
+                Some(s) => println!(
+                    "{f:>14} | {:>21.4} | {:>23.2} | {:>22.2}",
+                    s.height_ratio, s.apex_angle_sum_deg, s.max_shear_deg
+                ),
+                None => println!("{f:>14} | Newton did not converge"),
+            }
+            (f, shape)
+        })
+        .collect()
+}
+
+/// The evidence for `MIN_WEAVE_SHEAR_FACTOR` (a few seconds): at the floor the corner keeps
+/// its shape (sharper than trivial at the apex, height within a few % of the default's); 20
+/// or 50 times below it, it flattens (apex angle sum past 270 deg). Each of these rest shapes
+/// must be found: a solve that fails is a failure of the test, not evidence for the floor.
+#[test]
+fn corner_flattens_below_the_shear_floor() {
+    let f = MIN_WEAVE_SHEAR_FACTOR;
+    let results = sweep(&[f, f / 20.0, f / 50.0], 200);
+    let shape = |i: usize| {
+        let (f, s) = &results[i];
+        s.as_ref().unwrap_or_else(|| panic!("f = {f}: the rest-angle ramp did not converge"))
+    };
+    assert!(shape(0).apex_angle_sum_deg < 270.0 && shape(0).height_ratio > 0.75);
+    assert!(shape(1).apex_angle_sum_deg > 270.0 || shape(2).apex_angle_sum_deg > 270.0);
+}
+
+/// The whole sweep behind the floor (about a minute): `SHEAR_FLOOR_FACTORS=0.1,0.01` and
+/// `SHEAR_FLOOR_STEPS=400` override it.
+#[test]
+#[ignore = "sweep for the shear floor (about a minute); run with --ignored --nocapture"]
+fn shear_floor_sweep() {
     let steps: usize =
         std::env::var("SHEAR_FLOOR_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(200);
     let list: Vec<f64> = std::env::var("SHEAR_FLOOR_FACTORS")
@@ -162,29 +199,6 @@ fn corner_flattens_below_the_shear_floor() {
         .unwrap_or_else(|| {
             vec![1.0, 0.3, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001, 5e-4, 3e-4, 2e-4, 1e-4]
         });
-    for f in list {
-        match rest_shape(&w, f, steps) {
-            Some(s) => {
-                println!(
-                    "{f:>14} | {:>21.4} | {:>23.2} | {:>22.2}",
-                    s.height_ratio, s.apex_angle_sum_deg, s.max_shear_deg
-                );
-                results.push((f, s));
-            }
-            None => println!("{f:>14} | Newton did not converge"),
-        }
-    }
-    // At the floor the corner keeps its shape (sharper than trivial at the apex, height within
-    // a few % of the default's); 20 or 50 times below it, it flattens (apex angle sum past 270
-    // deg). Each of these rest shapes must be found: a solve that fails there is a failure of
-    // the test, not evidence for the floor (the factors must be in the sweep).
-    let shape = |f: f64| {
-        let r = results.iter().find(|(g, _)| *g == f);
-        &r.unwrap_or_else(|| panic!("f = {f}: no rest shape (not in the sweep, or no convergence)"))
-            .1
-    };
-    let at_floor = shape(MIN_WEAVE_SHEAR_FACTOR);
-    assert!(at_floor.apex_angle_sum_deg < 270.0 && at_floor.height_ratio > 0.75);
-    let flat = |f: f64| shape(f).apex_angle_sum_deg > 270.0;
-    assert!(flat(MIN_WEAVE_SHEAR_FACTOR / 20.0) || flat(MIN_WEAVE_SHEAR_FACTOR / 50.0));
+    let results = sweep(&list, steps);
+    assert!(results.iter().any(|(_, s)| s.is_some()), "no factor converged");
 }
