@@ -82,7 +82,8 @@ pub const DEFAULT_WEAVE_SHEAR_FACTOR: f64 = 0.2;
 ///
 /// Below it the grid squares shear into rhombi under the fold-line prestress and the corner
 /// flattens (DESIGN.md 3b). Evidence: rest shapes of the default corner (rest angles ramped
-/// from trivial to pi, `tests/shear_floor.rs` in this module, run with `--ignored`):
+/// from trivial to pi, `tests/shear_floor.rs` in this module: the floor and 20 and 50 x below
+/// it in the suite, the whole sweep with `--ignored`):
 ///
 /// ```text
 /// f        apex height/trivial  apex angle sum  max square shear
