@@ -130,7 +130,60 @@ fn panel_fold_is_stable_at_huge_stiffness_ratios_and_near_flat() {
                 residual.abs() <= 1e-6 * f * 0.05 + compliance + 10.0 * floor,
                 "ratio {ratio:e}, F = {f}: phi = {phi}, residual {residual:e}, floor {floor:e}"
             );
-            assert!(iterations < 60, "ratio {ratio:e}, F = {f}: {iterations} iterations");
+            // docs/validation.md: "Newton stays within 40 iterations up to a ratio of 1e10"
+            assert!(iterations <= 40, "ratio {ratio:e}, F = {f}: {iterations} iterations");
+        }
+    }
+}
+
+/// The table of `cargo run --release --example stiffness_ratio` in docs/validation.md, row by
+/// row (the same solves as the example): fold, Newton iterations and increments exactly as
+/// printed; the closed-form residual at its two printed digits where it is the bars'
+/// compliance (above 1e-12 F r), else below that round-off floor (its digits there depend on
+/// the rounding of the machine); the errors by their printed part.
+#[test]
+fn stiffness_ratio_table_of_the_docs() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/validation.md");
+    let doc = std::fs::read_to_string(path).unwrap();
+    let header = "| ratio | F (N) | fold (rad) | Newton iterations | increments |";
+    let rows: Vec<Vec<String>> = doc
+        .lines()
+        .skip_while(|l| !l.starts_with(header))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.trim().trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
+        .collect();
+    assert_eq!(rows.len(), 15, "five ratios x three loads");
+    let (r, k_hinge) = (0.05, 0.02);
+    for row in rows {
+        let (ratio, f): (f64, f64) = (row[0].parse().unwrap(), row[1].parse().unwrap());
+        let m = folding_panels(r, ratio * k_hinge / (r * r), k_hinge, f);
+        let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]).fix(2, [true; 3]);
+        let settings = NewtonSettings { increments: 10, ..Default::default() };
+        let what = format!("ratio {}, F = {}", row[0], row[1]);
+        match solve_static(&StaticProblem::loads_from_zero(&m, &s), &settings) {
+            Ok(eq) => {
+                let phi = (-eq.positions[11]).atan2(-eq.positions[10]);
+                let residual = k_hinge * phi - f * r * phi.cos();
+                let got = [
+                    format!("{phi:.4}"),
+                    eq.stats.iterations.to_string(),
+                    eq.stats.increments.to_string(),
+                ];
+                assert_eq!(row[2..5], got, "{what}");
+                let printed: f64 = row[5].parse().unwrap();
+                if printed.abs() > 1e-12 * f * r {
+                    assert_eq!(row[5], format!("{residual:.1e}"), "{what}: residual");
+                } else {
+                    assert!(residual.abs() <= 1e-12 * f * r, "{what}: residual {residual:e}");
+                }
+            }
+            Err(e) => {
+                let what_err = e.to_string();
+                let short = what_err.split(':').next().unwrap();
+                assert_eq!(row[5], format!("error: {short}"), "{what}");
+                assert!(row[2..5].iter().all(|c| c == "-"), "{what}");
+            }
         }
     }
 }
