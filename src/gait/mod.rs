@@ -10,3 +10,6 @@ pub use cycle::{
 };
 pub use motion::{FootFrame, PlanarMotion};
 pub use supports::{ground_supports, minimum_slip, Foot};
+
+#[cfg(test)]
+mod tests;
