@@ -138,3 +138,7 @@ impl Supports {
         DofMap::from_fixed(&self.fixed_mask(model.node_count()))
     }
 }
+
+#[cfg(test)]
+#[path = "supports_tests.rs"]
+mod tests;
