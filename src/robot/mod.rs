@@ -134,3 +134,6 @@ impl Robot {
         self.with_load(&LoadSpec { payload, ..self.load.clone() })
     }
 }
+
+#[cfg(test)]
+mod tests;

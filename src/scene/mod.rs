@@ -9,3 +9,6 @@ pub mod raw;
 pub use error::SceneError;
 pub use problem::{Problem, RobotSpec, SolverSpec, SweepSpec, DEFAULT_PROBLEM};
 pub use raw::{RawModel, RawScene};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,99 @@
+//! Unit tests of the mapping from problem files to models: the embedded default is the
+//! problem file, each file builds its generator with the counts of its element formula, the
+//! SMAs land on the named holes and their mirror images, and the loads sum to the payload
+//! plus the self-weight.
+
+use super::*;
+use crate::model::{node_position, STANDARD_GRAVITY};
+use crate::robot::resolve_hole;
+use std::path::Path;
+
+fn read(name: &str) -> Problem {
+    let path = format!("{}/problems/woven_{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Problem::read(Path::new(&path)).unwrap()
+}
+
+#[test]
+fn the_embedded_default_is_the_corner_problem_file() {
+    assert_eq!(Problem::default_corner(), read("corner"));
+}
+
+#[test]
+fn problem_files_map_to_their_models() {
+    // (robot, generator, nodes / bars / hinges: the counts of docs/validation.md, derived
+    // by formula in tests/test_modular_robots.rs)
+    for (name, counts) in [
+        ("corner", (91, 240, 345)),
+        ("cube", (98, 288, 480)),
+        ("walker", (179, 492, 732)),
+        ("crawler", (180, 494, 728)),
+        ("dog", (229, 640, 964)),
+    ] {
+        let p = read(name);
+        assert_eq!(p.robot.kind(), name);
+        let r = p.assemble_robot().unwrap();
+        let m = &r.model;
+        assert_eq!((m.node_count(), m.bars.len(), m.hinges.len()), counts, "{name}");
+        // the SMAs: the named holes, and their mirror images about the x-z plane
+        assert_eq!((p.actuators.len(), m.actuators.len()), (1, 2), "{name}");
+        let spec = &p.actuators[0];
+        let from = resolve_hole(&r.weave, &spec.from, "from").unwrap();
+        let to = resolve_hole(&r.weave, &spec.to, "to").unwrap();
+        assert_eq!(m.actuators[0].nodes, [from, to], "{name}");
+        let x = &r.rest.positions;
+        for (a, b) in m.actuators[0].nodes.iter().zip(m.actuators[1].nodes) {
+            let (p, q) = (node_position(x, *a), node_position(x, b));
+            assert!(
+                (p.x - q.x).abs() < 1e-9 && (p.y + q.y).abs() < 1e-9 && (p.z - q.z).abs() < 1e-9
+            );
+        }
+        for a in &m.actuators {
+            let l = a.length(x);
+            assert!(
+                (a.installed_length - l).abs() < 1e-15,
+                "{name}: installed at the hole distance"
+            );
+            assert_eq!(a.spring, spec.spring);
+        }
+        // loads: self-weight plus the payload on the tray, all vertical
+        let weight = m.total_mass() * STANDARD_GRAVITY;
+        let sum = |axis: usize| -> f64 { m.forces.iter().skip(axis).step_by(3).sum() };
+        assert_eq!((sum(0), sum(1)), (0.0, 0.0), "{name}");
+        let expected = -(1.0 + p.load.payload) * weight;
+        assert!(
+            (sum(2) - expected).abs() < 1e-12 * expected.abs(),
+            "{name}: {} vs {expected}",
+            sum(2)
+        );
+        let tray = r.weave.set("tray").unwrap();
+        for n in 0..m.node_count() {
+            let own = -m.masses[n] * STANDARD_GRAVITY;
+            let share =
+                if tray.contains(&n) { p.load.payload * weight / tray.len() as f64 } else { 0.0 };
+            assert!((m.forces[3 * n + 2] - (own - share)).abs() < 1e-15, "{name}: node {n}");
+        }
+        // the gait names the robot's feet
+        for foot in p.gait.heating.iter().chain(&p.gait.cooling) {
+            assert!(r.feet.iter().any(|f| &f.name == foot), "{name}: foot {foot}");
+        }
+    }
+}
+
+#[test]
+fn range_checks_name_the_key() {
+    let text = DEFAULT_PROBLEM.replace("cycles = 2", "cycles = 0");
+    let e = Problem::from_toml(&text, Path::new("p.toml")).unwrap_err();
+    assert_eq!(e.to_string(), "gait.cycles: must be at least 1");
+    let text = DEFAULT_PROBLEM.replace("payload = 20.0 ", "payload = -1.0 ");
+    let e = Problem::from_toml(&text, Path::new("p.toml")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "load.payload: -1 must be a non-negative multiple of the self-weight"
+    );
+    let text = DEFAULT_PROBLEM.replace("payloads = [0, 10,", "payloads = [0, -10,");
+    let e = Problem::from_toml(&text, Path::new("p.toml")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "sweep.payloads[1]: -10 must be a non-negative multiple of the self-weight"
+    );
+}
