@@ -363,20 +363,38 @@ fn enumerate_sma_holes() {
 #[test]
 fn one_actuation_increment_gives_the_steps_of_four() {
     // the SMA ramp of each half cycle in one Newton solve (the default) or in four
-    // increments: the same equilibria, so the same steps (the plain ramp's tolerance)
+    // increments: the same equilibria, so the same steps (the plain ramp's tolerance); the
+    // table of docs/validation.md ("SMA ramp increments"): steps and iteration counts as
+    // printed, the relative difference below the doc's 1e-7 and at its printed order of
+    // magnitude (its digits are round-off of the machine that printed them)
+    let header = "| robot | payload (x self-weight) | step, 1 increment (mm) |";
     for robot in ["corner", "cube", "walker", "crawler", "dog"] {
         let mut p = problem(robot);
         assert_eq!(p.gait.actuation_increments, 1, "{robot}: the default");
         let r = assemble(&p);
-        for payload in [0.0, 70.0] {
+        let rows: Vec<Vec<String>> =
+            common::doc::table(header).into_iter().filter(|row| row[0] == robot).collect();
+        assert_eq!(rows.len(), 2, "{robot}: rows at 0 and 70 x");
+        for (payload, row) in [0.0, 70.0].into_iter().zip(&rows) {
+            assert_eq!(row[1], format!("{payload}"));
             let loaded = r.with_payload(payload).unwrap();
-            p.gait.actuation_increments = 1;
-            let one = step_of(&p, &loaded);
-            p.gait.actuation_increments = 4;
-            let four = step_of(&p, &loaded);
+            let mut out = Vec::new();
+            for increments in [1, 4] {
+                p.gait.actuation_increments = increments;
+                let w = walk(&loaded, &p.gait, &p.solver.equilibrium).unwrap();
+                out.push((w.motion().step, w.iterations()));
+            }
+            let ((one, i1), (four, i4)) = (out[0], out[1]);
+            let rel = (one - four).abs() / four.abs();
+            assert!(rel < 1e-7, "{robot} at {payload} x: step {one} (1 increment) vs {four} (4)");
+            let what = format!("docs/validation.md, SMA ramp increments, {robot} at {payload} x");
+            assert_eq!(row[2], format!("{:.6}", one * 1e3), "{what}");
+            assert_eq!(row[3], format!("{:.6}", four * 1e3), "{what}");
+            assert_eq!(row[5], format!("{i1} / {i4}"), "{what}");
+            let printed: f64 = row[4].parse().unwrap();
             assert!(
-                (one - four).abs() < 1e-7 * four.abs(),
-                "{robot} at {payload} x: step {one} (1 increment) vs {four} (4)"
+                rel < 10.0 * printed && rel > 0.1 * printed,
+                "{what}: relative difference {rel:.1e} vs {printed:e}"
             );
         }
     }
