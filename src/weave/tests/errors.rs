@@ -108,9 +108,18 @@ fn specs_parse_from_toml_and_refuse_unknown_fields() {
     assert_eq!(spec.ribbon.thickness, RibbonSpec::default().thickness);
     assert_eq!(spec.calibration.bending_scale, crate::weave::BendingScale::Fixed(2.0));
     let e = toml::from_str::<CornerSpec>("[ribbon]\nwidht = 0.01\n").unwrap_err();
-    assert!(e.to_string().contains("unknown field `widht`"), "{e}");
+    // toml's own message (the Display adds the offending line)
+    assert_eq!(
+        e.message(),
+        "unknown field `widht`, expected one of `width`, `thickness`, `length`, `youngs_modulus`, \
+         `poisson_ratio`, `density`, `gap`"
+    );
     let e = toml::from_str::<CornerSpec>("[calibration]\nshear = 0.1\n").unwrap_err();
-    assert!(e.to_string().contains("unknown field `shear`"), "{e}");
+    assert_eq!(
+        e.message(),
+        "unknown field `shear`, expected one of `weave_shear_factor`, `shear_basis`, \
+         `bending_scale`, `bending_modulus`, `twisting_scale`"
+    );
     assert_eq!(toml::from_str::<CornerSpec>("").unwrap(), CornerSpec::default());
 }
 
@@ -135,7 +144,11 @@ fn bad_face_assemblies_are_refused() {
     b.add_face(&face("c", [2, 0, 0], Axis::PlusY, Axis::PlusZ)).unwrap();
     let e = b.clone().finish().unwrap_err();
     assert!(matches!(e, WeaveError::InconsistentOrientation { .. }), "{e}");
-    assert!(e.to_string().starts_with("faces a and c meet at the edge between nodes"), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "faces a and c meet at the edge between nodes 2 and 5 with opposite orientations: choose \
+         u and v so that u x v points to the same side of the surface"
+    );
     // Three faces on one edge.
     let mut b = GridBuilder::new(0.01, 1, Diagonals::One).unwrap();
     b.add_face(&face("a", [0, 0, 0], Axis::PlusX, Axis::PlusY)).unwrap();
@@ -143,6 +156,10 @@ fn bad_face_assemblies_are_refused() {
     b.add_face(&face("c", [0, 0, 0], Axis::MinusZ, Axis::PlusX)).unwrap();
     let e = b.finish().unwrap_err();
     assert!(matches!(e, WeaveError::NonManifoldEdge { count: 3, .. }), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "the edge between nodes 0 and 1 is shared by 3 triangles (at most 2)"
+    );
 }
 
 #[test]
@@ -152,7 +169,10 @@ fn unknown_sets_list_the_available_ones() {
         w.set("apex").unwrap_err().to_string(),
         "unknown node set \"apex\" (available: end, start)"
     );
-    assert!(w.placement(&w.model.reference_positions()).is_err());
+    assert_eq!(
+        w.placement(&w.model.reference_positions()).unwrap_err().to_string(),
+        "unknown node set \"foot_front\" (available: end, start)"
+    );
     assert_eq!(
         w.placement(&[0.0; 3]).unwrap_err().to_string(),
         "configuration has length 3, expected 66 (3 per node)"
