@@ -262,17 +262,23 @@ mod tests {
             "invalid modal setting `count` = 0: at least one mode is needed"
         );
         let s = ModalSettings { shift: Some(1.0), ..Default::default() };
-        assert!(matches!(s.validate(), Err(ModalError::InvalidSetting { field: "shift", .. })));
+        assert_eq!(
+            s.validate().unwrap_err().to_string(),
+            "invalid modal setting `shift` = 1: must be finite and negative (below the rigid modes)"
+        );
         let s = ModalSettings { rigid_tolerance: f64::NAN, ..Default::default() };
-        assert!(matches!(
-            s.validate(),
-            Err(ModalError::InvalidSetting { field: "rigid_tolerance", .. })
-        ));
+        assert_eq!(
+            s.validate().unwrap_err().to_string(),
+            "invalid modal setting `rigid_tolerance` = NaN: must be finite, >= 0 and < 1"
+        );
         let s = ModalSettings {
             stiff_rule: Some(StiffModeRule::PaperZParticipation { first_mode: 0, last_mode: None }),
             ..Default::default()
         };
-        assert!(s.validate().is_err());
+        assert_eq!(
+            s.validate().unwrap_err().to_string(),
+            "invalid modal setting `stiff_rule.first_mode` = 0: mode numbers are 1-based"
+        );
         assert!(ModalSettings::default().validate().is_ok());
     }
 }

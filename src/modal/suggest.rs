@@ -166,6 +166,9 @@ mod tests {
         let s = suggest_load_nodes(&dir, &[0, 1, 2], 2).unwrap();
         assert_eq!(s.iter().map(|l| l.node).collect::<Vec<_>>(), vec![1, 2]);
         assert_eq!(s[0].score, 0.5);
-        assert!(suggest_load_nodes(&dir, &[], 2).is_err());
+        assert_eq!(
+            suggest_load_nodes(&dir, &[], 2).unwrap_err().to_string(),
+            "load node suggestion: need at least 1 distinct candidate nodes, got 0"
+        );
     }
 }

@@ -99,6 +99,20 @@ fn stress_free_sheet_has_six_rigid_modes_and_a_flap_adds_one() {
     let _ = node(6, 0, 0);
 }
 
+/// The whole message of a rigid-mode count error, from its structured fields (the eigenvalue
+/// list is round-off of the machine: it is compared through the field, the rest as text).
+fn rigid_count_message(err: &ModalError) -> String {
+    let ModalError::RigidModeCount { found, expected, threshold, eigenvalues } = err else {
+        panic!("expected RigidModeCount, got {err:?}");
+    };
+    format!(
+        "expected {expected} rigid-body modes with |lambda| <= {threshold:e} N/m, found {found}; \
+         lowest eigenvalues (N/m): {eigenvalues:?}. More means a mechanism (a node or panel \
+         without enough bars or hinges); fewer means an unbalanced pre-stress (x is not an \
+         equilibrium of the free structure) or a too tight `rigid_tolerance`"
+    )
+}
+
 #[test]
 fn unbalanced_prestress_removes_rigid_rotations() {
     // a bar that is 1 % too short: x is no longer an equilibrium, and a linearized rotation
@@ -108,6 +122,7 @@ fn unbalanced_prestress_removes_rigid_rotations() {
     model.bars[10].rest_length *= 0.99;
     let err = modes(&model, &x, &settings(EigenSolver::Dense, 30)).unwrap_err();
     assert!(matches!(err, ModalError::RigidModeCount { found: 4, expected: 6, .. }), "{err}");
+    assert_eq!(err.to_string(), rigid_count_message(&err));
 }
 
 #[test]
@@ -148,7 +163,8 @@ fn single_bar_stretching_mode_is_pure_bar_energy() {
     assert!((e.total() - BAR_K).abs() < 1e-9 * BAR_K);
     // modes() insists on six rigid modes
     let err = modes(&model, &x, &settings(EigenSolver::Dense, 7)).unwrap_err();
-    assert!(matches!(err, ModalError::RigidModeCount { found: 5, .. }));
+    assert!(matches!(err, ModalError::RigidModeCount { found: 5, expected: 6, .. }), "{err}");
+    assert_eq!(err.to_string(), rigid_count_message(&err));
 }
 
 #[test]
@@ -263,18 +279,26 @@ fn bad_input_is_reported_exactly() {
     );
     let mut z = x.clone();
     z[3..6].copy_from_slice(&x[0..3]);
-    assert!(matches!(eigenpairs(&model, &z, &s), Err(ModalError::Element(_))));
+    assert_eq!(
+        eigenpairs(&model, &z, &s).unwrap_err().to_string(),
+        "cannot assemble the stiffness matrix: bar 0 (nodes [0, 1]) has zero length"
+    );
     let few = ModalSettings { count: 6, ..Default::default() };
-    assert!(matches!(
-        modes(&model, &x, &few),
-        Err(ModalError::InvalidSetting { field: "count", .. })
-    ));
+    assert_eq!(
+        modes(&model, &x, &few).unwrap_err().to_string(),
+        "invalid modal setting `count` = 6: a modal analysis needs more than the six rigid-body \
+         modes"
+    );
     // 27 DOF: the window 16.. holds modes, but a window past the computed ones is empty
     let far = ModalSettings {
         stiff_rule: Some(StiffModeRule::PaperZParticipation { first_mode: 40, last_mode: None }),
         ..Default::default()
     };
-    assert!(matches!(modes(&model, &x, &far), Err(ModalError::EmptyWindow { first_mode: 40, .. })));
+    assert_eq!(
+        modes(&model, &x, &far).unwrap_err().to_string(),
+        "stiff-mode window [40, 27] (1-based mode numbers) holds no computed mode cluster: 27 \
+         modes computed; raise `count`"
+    );
     let short = ModalSettings {
         stiff_rule: Some(StiffModeRule::work_conjugate(vec![1.0; 3])),
         ..Default::default()
