@@ -314,7 +314,12 @@ fn newton_settings_reach_the_solver() {
     let err =
         Robot::assemble(weave, &problem.actuators, &problem.load, &problem.solver.form_finding)
             .unwrap_err();
-    assert!(err.to_string().starts_with("form-finding: Newton did not converge"), "{err}");
+    assert_eq!(
+        err.to_string(),
+        "form-finding: Newton did not converge: reached lambda = 0.000000 of the load path, step \
+         6.25e-2; no convergence in 1 iterations after 1 iterations, last residual 1.613e0 N at \
+         node 34, last increment 5.563e-2 m"
+    );
 }
 
 #[test]
@@ -332,19 +337,16 @@ fn an_asymmetric_rest_shape_is_named_when_mirroring_the_smas() {
         problem.solver.form_finding.increments = increments;
         problem.solver.form_finding.max_step = 1.0 / increments as f64;
         if let Err(e) = problem.assemble_robot() {
-            errors.push(e.to_string());
+            errors.push((increments, e.to_string()));
         }
     }
-    assert!(!errors.is_empty(), "every ramp found a mirror-symmetric rest shape");
-    for err in &errors {
-        assert!(
-            err.starts_with(
-                "actuators[0].mirror: no node of the rest shape lies at the mirror image (about \
-                 the x-z plane) of hole node"
-            ),
-            "{err}"
-        );
-    }
+    // docs/validation.md: "its plain ramp in two or three increments even reaches an
+    // asymmetric shape, which the mirrored SMAs report as an error naming the hole"
+    let message = "actuators[0].mirror: no node of the rest shape lies at the mirror image (about \
+                   the x-z plane) of hole node 18: the rest shape is not mirror-symmetric (a \
+                   multistable weave can form-find to an asymmetric equilibrium; see \
+                   docs/validation.md, \"Solver knobs\")";
+    assert_eq!(errors, [(2, message.to_string()), (3, message.to_string())]);
     problem.solver.form_finding.max_step = 1.0;
     // four increments follow a symmetric branch; the bar-stiffness continuation reaches
     // another symmetric rest shape of lower pre-stress energy (docs/validation.md)
