@@ -50,7 +50,7 @@ mod tests {
             format!("JSON error in `{}`: expected value at line 1 column 13", path.display())
         );
         let e = read_json::<f64>(&dir.join("none.json")).unwrap_err();
-        assert!(matches!(e, IoError::Io { .. }), "{e}");
+        crate::io::error::assert_not_found(&e, &dir.join("none.json"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -92,7 +92,7 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "x\n1\n2\n");
         let bad = dir.join("missing").join("t.csv");
         let e = write_csv(&bad, &["x"], &[]).unwrap_err();
-        assert!(e.to_string().starts_with(&format!("cannot access `{}`: ", bad.display())), "{e}");
+        crate::io::error::assert_not_found(&e, &bad);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

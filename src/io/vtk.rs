@@ -287,8 +287,9 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("POINTS 4 double"));
         assert!(!text.contains("LINES") && !text.contains("POLYGONS") && !text.contains("_DATA"));
-        let err = write_vtk(&dir.join("missing/x.vtk"), "t", &m, &VtkData::new()).unwrap_err();
-        assert!(matches!(err, IoError::Io { .. }), "{err}");
+        let missing = dir.join("missing/x.vtk");
+        let err = write_vtk(&missing, "t", &m, &VtkData::new()).unwrap_err();
+        crate::io::error::assert_not_found(&err, &missing);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -211,10 +211,11 @@ fn bad_extension_and_size_are_typed_errors() {
         e.to_string(),
         "invalid input: plot size 10x10 px is outside 200x150 to 8192x8192 px"
     );
-    let e = line_plot(&dir.join("missing").join("t.png"), &spec, &s).unwrap_err();
-    assert!(matches!(e, IoError::Io { .. }), "{e}");
-    let e = line_plot(&dir.join("missing").join("t.svg"), &spec, &s).unwrap_err();
-    assert!(matches!(e, IoError::Io { .. }), "{e}");
+    for name in ["t.png", "t.svg"] {
+        let missing = dir.join("missing").join(name);
+        let e = line_plot(&missing, &spec, &s).unwrap_err();
+        crate::io::error::assert_not_found(&e, &missing);
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
