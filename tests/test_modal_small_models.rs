@@ -118,8 +118,17 @@ fn settings_read_from_a_problem_file_fragment() {
         Some(StiffModeRule::PaperZParticipation { first_mode: 16, last_mode: Some(20) })
     );
     assert_eq!(s.rigid_tolerance, ModalSettings::default().rigid_tolerance);
-    assert!(serde_json::from_str::<ModalSettings>(r#"{"cout": 20}"#).is_err());
+    let e = serde_json::from_str::<ModalSettings>(r#"{"cout": 20}"#).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unknown field `cout`, expected one of `count`, `solver`, `rigid_tolerance`, `shift`, \
+         `cluster_tolerance`, `residual_tolerance`, `max_restarts`, `stiff_rule` at line 1 column 7"
+    );
     let (model, x) = sheet(3, 3);
     let err = modes(&model, &x, &ModalSettings { rigid_tolerance: -1.0, ..s }).unwrap_err();
     assert!(matches!(err, ModalError::InvalidSetting { field: "rigid_tolerance", .. }));
+    assert_eq!(
+        err.to_string(),
+        "invalid modal setting `rigid_tolerance` = -1: must be finite, >= 0 and < 1"
+    );
 }

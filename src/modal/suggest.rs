@@ -133,14 +133,15 @@ mod tests {
         // pair (0, 1): transverse motion does not change the distance to first order
         let p01 = s.iter().find(|p| p.nodes == [0, 1]).unwrap();
         assert!(p01.score.abs() < 1e-15);
-        assert!(matches!(
-            suggest_actuator_pairs(&x, phi.as_ref(), &[1, 1], 3),
-            Err(ModalError::TooFewCandidates { found: 1, .. })
-        ));
-        assert!(matches!(
-            suggest_actuator_pairs(&x, phi.as_ref(), &[0, 7], 3),
-            Err(ModalError::NodeOutOfRange { node: 7, count: 3 })
-        ));
+        let e = suggest_actuator_pairs(&x, phi.as_ref(), &[1, 1], 3).unwrap_err();
+        assert!(matches!(e, ModalError::TooFewCandidates { found: 1, .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "actuator pair suggestion: need at least 2 distinct candidate nodes, got 1"
+        );
+        let e = suggest_actuator_pairs(&x, phi.as_ref(), &[0, 7], 3).unwrap_err();
+        assert!(matches!(e, ModalError::NodeOutOfRange { node: 7, count: 3 }), "{e}");
+        assert_eq!(e.to_string(), "candidate node 7 is out of range (the model has 3 nodes)");
     }
 
     #[test]
