@@ -70,7 +70,9 @@ fn auto_solver_switches_at_the_documented_size_and_both_classify_alike() {
         assert_eq!(r.flexible.first_mode, 7);
         assert_eq!(r.eigenvalues.len(), 30);
         assert!(r.stiff.first_mode >= 16);
-        assert!(r.stiff_to_flexible_ratio > 1.0);
+        // the ratio of the selected modes' eigenvalues (above 1 by ordering alone)
+        let expected = r.eigenvalues[r.stiff.first_mode - 1] / r.eigenvalues[6];
+        assert!((r.stiff_to_flexible_ratio - expected).abs() <= 1e-6 * expected, "{expected}");
         // the flexible mode of a thin sheet is bending/twisting, not stretching
         assert!(r.modes[6].fractions.unwrap().hinges > 0.5);
     }

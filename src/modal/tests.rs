@@ -226,7 +226,10 @@ fn work_conjugate_rule_picks_the_mode_the_load_works_on() {
     loaded.forces.clone_from(&load);
     let b = modes(&loaded, &x, &settings(EigenSolver::Dense, 40)).unwrap();
     assert_eq!((b.stiff.rule, b.stiff.first_mode), ("work_conjugate", 31));
-    assert!(a.stiff_to_flexible_ratio > 1.0);
+    // the ratio is that of the selected modes' eigenvalues (mode 31 over mode 7, up to the
+    // spread of a cluster), not merely above 1 (which eigenvalue ordering gives anyway)
+    let expected = a.eigenvalues[30] / a.eigenvalues[a.flexible.first_mode - 1];
+    assert!((a.stiff_to_flexible_ratio - expected).abs() <= 1e-6 * expected, "{expected}");
 }
 
 #[test]
