@@ -399,3 +399,23 @@ fn one_actuation_increment_gives_the_steps_of_four() {
         }
     }
 }
+
+#[test]
+fn the_cube_step_is_set_by_the_weave_shear_factor() {
+    // docs/validation.md: the cube's step at 20 x for softer trellis shear, with the problem
+    // file's holes (regression values of this model)
+    let text = common::doc::validation_doc().replace("\n  ", " ");
+    let steps: Vec<String> = [0.1, 0.05, 0.01]
+        .iter()
+        .map(|&f| {
+            let mut p = problem("cube");
+            if let RobotSpec::Cube(spec) = &mut p.robot {
+                spec.weave.calibration.weave_shear_factor = f;
+            }
+            assert_eq!(p.load.payload, 20.0);
+            format!("{:.4} mm at f = {f}", step_of(&p, &assemble(&p)) * 1e3)
+        })
+        .collect();
+    let claim = format!("steps at 20 x: {}, backward;", steps.join(", "));
+    assert!(text.contains(&claim), "docs/validation.md should say {claim:?}");
+}
