@@ -103,6 +103,16 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for IoErr
     }
 }
 
+/// Checks that `e` is the file system's "not found" for `path`: the structured fields (path,
+/// error kind) and the whole message around the operating system's text.
+#[cfg(test)]
+pub(crate) fn assert_not_found(e: &IoError, path: &std::path::Path) {
+    let IoError::Io { path: p, source } = e else { panic!("expected IoError::Io, got {e:?}") };
+    assert_eq!(p, path);
+    assert_eq!(source.kind(), std::io::ErrorKind::NotFound, "{source}");
+    assert_eq!(e.to_string(), format!("cannot access `{}`: {source}", path.display()));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -116,14 +126,4 @@ mod tests {
         let e: IoError = DrawingAreaErrorKind::<std::io::Error>::LayoutError.into();
         assert_eq!(e.to_string(), "plot drawing failed: Bad layout");
     }
-}
-
-/// Checks that `e` is the file system's "not found" for `path`: the structured fields (path,
-/// error kind) and the whole message around the operating system's text.
-#[cfg(test)]
-pub(crate) fn assert_not_found(e: &IoError, path: &std::path::Path) {
-    let IoError::Io { path: p, source } = e else { panic!("expected IoError::Io, got {e:?}") };
-    assert_eq!(p, path);
-    assert_eq!(source.kind(), std::io::ErrorKind::NotFound, "{source}");
-    assert_eq!(e.to_string(), format!("cannot access `{}`: {source}", path.display()));
 }
