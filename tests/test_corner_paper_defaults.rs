@@ -102,6 +102,10 @@ fn corner_table_of_the_docs() {
     let at_holes =
         format!("{:.0} MPa at the default holes' {:.2} N", a.hot_stress * 1e-6, a.hot_pull);
     doc::assert_cell_has(&row[2], &at_holes, "stress at the default holes");
+    // the bar/hinge stiffness ratio that sets the conditioning (docs/validation.md, "Extreme
+    // stiffness ratios": "1.1e4 for the corner")
+    let ratio = format!("({:.1e} for the corner", robot.weave.calibration.bar_hinge_ratio);
+    assert!(doc::validation_doc().replace('\n', " ").contains(&ratio), "{ratio}");
     // the rest shape (regression values)
     let row = doc::row_starting(CORNER_TABLE, "rest apex height");
     doc::assert_cell_has(&row[0], &format!("{:.2} mm", r.trivial_height * 1e3), "trivial height");

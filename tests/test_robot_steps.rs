@@ -276,6 +276,8 @@ fn problem_files_use_the_best_hole_pair() {
     // the problem's payload (20 x). A pair whose gait does not solve is no candidate (the
     // count of such pairs is part of the record: it changes when the solver does)
     let expected_failures = [("cube", 0), ("walker", 0), ("crawler", 0), ("dog", 0)];
+    // the legged robots' pairs that step further at 70 x than at 0 x (docs/validation.md)
+    let (mut legged, mut further) = (0, 0);
     for (robot, failures) in expected_failures {
         let p = problem(robot);
         assert_eq!(p.actuators.len(), 1, "{robot}: one mirrored SMA spec");
@@ -286,6 +288,11 @@ fn problem_files_use_the_best_hole_pair() {
         let pairs = candidate_pairs(&weave, &base);
         for (ha, hb, _) in &pairs {
             let r = with_pair(&base, ha, hb);
+            if robot != "cube" {
+                let at = |q: f64| step_of(&p, &r.with_payload(q).unwrap());
+                legged += 1;
+                further += usize::from(at(70.0) > at(0.0));
+            }
             match walk(&r, &p.gait, &p.solver.equilibrium) {
                 Ok(w) => {
                     let s = w.motion().step;
@@ -309,6 +316,11 @@ fn problem_files_use_the_best_hole_pair() {
             spec.from.face, spec.from.at, spec.to.face, spec.to.at
         );
     }
+    let text = common::doc::validation_doc().replace("\n  ", " ");
+    let claim = format!(
+        "{further} of the {legged} candidate SMA pairs of the walker, crawler and dog step further"
+    );
+    assert!(text.contains(&claim), "docs/validation.md should say {claim:?}");
 }
 
 /// The enumeration behind the SMA holes of the problem files (`candidate_pairs`), with each
