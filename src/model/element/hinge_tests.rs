@@ -232,7 +232,7 @@ fn random_general(rng: &mut ChaCha8Rng) -> [Vector3<f64>; 4] {
 #[test]
 fn optimized_hessian_equals_the_closed_form() {
     let mut rng = ChaCha8Rng::seed_from_u64(23);
-    let targets = [None, Some(PI), Some(PI - 1e-7), Some(0.05), Some(2.0 * PI - 0.05), Some(1.0)];
+    let targets = [None, Some(PI), Some(PI - 1e-7), Some(5e-4), Some(2.0 * PI - 5e-4), Some(1.0)];
     let mut checked = 0;
     for trial in 0..3000 {
         let mut p = if trial % 3 == 2 {
