@@ -70,7 +70,9 @@ fn auto_solver_switches_at_the_documented_size_and_both_classify_alike() {
         assert_eq!(r.flexible.first_mode, 7);
         assert_eq!(r.eigenvalues.len(), 30);
         assert!(r.stiff.first_mode >= 16);
-        assert!(r.stiff_to_flexible_ratio > 1.0);
+        // the ratio of the selected modes' eigenvalues (above 1 by ordering alone)
+        let expected = r.eigenvalues[r.stiff.first_mode - 1] / r.eigenvalues[6];
+        assert!((r.stiff_to_flexible_ratio - expected).abs() <= 1e-6 * expected, "{expected}");
         // the flexible mode of a thin sheet is bending/twisting, not stretching
         assert!(r.modes[6].fractions.unwrap().hinges > 0.5);
     }
@@ -118,8 +120,17 @@ fn settings_read_from_a_problem_file_fragment() {
         Some(StiffModeRule::PaperZParticipation { first_mode: 16, last_mode: Some(20) })
     );
     assert_eq!(s.rigid_tolerance, ModalSettings::default().rigid_tolerance);
-    assert!(serde_json::from_str::<ModalSettings>(r#"{"cout": 20}"#).is_err());
+    let e = serde_json::from_str::<ModalSettings>(r#"{"cout": 20}"#).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unknown field `cout`, expected one of `count`, `solver`, `rigid_tolerance`, `shift`, \
+         `cluster_tolerance`, `residual_tolerance`, `max_restarts`, `stiff_rule` at line 1 column 7"
+    );
     let (model, x) = sheet(3, 3);
     let err = modes(&model, &x, &ModalSettings { rigid_tolerance: -1.0, ..s }).unwrap_err();
     assert!(matches!(err, ModalError::InvalidSetting { field: "rigid_tolerance", .. }));
+    assert_eq!(
+        err.to_string(),
+        "invalid modal setting `rigid_tolerance` = -1: must be finite, >= 0 and < 1"
+    );
 }

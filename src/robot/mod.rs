@@ -140,3 +140,6 @@ impl Robot {
         self.with_load(&LoadSpec { payload, ..self.load.clone() })
     }
 }
+
+#[cfg(test)]
+mod tests;
