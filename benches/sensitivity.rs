@@ -5,6 +5,7 @@
 //!   theta2 with respect to every parameter (free length, installed length, payload);
 //! * `central_differences`: the step's gradient by central differences (two walks per
 //!   parameter).
+//!
 //! Run: `cargo bench --bench sensitivity` (ratios in docs/performance.md).
 
 use activeweave::robot::walk;

@@ -105,8 +105,7 @@ impl Range {
         if self.contains(value) {
             return Ok(());
         }
-        let name = key.rsplit('.').next().unwrap_or(key);
-        Err(format!("{key} = {} is out of range: {}", short(value), self.describe(name)))
+        Err(format!("{key} = {} is out of range: {}", short(value), self.describe(field(key))))
     }
 }
 
@@ -115,8 +114,14 @@ pub fn count_in(key: &str, value: usize, lo: usize, hi: usize) -> Result<(), Str
     if (lo..=hi).contains(&value) {
         return Ok(());
     }
-    let name = key.rsplit('.').next().unwrap_or(key);
-    Err(format!("{key} = {value} is out of range: {lo} <= {name} <= {hi}"))
+    Err(format!("{key} = {value} is out of range: {lo} <= {} <= {hi}", field(key)))
+}
+
+/// The field of a key path: its last component without an index (`sweep.payloads[1]` ->
+/// `payloads`).
+fn field(key: &str) -> &str {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    last.split('[').next().unwrap_or(last)
 }
 
 #[cfg(test)]
@@ -166,5 +171,9 @@ mod tests {
             "gait.cycles = 0 is out of range: 1 <= cycles <= 10000"
         );
         assert!(count_in("gait.cycles", 10_000, 1, 10_000).is_ok());
+        assert_eq!(
+            Range::closed(0.0, 1e6).check("sweep.payloads[1]", -10.0).unwrap_err(),
+            "sweep.payloads[1] = -10 is out of range: 0 <= payloads <= 1000000"
+        );
     }
 }

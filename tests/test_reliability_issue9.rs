@@ -106,8 +106,9 @@ fn stiff_bars_that_cannot_resolve_the_load_are_a_typed_error() {
         let problem = StaticProblem::loads_from_zero(&scene.model, &scene.supports);
         match solve_static(&problem, &scene.settings) {
             Err(SolveError::IllConditioned { residual, load, floor, accuracy }) => {
-                // first of 4 increments: 10 N of the 40 N load
-                assert_eq!(load, 10.0, "k = {k}");
+                // the end of the load path: the whole 40 N (intermediate increments only
+                // follow the path)
+                assert_eq!(load, 40.0, "k = {k}");
                 assert_eq!(accuracy, 1e-3);
                 assert!(residual > accuracy * load, "k = {k}: residual {residual}");
                 let kmax: f64 = k.parse().unwrap();

@@ -82,7 +82,7 @@ fn bad_load_cases_are_named() {
         let e = apply_loads(&mut m, &[1], &LoadSpec { payload: bad, gravity: true }).unwrap_err();
         assert_eq!(
             e.to_string(),
-            format!("load.payload: {bad} must be a non-negative multiple of the self-weight")
+            format!("load.payload = {bad} is out of range: 0 <= payload <= 1000000")
         );
     }
     let e = apply_loads(&mut m, &[], &LoadSpec::default()).unwrap_err();

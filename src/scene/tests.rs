@@ -83,17 +83,11 @@ fn problem_files_map_to_their_models() {
 fn range_checks_name_the_key() {
     let text = DEFAULT_PROBLEM.replace("cycles = 2", "cycles = 0");
     let e = Problem::from_toml(&text, Path::new("p.toml")).unwrap_err();
-    assert_eq!(e.to_string(), "gait.cycles: must be at least 1");
+    assert_eq!(e.to_string(), "gait.cycles = 0 is out of range: 1 <= cycles <= 10000");
     let text = DEFAULT_PROBLEM.replace("payload = 20.0 ", "payload = -1.0 ");
     let e = Problem::from_toml(&text, Path::new("p.toml")).unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "load.payload: -1 must be a non-negative multiple of the self-weight"
-    );
+    assert_eq!(e.to_string(), "load.payload = -1 is out of range: 0 <= payload <= 1000000");
     let text = DEFAULT_PROBLEM.replace("payloads = [0, 10,", "payloads = [0, -10,");
     let e = Problem::from_toml(&text, Path::new("p.toml")).unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        "sweep.payloads[1]: -10 must be a non-negative multiple of the self-weight"
-    );
+    assert_eq!(e.to_string(), "sweep.payloads[1] = -10 is out of range: 0 <= payloads <= 1000000");
 }

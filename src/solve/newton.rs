@@ -177,11 +177,15 @@ impl<'s> Newton<'s> {
         }
     }
 
+    /// Newton iterations from `x` to `max|r_free| <= rtol * scale + floor`; with `final`
+    /// (the end of a load path, not an intermediate increment) also to at most
+    /// [`LOAD_ACCURACY`] times the largest external force.
     pub(super) fn solve(
         &mut self,
         model: &Model,
         x: &mut [f64],
         rtol: f64,
+        final_state: bool,
     ) -> Result<(usize, Vec<f64>), Failure> {
         let s = self.settings;
         let mut residuals = Vec::new();
@@ -201,7 +205,7 @@ impl<'s> Newton<'s> {
         let mut e0 =
             self.asm.energy(model, x).map_err(|e| fail(e.to_string(), 0, &residuals, 0, 0.0))?;
         let mut node = 0;
-        let cap = load_cap(model, &free);
+        let cap = if final_state { load_cap(model, &free) } else { f64::INFINITY };
         let mut stalled = 0;
         for it in 0..=s.max_iterations {
             let scale = self

@@ -114,7 +114,7 @@ fn softened_path(
     let stiff = shape.ok().and_then(|shape| {
         let mut x = shape.clone();
         let (iters, residuals) =
-            nw.solve(problem.model, &mut x, settings.relative_tolerance).ok()?;
+            nw.solve(problem.model, &mut x, settings.relative_tolerance, true).ok()?;
         crossing(problem.model, &shape, &x).is_none().then_some((x, iters, residuals))
     });
     match stiff {
@@ -171,8 +171,11 @@ fn ramp(
             } else {
                 final_rtol
             };
+            // the load accuracy binds the end of the path only (the softened stage of the
+            // bar-stiffness continuation ends at the path tolerance: not an end)
+            let final_increment = target >= 1.0 && final_rtol <= settings.relative_tolerance;
             outcome =
-                nw.solve(work, &mut trial, rtol).map_err(Some).and_then(|ok| {
+                nw.solve(work, &mut trial, rtol, final_increment).map_err(Some).and_then(|ok| {
                     match crossing(work, &x, &trial) {
                         None => Ok(ok),
                         Some(what) => Err(Some(Failure {

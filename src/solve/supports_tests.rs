@@ -8,11 +8,14 @@ use nalgebra::{Matrix6, Vector3};
 fn dof_strings() {
     assert_eq!(parse_dofs("xz").unwrap(), [true, false, true]);
     assert_eq!(parse_dofs("ZYX").unwrap(), [true; 3]);
-    assert_eq!(parse_dofs("yy").unwrap(), [false, true, false]);
-    for bad in ["", "xq", "x z"] {
+    // a repeated letter is a typo (issue 9), not a support
+    for bad in ["", "xq", "x z", "yy", "xzx"] {
         assert_eq!(
             parse_dofs(bad).unwrap_err().to_string(),
-            format!("support dofs '{bad}' is invalid: use letters from \"xyz\", e.g. \"xz\"")
+            format!(
+                "support dofs '{bad}' is invalid: use each of the letters x, y, z at most once, \
+                 e.g. \"xz\""
+            )
         );
     }
 }

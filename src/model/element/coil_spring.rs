@@ -229,14 +229,10 @@ mod tests {
     }
 
     #[test]
-    fn wahl_and_stress() {
+    fn closed_coil_free_length_sets_the_coil_count() {
+        // the Wahl factor and stress are checked against tabulated values and the torsion of
+        // a straight wire in tests/test_corner_paper_defaults.rs (not restated here)
         let s = CoilSpring::paper();
-        let c: f64 = 3.45 / 0.51;
-        let kw = (4.0 * c - 1.0) / (4.0 * c - 4.0) + 0.615 / c;
-        assert!((s.wahl_factor() - kw).abs() < 1e-14);
-        let tau = s.shear_stress(2.43);
-        let by_hand = kw * 8.0 * 2.43 * 3.45e-3 / (std::f64::consts::PI * 0.51e-3f64.powi(3));
-        assert!((tau - by_hand).abs() < 1e-6 * by_hand);
         // closed-coil free length couples free length and coil count
         let t = s.with_closed_free_length(0.51e-3 * 37.0);
         assert!((t.active_coils - 37.0).abs() < 1e-12);
