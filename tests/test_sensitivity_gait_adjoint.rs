@@ -10,7 +10,7 @@ mod common;
 use activeweave::robot::Robot;
 use activeweave::scene::Problem;
 use activeweave::sensitivity::check::{central_difference, judge, Status};
-use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
+use activeweave::sensitivity::{gait_gradient, Functional, Parameter, ParameterKind};
 
 fn tight(mut p: Problem) -> Problem {
     p.solver.equilibrium.relative_tolerance = 1e-13;
@@ -32,8 +32,19 @@ fn check(problem: &Problem, robot: &Robot, symmetric: bool) {
         let fd = central_difference(robot, gait, newton, p, &Functional::ALL);
         for (f, func) in Functional::ALL.iter().enumerate() {
             let (a, d) = (g.gradient[f][k], &fd[f]);
+            // the mirror (y -> -y) maps every parameter to itself but the sideways load
+            // centre, which it reverses: an even functional of an odd parameter and an odd
+            // functional (the steering angles) of an even parameter have no derivative
             let steering = matches!(func, Functional::Theta1 | Functional::Theta2);
-            if symmetric && steering {
+            let odd_parameter = matches!(p.kind, ParameterKind::LoadCentre { axis: 1 });
+            let even_functional =
+                matches!(func, Functional::Step | Functional::L1 | Functional::ApexHeight);
+            if symmetric && odd_parameter && even_functional {
+                let size = p.scale(robot) / g.functional_values[f].abs();
+                assert!(a.abs() * size < 1e-8, "{} {}: {a}", p.name, func.name());
+                continue;
+            }
+            if symmetric && steering && !odd_parameter {
                 let size = if g.values[k] != 0.0 { g.values[k].abs() } else { 1.0 };
                 assert!(a.abs() * size < 1e-8, "{} {}: {a}", p.name, func.name());
                 continue;
@@ -51,8 +62,8 @@ fn check(problem: &Problem, robot: &Robot, symmetric: bool) {
             }
         }
     }
-    // step, L1 and the SMA pull and stress for every parameter at least
-    assert!(resolved >= 4 * params.len(), "only {resolved} rows resolved");
+    // three rows (SMA pull and stress, and the step or a steering angle) per parameter at least
+    assert!(resolved >= 3 * params.len(), "only {resolved} rows resolved");
 }
 
 #[test]
@@ -112,6 +123,7 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
     assert_eq!(code, 2);
     assert_eq!(
         err.trim(),
-        "error: unknown parameter 'stiffness' (parameters: free_length[0], installed_length[0], payload)"
+        "error: unknown parameter 'stiffness' (parameters: free_length[0], installed_length[0], \
+         payload, load_centre[x], load_centre[y])"
     );
 }

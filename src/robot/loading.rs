@@ -1,7 +1,18 @@
 //! Loads of a walking robot: self-weight of the lumped masses and a payload on the tray.
 //!
-//! Payload `P = p m g` (`p` = multiple of self-weight, `m` = total mass), spread equally over
-//! the `tray` node set and pointing down (-z), like a weight on the loading tray.
+//! Payload `P = p m g` (`p` = multiple of self-weight, `m` = total mass), pointing down (-z)
+//! on the `tray` node set, like a weight on the loading tray, spread by the **linear
+//! moment-matching kernel**: with `q_i` the tray nodes' ground-plane positions in the rest
+//! shape, `q` their mean, `S = (1/n) sum (q_i - q)(q_i - q)^T` and the load centre
+//! `c = q + d` (`d` = [`LoadSpec::centre`]),
+//!
+//! ```text
+//! w_i = (1 + (q_i - q)^T S^-1 d) / n,   sum_i w_i = 1,   sum_i w_i q_i = c
+//! ```
+//!
+//! so the node loads sum exactly to the payload, their centre of pressure is exactly `c`,
+//! they are linear (smooth) in `c`, and `d = 0` is the even spread. A centre that would make
+//! a weight negative (a node pulled up) is rejected.
 
 use super::RobotError;
 use crate::model::{Model, STANDARD_GRAVITY};
@@ -16,12 +27,55 @@ pub struct LoadSpec {
     pub payload: f64,
     /// Include self-weight (default true).
     pub gravity: bool,
+    /// Offset of the payload's centre from the tray nodes' centre in the ground plane
+    /// (x, y), m (default 0: spread evenly; module notes).
+    pub centre: [f64; 2],
 }
 
 impl Default for LoadSpec {
     fn default() -> Self {
-        Self { payload: 20.0, gravity: true }
+        Self { payload: 20.0, gravity: true, centre: [0.0; 2] }
     }
+}
+
+/// The tray weights `w_i` of the payload centred at offset `d` (module notes) and their
+/// derivatives `dw_i/dd` (per axis), for tray nodes at ground-plane positions `q`.
+pub fn tray_weights(q: &[[f64; 2]], d: [f64; 2]) -> Result<(Vec<f64>, Vec<[f64; 2]>), String> {
+    let n = q.len() as f64;
+    let mean = q.iter().fold([0.0; 2], |m, p| [m[0] + p[0] / n, m[1] + p[1] / n]);
+    let r: Vec<[f64; 2]> = q.iter().map(|p| [p[0] - mean[0], p[1] - mean[1]]).collect();
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in &r {
+        sxx += p[0] * p[0] / n;
+        sxy += p[0] * p[1] / n;
+        syy += p[1] * p[1] / n;
+    }
+    let det = sxx * syy - sxy * sxy;
+    if !(det > 1e-12 * (sxx + syy).powi(2)) {
+        if d == [0.0; 2] {
+            // a tray on a line or a point: the even spread, and no centre to move
+            return Ok((vec![1.0 / n; q.len()], vec![[0.0; 2]; q.len()]));
+        }
+        return Err("the tray nodes lie on a line or a point: the payload cannot be moved off \
+                    their centre"
+            .into());
+    }
+    // S^-1 r_i per node: dw_i/dd = S^-1 r_i / n
+    let grads: Vec<[f64; 2]> = r
+        .iter()
+        .map(|p| [(syy * p[0] - sxy * p[1]) / (det * n), (sxx * p[1] - sxy * p[0]) / (det * n)])
+        .collect();
+    let w: Vec<f64> = grads.iter().map(|g| 1.0 / n + g[0] * d[0] + g[1] * d[1]).collect();
+    if let Some(k) = w.iter().position(|&wi| wi < 0.0) {
+        return Err(format!(
+            "centre [{}, {}] m pulls tray node {k} up (weight {}): keep the centre within the \
+             tray",
+            crate::check::short(d[0]),
+            crate::check::short(d[1]),
+            crate::check::sci(w[k], 2)
+        ));
+    }
+    Ok((w, grads))
 }
 
 /// What was applied.
@@ -61,8 +115,18 @@ pub fn apply_loads(
     let mass = model.total_mass();
     let weight = mass * STANDARD_GRAVITY;
     let payload = spec.payload * weight;
-    for &t in tray {
-        model.add_force(t, Vector3::new(0.0, 0.0, -payload / tray.len() as f64));
+    for (a, &c) in spec.centre.iter().enumerate() {
+        crate::check::Range::closed(-1.0, 1.0)
+            .check(&format!("load.centre[{a}]"), c)
+            .map_err(RobotError::OutOfRange)?;
+    }
+    let q: Vec<[f64; 2]> = tray.iter().map(|&t| [model.nodes[t].x, model.nodes[t].y]).collect();
+    let (w, _) = tray_weights(&q, spec.centre)
+        .map_err(|reason| RobotError::Invalid { key: "load.centre".into(), reason })?;
+    for (&t, wt) in tray.iter().zip(w) {
+        // the even spread as P / n exactly (the same bits as before the kernel)
+        let f = if spec.centre == [0.0; 2] { payload / tray.len() as f64 } else { payload * wt };
+        model.add_force(t, Vector3::new(0.0, 0.0, -f));
     }
     Ok(LoadSummary { mass, self_weight: weight, payload_multiple: spec.payload, payload })
 }

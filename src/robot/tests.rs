@@ -53,7 +53,12 @@ fn small_model() -> Model {
 fn loads_are_the_self_weight_plus_the_payload_on_the_tray() {
     let mut m = small_model();
     m.add_force(0, Vector3::new(5.0, 0.0, 0.0)); // replaced, not added to
-    let s = apply_loads(&mut m, &[1, 2], &LoadSpec { payload: 20.0, gravity: true }).unwrap();
+    let s = apply_loads(
+        &mut m,
+        &[1, 2],
+        &LoadSpec { payload: 20.0, gravity: true, ..Default::default() },
+    )
+    .unwrap();
     let weight = 6e-3 * STANDARD_GRAVITY;
     assert!((s.mass - 6e-3).abs() < 1e-18 && (s.self_weight - weight).abs() < 1e-15);
     assert!((s.payload - 20.0 * weight).abs() < 1e-14 && s.payload_multiple == 20.0);
@@ -70,7 +75,9 @@ fn loads_are_the_self_weight_plus_the_payload_on_the_tray() {
     let total: f64 = m.forces.iter().skip(2).step_by(3).sum();
     assert!((total + 21.0 * weight).abs() < 1e-14, "sum {total}");
     // without gravity the payload is still a multiple of the (lumped) weight
-    let s = apply_loads(&mut m, &[2], &LoadSpec { payload: 2.0, gravity: false }).unwrap();
+    let s =
+        apply_loads(&mut m, &[2], &LoadSpec { payload: 2.0, gravity: false, ..Default::default() })
+            .unwrap();
     assert_eq!(m.forces[2], 0.0);
     assert!((m.forces[8] + 2.0 * weight).abs() < 1e-15 && (s.payload - 2.0 * weight).abs() < 1e-15);
 }
@@ -79,7 +86,12 @@ fn loads_are_the_self_weight_plus_the_payload_on_the_tray() {
 fn bad_load_cases_are_named() {
     let mut m = small_model();
     for bad in [-1.0, f64::NAN, f64::INFINITY] {
-        let e = apply_loads(&mut m, &[1], &LoadSpec { payload: bad, gravity: true }).unwrap_err();
+        let e = apply_loads(
+            &mut m,
+            &[1],
+            &LoadSpec { payload: bad, gravity: true, ..Default::default() },
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             format!("load.payload = {bad} is out of range: 0 <= payload <= 1000000")
@@ -87,4 +99,35 @@ fn bad_load_cases_are_named() {
     }
     let e = apply_loads(&mut m, &[], &LoadSpec::default()).unwrap_err();
     assert_eq!(e.to_string(), "load.payload: the robot has no tray nodes");
+}
+
+#[test]
+fn tray_weights_sum_to_one_put_the_centre_of_pressure_at_c_and_are_linear() {
+    use super::loading::tray_weights;
+    let q = [[0.0, 0.0], [0.01, 0.002], [-0.004, 0.009], [0.003, -0.008], [0.006, 0.006]];
+    let (even, _) = tray_weights(&q, [0.0; 2]).unwrap();
+    assert!(even.iter().all(|w| (w - 0.2).abs() < 1e-15));
+    let mean = q.iter().fold([0.0; 2], |m, p| [m[0] + p[0] / 5.0, m[1] + p[1] / 5.0]);
+    let d = [0.001, -0.0005];
+    let (w, dw) = tray_weights(&q, d).unwrap();
+    assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+    for a in 0..2 {
+        let cp: f64 = w.iter().zip(&q).map(|(wi, p)| wi * p[a]).sum();
+        assert!((cp - (mean[a] + d[a])).abs() < 1e-15, "axis {a}: {cp}");
+        // linear in d: the derivative is exact against any difference
+        let mut d2 = d;
+        d2[a] += 1e-4;
+        let (w2, _) = tray_weights(&q, d2).unwrap();
+        for (k, (x, y)) in w.iter().zip(&w2).enumerate() {
+            assert!(((y - x) / 1e-4 - dw[k][a]).abs() < 1e-9 * dw[k][a].abs().max(1.0));
+        }
+    }
+    let e = tray_weights(&q, [0.02, 0.0]).unwrap_err();
+    assert!(e.starts_with("centre [0.02, 0] m pulls tray node 0 up (weight -4.04e-1)"), "{e}");
+    let line = [[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]];
+    assert!(tray_weights(&line, [0.0; 2]).is_ok());
+    assert_eq!(
+        tray_weights(&line, [0.001, 0.0]).unwrap_err(),
+        "the tray nodes lie on a line or a point: the payload cannot be moved off their centre"
+    );
 }

@@ -1,12 +1,15 @@
-//! Central finite differences of the walk's functionals, for checking the adjoint
+//! Finite differences of the walk's functionals, for checking the adjoint
 //! (`activeweave check-gradients`, like OpenMDAO's `check_partials`).
 //!
-//! For each parameter `p` the functionals are evaluated at `p +- h` for a sweep of steps
-//! `h = s 10^-k` (`s` the parameter's scale: its magnitude, or 1 at zero) and the step is
-//! chosen where two consecutive estimates agree best (truncation error falls as `h^2`,
-//! round-off grows as `1/h`). Every evaluation walks from the same rest shape along the same
+//! For each parameter `p` and a sweep of steps `h = s 10^-k` (`s` = [`Parameter::scale`]),
+//! central differences `D(h) = (J(p + h) - J(p - h)) / 2h` (one-sided of second order at a
+//! bound) at `h` and `h/2` are combined by Richardson extrapolation,
+//! `(4 D(h/2) - D(h)) / 3`, which cancels the `h^2` truncation error; the step is chosen
+//! where two consecutive estimates agree best (truncation falls with `h`, round-off of the
+//! solver grows as `1/h`). Every evaluation walks from the same rest shape along the same
 //! load path as the nominal one; where an evaluation fails or the estimates of neighbouring
-//! steps disagree by more than 1e-3 relative, the row carries a note (a branch change).
+//! steps disagree by more than 1e-3 relative, the row carries a note (a derivative at the
+//! level of the noise, or a branch change).
 
 use super::design::Parameter;
 use super::functional::Functional;
@@ -36,7 +39,7 @@ pub struct Difference {
     /// Largest difference between any two estimates of the sweep (the differences' noise
     /// where the derivative is not resolved).
     pub spread: f64,
-    /// `NEGLIGIBLE |J| / |p|` (with `|p|` replaced by 1 at zero): the size below which a
+    /// `NEGLIGIBLE |J| / s` (`s` = [`Parameter::scale`]): the size below which a
     /// derivative is judged in absolute terms ([`judge`]).
     pub negligible: f64,
     /// Why the estimate may not be trusted, if at all.
@@ -67,32 +70,34 @@ pub fn central_difference(
     functionals: &[Functional],
 ) -> Vec<Difference> {
     let v = p.value(robot);
-    let scale = if v != 0.0 { v.abs() } else { 1.0 };
+    let scale = p.scale(robot);
     let at = |value: f64| functionals_at(robot, gait, newton, p, value, functionals);
     let nominal = at(v);
     let mut estimates: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut failures = Vec::new();
+    // one difference at step h: central, or one-sided of second order at the lower bound
+    let difference = |h: f64| -> Result<Vec<f64>, SensitivityError> {
+        if v - h >= p.lower_bound() {
+            let (a, b) = (at(v + h)?, at(v - h)?);
+            return Ok(a.iter().zip(&b).map(|(x, y)| (x - y) / (2.0 * h)).collect());
+        }
+        let n = nominal.as_ref().map_err(|e| SensitivityError::Parameter {
+            name: p.name.clone(),
+            reason: format!("the nominal walk fails: {e}"),
+        })?;
+        let (a, b) = (at(v + h)?, at(v + 2.0 * h)?);
+        Ok(n.iter()
+            .zip(a.iter().zip(&b))
+            .map(|(j0, (j1, j2))| (-3.0 * j0 + 4.0 * j1 - j2) / (2.0 * h))
+            .collect())
+    };
     for rel in STEPS {
         let h = rel * scale;
-        let estimate = if v - h >= p.lower_bound() {
-            at(v + h).and_then(|a| {
-                at(v - h).map(|b| a.iter().zip(&b).map(|(x, y)| (x - y) / (2.0 * h)).collect())
-            })
-        } else {
-            let (n, one, two) = (nominal.as_ref(), at(v + h), at(v + 2.0 * h));
-            match (n, one, two) {
-                (Ok(n), Ok(a), Ok(b)) => Ok(n
-                    .iter()
-                    .zip(a.iter().zip(&b))
-                    .map(|(j0, (j1, j2))| (-3.0 * j0 + 4.0 * j1 - j2) / (2.0 * h))
-                    .collect()),
-                (Err(e), _, _) => Err(SensitivityError::Parameter {
-                    name: p.name.clone(),
-                    reason: format!("the nominal walk fails: {e}"),
-                }),
-                (_, Err(e), _) | (_, _, Err(e)) => Err(e),
-            }
-        };
+        // Richardson: (4 D(h/2) - D(h)) / 3 cancels the h^2 error of both formulas
+        let estimate = difference(h).and_then(|d1| {
+            difference(0.5 * h)
+                .map(|d2| d1.iter().zip(&d2).map(|(a, b)| (4.0 * b - a) / 3.0).collect())
+        });
         match estimate {
             Ok(d) => estimates.push((h, d)),
             Err(e) => failures.push(format!("h = {h:.1e}: {e}")),

@@ -14,6 +14,7 @@
 
 use super::SensitivityError;
 use crate::model::{ActuatorState, CoilSpring, Model};
+use crate::robot::loading::tray_weights;
 use crate::robot::Robot;
 use serde::Serialize;
 
@@ -36,6 +37,12 @@ pub enum ParameterKind {
     },
     /// Payload on the tray, multiple of the self-weight.
     Payload,
+    /// Offset of the payload's centre from the tray centre along ground axis `axis`
+    /// (0 = x, 1 = y), m (`crate::robot::loading`, the moment-matching kernel).
+    LoadCentre {
+        /// 0 = x (forward), 1 = y.
+        axis: usize,
+    },
 }
 
 /// A named design parameter with its reference spring (for coupled coils).
@@ -92,12 +99,15 @@ impl Parameter {
                 (format!("{prefix}[{spec}]"), Some(robot.model.actuators[first].spring))
             }
             ParameterKind::Payload => ("payload".to_string(), None),
+            ParameterKind::LoadCentre { axis } => {
+                (format!("load_centre[{}]", ["x", "y"][axis.min(1)]), None)
+            }
         };
         Ok(Self { name, kind, reference })
     }
 
     /// Every continuous parameter of the robot: per actuator spec, free length (coils
-    /// coupled) and installed length; the payload.
+    /// coupled) and installed length; the payload and, under a payload, its centre.
     pub fn all(robot: &Robot) -> Vec<Self> {
         let specs = robot.actuators.iter().map(|a| a.spec + 1).max().unwrap_or(0);
         let mut out = Vec::new();
@@ -110,15 +120,32 @@ impl Parameter {
             }
         }
         out.extend(Self::new(robot, ParameterKind::Payload));
+        if robot.loads.payload > 0.0 {
+            for axis in 0..2 {
+                out.extend(Self::new(robot, ParameterKind::LoadCentre { axis }));
+            }
+        }
         out
     }
 
-    /// Smallest admissible value: 0 for the payload, and for a free or installed length
-    /// the smallest positive number (the spring checks say more).
+    /// Smallest admissible value: 0 for the payload, for a free or installed length the
+    /// smallest positive number (the spring checks say more), none for a load centre.
     pub fn lower_bound(&self) -> f64 {
         match self.kind {
             ParameterKind::Payload => 0.0,
+            ParameterKind::LoadCentre { .. } => f64::NEG_INFINITY,
             _ => f64::MIN_POSITIVE,
+        }
+    }
+
+    /// Size of a typical change: the value's magnitude, or where it is zero the natural
+    /// unit (1 x self-weight for the payload, 1 mm for a load centre on a tray of a few
+    /// millimetres).
+    pub fn scale(&self, robot: &Robot) -> f64 {
+        match (self.value(robot).abs(), self.kind) {
+            (v, _) if v > 0.0 => v,
+            (_, ParameterKind::LoadCentre { .. }) => 1e-3,
+            _ => 1.0,
         }
     }
 
@@ -133,6 +160,7 @@ impl Parameter {
                 first(spec).map_or(f64::NAN, |a| a.installed_length)
             }
             ParameterKind::Payload => robot.loads.payload_multiple,
+            ParameterKind::LoadCentre { axis } => robot.load.centre[axis],
         }
     }
 
@@ -160,6 +188,11 @@ impl Parameter {
                 }
             }
             ParameterKind::Payload => r = robot.with_payload(value)?,
+            ParameterKind::LoadCentre { axis } => {
+                let mut load = robot.load.clone();
+                load.centre[axis] = value;
+                r = robot.with_load(&load)?;
+            }
         }
         Ok(r)
     }
@@ -193,12 +226,21 @@ impl Parameter {
                     }
                 }
             }
-            ParameterKind::Payload => {
-                if let Ok(tray) = robot.weave.set("tray") {
-                    let per_node = robot.loads.self_weight / tray.len() as f64;
-                    for &t in tray {
-                        d.forces[3 * t + 2] -= per_node;
-                    }
+            ParameterKind::Payload | ParameterKind::LoadCentre { .. } => {
+                let Ok(tray) = robot.weave.set("tray") else { return d };
+                let q: Vec<[f64; 2]> = tray
+                    .iter()
+                    .map(|&t| [robot.model.nodes[t].x, robot.model.nodes[t].y])
+                    .collect();
+                let Ok((w, dw)) = tray_weights(&q, robot.load.centre) else { return d };
+                for (k, &t) in tray.iter().enumerate() {
+                    d.forces[3 * t + 2] -= match self.kind {
+                        // P = p W: dF_i/dp = W w_i
+                        ParameterKind::Payload => robot.loads.self_weight * w[k],
+                        // dF_i/dd_axis = P dw_i/dd_axis
+                        ParameterKind::LoadCentre { axis } => robot.loads.payload * dw[k][axis],
+                        _ => 0.0,
+                    };
                 }
             }
         }
