@@ -30,8 +30,7 @@ use super::summary::CalibrationSummary;
 use super::woven::Weave;
 use serde::{Deserialize, Serialize};
 
-/// Total mass of the paper's woven corner robot, kg ("The woven corner (10 g)").
-pub const PAPER_CORNER_MASS: f64 = 10.0e-3;
+pub use super::shared::PAPER_CORNER_MASS;
 
 /// Parameters of a woven corner; `Default` is the paper's corner.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,7 +80,7 @@ impl CornerSpec {
         side("ribbons_per_group", self.ribbons_per_group)?;
         at_least_one("refinement", self.refinement)?;
         let n = self.ribbons_per_group as f64;
-        super::size::check_size(3.0 * n * n, self.refinement)?;
+        super::error::check_size(3.0 * n * n, self.refinement)?;
         self.ribbon.validate()?;
         self.calibration.validate()?;
         non_negative("extra_mass", self.extra_mass)?;

@@ -93,7 +93,7 @@ impl CubeSpec {
         side("squares", self.squares)?;
         at_least_one("weave.refinement", self.weave.refinement)?;
         let s = self.squares as f64;
-        super::size::check_size(6.0 * s * s, self.weave.refinement)?;
+        super::error::check_size(6.0 * s * s, self.weave.refinement)?;
         even("squares", self.squares, "must be even (mirror symmetry of the diagonal pattern)")?;
         self.weave.validate()?;
         non_negative("extra_mass", self.extra_mass)?;

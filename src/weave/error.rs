@@ -213,3 +213,18 @@ pub(crate) fn side(name: &'static str, value: usize) -> Result<(), WeaveError> {
         })
     }
 }
+
+/// `Ok` when `squares` grid squares at refinement `m` stay within
+/// [`MAX_NODES`](super::size::MAX_NODES).
+pub(crate) fn check_size(
+    squares: f64,
+    refinement: usize,
+) -> Result<super::size::SizeEstimate, WeaveError> {
+    use super::size::{estimate, MAX_NODES};
+    let e = estimate(squares, refinement);
+    if e.nodes <= MAX_NODES as f64 {
+        Ok(e)
+    } else {
+        Err(WeaveError::TooLarge { squares, refinement, estimate: e, limit: MAX_NODES })
+    }
+}

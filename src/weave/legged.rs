@@ -180,7 +180,7 @@ impl LeggedSpec {
         side("leg_length", self.leg_length)?;
         side("leg_width", self.leg_width)?;
         at_least_one("weave.refinement", self.weave.refinement)?;
-        super::size::check_size(self.squares_bound(), self.weave.refinement)?;
+        super::error::check_size(self.squares_bound(), self.weave.refinement)?;
         if self.leg_width.saturating_mul(2) >= a.min(b) {
             return Err(WeaveError::InvalidCount {
                 name: "leg_width",

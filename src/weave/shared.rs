@@ -9,7 +9,6 @@
 //! its own (identical) fields, so that its problem files do not change.
 
 use super::calibration::{woven_square, Calibration};
-use super::corner::PAPER_CORNER_MASS;
 use super::error::{at_least_one, WeaveError};
 use super::face::{Diagonals, Face, SideHinges, SquareStiffness};
 use super::grid::{Grid, GridBuilder};
@@ -17,6 +16,10 @@ use super::ribbon::RibbonSpec;
 use super::summary::CalibrationSummary;
 use super::woven::Weave;
 use serde::{Deserialize, Serialize};
+
+/// Total mass of the paper's woven corner robot, kg ("The woven corner (10 g)"); the
+/// modular robots carry the corner's actuation kit, derived from it.
+pub const PAPER_CORNER_MASS: f64 = 10.0e-3;
 
 /// Weave parameters shared by the modular robots; `Default` is the paper's ribbon and the
 /// corner's defaults.

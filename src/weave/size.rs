@@ -6,8 +6,6 @@
 //! hundreds of gigabytes or a silent run of many minutes. The estimate is computed in
 //! floating point, so that no count overflows.
 
-use super::error::WeaveError;
-
 /// Largest model a problem file may build, nodes (3 DOF each). At this size one `run`
 /// (form-finding and two gait cycles) takes about half a minute (see [`estimate`]).
 pub const MAX_NODES: usize = 20_000;
@@ -48,19 +46,10 @@ pub fn estimate(squares: f64, refinement: usize) -> SizeEstimate {
     }
 }
 
-/// `Ok` when `squares` grid squares at refinement `m` stay within [`MAX_NODES`].
-pub(crate) fn check_size(squares: f64, refinement: usize) -> Result<SizeEstimate, WeaveError> {
-    let e = estimate(squares, refinement);
-    if e.nodes <= MAX_NODES as f64 {
-        Ok(e)
-    } else {
-        Err(WeaveError::TooLarge { squares, refinement, estimate: e, limit: MAX_NODES })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::weave::error::check_size;
 
     #[test]
     fn estimates_track_the_corner_and_never_overflow() {
