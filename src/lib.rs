@@ -23,5 +23,6 @@ pub mod model;
 pub mod report;
 pub mod robot;
 pub mod scene;
+pub mod sensitivity;
 pub mod solve;
 pub mod weave;
