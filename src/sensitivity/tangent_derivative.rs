@@ -28,7 +28,9 @@ use crate::model::element::{fold_angle_derivatives, ElementError};
 use crate::model::{ActuatorState, DofMap, Model};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Mat, MatRef};
-use kernels::{axial_frame, axial_third, axial_third_block, axial_third_gradient, hinge_third, node};
+use kernels::{
+    axial_frame, axial_third, axial_third_block, axial_third_gradient, hinge_third, node,
+};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 use thiserror::Error;
 
@@ -100,10 +102,14 @@ struct Prepared<'m> {
 }
 
 fn check_length(what: &'static str, v: &[f64], n: usize) -> Result<(), DerivativeError> {
-    if v.len() == n {
+    check_count(what, v.len(), n)
+}
+
+fn check_count(what: &'static str, found: usize, n: usize) -> Result<(), DerivativeError> {
+    if found == n {
         Ok(())
     } else {
-        Err(DerivativeError::Length { what, found: v.len(), expected: n })
+        Err(DerivativeError::Length { what, found, expected: n })
     }
 }
 
@@ -112,9 +118,8 @@ impl<'m> Prepared<'m> {
         check_length("configuration x", x, model.dof_count())?;
         let mut axial = Vec::with_capacity(model.bars.len() + model.actuators.len());
         for (i, b) in model.bars.iter().enumerate() {
-            let (e, l) = axial_frame(node(x, b.nodes[0]), node(x, b.nodes[1])).ok_or(
-                ElementError::CollapsedBar { kind: "bar", index: i, nodes: b.nodes },
-            )?;
+            let (e, l) = axial_frame(node(x, b.nodes[0]), node(x, b.nodes[1]))
+                .ok_or(ElementError::CollapsedBar { kind: "bar", index: i, nodes: b.nodes })?;
             axial.push(Axial { nodes: b.nodes, e, l, k: b.stiffness, l0: b.rest_length });
         }
         for (i, a) in model.actuators.iter().enumerate() {
@@ -182,7 +187,7 @@ pub fn directional_block(
 ) -> Result<Mat<f64>, DerivativeError> {
     let n = model.dof_count();
     check_length("direction v", v, n)?;
-    check_length("mode block rows", &vec![0.0; modes.nrows()], n)?;
+    check_count("mode block rows", modes.nrows(), n)?;
     let p = Prepared::new(model, x)?;
     let cols = columns(modes);
     let r = cols.len();
@@ -289,7 +294,7 @@ pub fn hessian_derivative(
     dofs: &DofMap,
 ) -> Result<SparseColMat<usize, f64>, DerivativeError> {
     check_length("direction v", v, model.dof_count())?;
-    check_length("DOF map", &vec![0.0; dofs.dof_count()], model.dof_count())?;
+    check_count("DOF map", dofs.dof_count(), model.dof_count())?;
     let p = Prepared::new(model, x)?;
     let mut t = Vec::new();
     for s in &p.axial {
@@ -357,9 +362,8 @@ impl Local {
         match self {
             Local::Axial(nodes, h) => relative(phi, *nodes).dot(&(h * relative(psi, *nodes))),
             Local::Hinge(nodes, m) => {
-                let gather = |u: &[f64]| {
-                    SMatrix::<f64, 12, 1>::from_fn(|r, _| u[3 * nodes[r / 3] + r % 3])
-                };
+                let gather =
+                    |u: &[f64]| SMatrix::<f64, 12, 1>::from_fn(|r, _| u[3 * nodes[r / 3] + r % 3]);
                 gather(phi).dot(&(**m * gather(psi)))
             }
         }
@@ -386,16 +390,32 @@ pub fn parameter_block(
     p: Parameter,
     modes: MatRef<'_, f64>,
 ) -> Result<Mat<f64>, DerivativeError> {
-    check_length("mode block rows", &vec![0.0; modes.nrows()], model.dof_count())?;
-    let local = parameter_local(model, x, p)?;
+    combination_block(model, x, &[(p, 1.0)], modes)
+}
+
+/// `Phi^T (sum_i c_i dK/dp_i) Phi` for weighted parameters `(p_i, c_i)` (a design direction's
+/// explicit part), with one copy of the modes for all of them.
+pub fn combination_block(
+    model: &Model,
+    x: &[f64],
+    parameters: &[(Parameter, f64)],
+    modes: MatRef<'_, f64>,
+) -> Result<Mat<f64>, DerivativeError> {
+    check_count("mode block rows", modes.nrows(), model.dof_count())?;
     let cols = columns(modes);
     let r = cols.len();
     let mut out = Mat::zeros(r, r);
+    for &(p, weight) in parameters {
+        let local = parameter_local(model, x, p)?;
+        for i in 0..r {
+            for j in i..r {
+                out[(i, j)] += weight * local.form(&cols[i], &cols[j]);
+            }
+        }
+    }
     for i in 0..r {
-        for j in i..r {
-            let f = local.form(&cols[i], &cols[j]);
-            out[(i, j)] = f;
-            out[(j, i)] = f;
+        for j in 0..i {
+            out[(i, j)] = out[(j, i)];
         }
     }
     Ok(out)
@@ -408,7 +428,7 @@ pub fn parameter_hessian(
     p: Parameter,
     dofs: &DofMap,
 ) -> Result<SparseColMat<usize, f64>, DerivativeError> {
-    check_length("DOF map", &vec![0.0; dofs.dof_count()], model.dof_count())?;
+    check_count("DOF map", dofs.dof_count(), model.dof_count())?;
     let mut t = Vec::new();
     match parameter_local(model, x, p)? {
         Local::Axial(nodes, h) => push_local(&mut t, dofs, &nodes, |r, c| axial_entry(&h, r, c)),

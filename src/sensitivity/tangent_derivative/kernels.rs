@@ -223,8 +223,19 @@ pub fn active_bar_hessian_derivative(
     v: &[f64],
 ) -> Result<SMatrix<f64, 6, 6>, ElementError> {
     let [i, j] = a.nodes;
-    axial_hessian_derivative(node(x, i), node(x, j), a.rate(), a.rest_length, node(v, i), node(v, j))
-        .ok_or(ElementError::CollapsedBar { kind: "active bar", index: usize::MAX, nodes: a.nodes })
+    axial_hessian_derivative(
+        node(x, i),
+        node(x, j),
+        a.rate(),
+        a.rest_length,
+        node(v, i),
+        node(v, j),
+    )
+    .ok_or(ElementError::CollapsedBar {
+        kind: "active bar",
+        index: usize::MAX,
+        nodes: a.nodes,
+    })
 }
 
 /// Node `n` of a flattened vector.

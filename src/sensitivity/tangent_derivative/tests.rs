@@ -133,7 +133,8 @@ fn element_hessian_derivatives_match_central_differences_of_element_hessians() {
             h,
         );
         // floor: 1e-6 k (the size of dK for a unit motion of a unit bar)
-        worst[0] = worst[0].max(relative_error(exact.as_slice(), fd.as_slice(), 1e-6 * bar.stiffness));
+        worst[0] =
+            worst[0].max(relative_error(exact.as_slice(), fd.as_slice(), 1e-6 * bar.stiffness));
         let mut act = ActiveBar::new([1, 0], CoilSpring::paper(), rng.gen_range(0.5..2.0));
         act.rest_length = rng.gen_range(0.1..2.0);
         let exact = active_bar_hessian_derivative(&act, &x, &v).unwrap();
@@ -304,7 +305,10 @@ fn parameter_derivatives_match_central_differences() {
     let bad = Parameter::HingeStiffness(model.hinges.len());
     assert_eq!(
         parameter_form(&model, &x, bad, &x, &x).unwrap_err().to_string(),
-        format!("parameter {bad:?} is out of range: the model has {} such elements", model.hinges.len())
+        format!(
+            "parameter {bad:?} is out of range: the model has {} such elements",
+            model.hinges.len()
+        )
     );
 }
 
