@@ -296,4 +296,6 @@ pub fn track_cluster(
 }
 
 #[cfg(test)]
+mod corner_tests;
+#[cfg(test)]
 mod tests;

@@ -13,7 +13,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// `(4 D(h/2) - D(h)) / 3`, `D(h) = (f(h) - f(-h)) / 2h`, for vector-valued `f`.
-fn central(f: impl Fn(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
+pub(super) fn central(f: impl Fn(f64) -> Vec<f64>, h: f64) -> Vec<f64> {
     let d =
         |h: f64| -> Vec<f64> { f(h).iter().zip(f(-h)).map(|(a, b)| (a - b) / (2.0 * h)).collect() };
     d(0.5 * h).iter().zip(d(h)).map(|(a, b)| (4.0 * a - b) / 3.0).collect()
@@ -147,7 +147,7 @@ fn equilibrium(model: &Model, supports: &Supports) -> Vec<f64> {
 /// Exact Newton steps on the free DOFs from `x` until `max|r| <= 1e-13 f` (force scale `f`),
 /// or until the residual, below `1e-10 f`, stops falling by 10x a step (the round-off floor of
 /// stiff bars, `8 eps max|x| max k`, is above `1e-13 f` on the corner).
-fn polish(model: &Model, supports: &Supports, mut x: Vec<f64>) -> Vec<f64> {
+pub(super) fn polish(model: &Model, supports: &Supports, mut x: Vec<f64>) -> Vec<f64> {
     let dofs = supports.dof_map(model);
     let asm = Assembler::new(model, dofs.clone());
     let mut g = vec![0.0; x.len()];
@@ -180,7 +180,7 @@ fn solve_free(model: &Model, x: &[f64], dofs: &DofMap, b: &[f64]) -> Vec<f64> {
 }
 
 /// `du/dp` from `K du = -dR/dp` (free DOFs), expanded to all DOFs.
-fn state_derivative(model: &Model, x: &[f64], dofs: &DofMap, dr_dp: &[f64]) -> Vec<f64> {
+pub(super) fn state_derivative(model: &Model, x: &[f64], dofs: &DofMap, dr_dp: &[f64]) -> Vec<f64> {
     let rhs: Vec<f64> = dofs.restrict(dr_dp).iter().map(|v| -v).collect();
     let du = solve_free(model, x, dofs, &rhs);
     let mut full = vec![0.0; x.len()];
@@ -469,56 +469,6 @@ fn track_cluster_follows_modes_by_mac() {
     assert!(t.score > 0.99 && t.runner_up < 0.05, "{t:?}");
     assert!((t.cluster.mean - v0[target]).abs() < 0.05 * v0[target].abs());
     assert!((mac(m0.col_as_slice(target), m1.col_as_slice(target)) - t.score).abs() < 1e-12);
-}
-
-#[test]
-fn stability_margin_derivative_of_the_loaded_corner_matches_re_solved_equilibria() {
-    use crate::gait::ground_supports;
-    use crate::robot::Robot;
-    use crate::scene::Problem;
-    let problem = Problem::default_corner();
-    let weave = problem.robot.build().unwrap();
-    let robot =
-        Robot::assemble(weave, &problem.actuators, &problem.load, &problem.solver.form_finding)
-            .unwrap();
-    let x0 = robot.model.reference_positions();
-    // standing on frictionless ground, loads ramped from zero (as `gait::relax_on_ground`)
-    let (supports, _) = ground_supports(&x0, &robot.feet, &[]);
-    let dofs = supports.dof_map(&robot.model);
-    let solve = |payload: f64| -> (Model, Vec<f64>) {
-        let r = robot.with_payload(payload).unwrap();
-        let mut p = StaticProblem::loads_from_zero(&r.model, &supports);
-        p.x0 = x0.clone();
-        let eq = solve_static(&p, &problem.solver.equilibrium).unwrap();
-        let x = polish(&r.model, &supports, eq.positions);
-        (r.model, x)
-    };
-    let payload = problem.load.payload;
-    let (model, x) = solve(payload);
-    let margin = stability_margin(&model, &x, &dofs, 1e-8).unwrap();
-    // dR/dp = -df/dp: the payload per unit multiple, spread over the tray, points down
-    let tray = robot.weave.set("tray").unwrap();
-    let mut dr_dp = vec![0.0; model.dof_count()];
-    for &t in tray {
-        dr_dp[3 * t + 2] = robot.loads.self_weight / tray.len() as f64;
-    }
-    let du = state_derivative(&model, &x, &dofs, &dr_dp);
-    let d = margin.derivative(&model, &x, &TangentChange::state(du)).unwrap().values[0];
-    // h = 0.5 x self-weight: the truncation error is O(h^4) (h = 2 leaves 5e-7, h = 8 1e-4)
-    let fd = central(
-        |t| {
-            let (m, xt) = solve(payload + t);
-            vec![stability_margin(&m, &xt, &dofs, 1e-8).unwrap().value()]
-        },
-        0.5,
-    )[0];
-    let err = (d - fd).abs() / d.abs();
-    eprintln!(
-        "corner at {payload} x self-weight: margin {:.6e} N/m, d/dp {d:.6e} vs {fd:.6e} (relative {err:.1e}), {} free DOFs",
-        margin.value(),
-        dofs.free_count()
-    );
-    assert!(err < 1e-6, "{d} vs {fd} (relative {err:e})");
 }
 
 #[test]

@@ -350,3 +350,37 @@ fn rest_state_change_is_the_derivative_of_the_rest_state() {
     eprintln!("rest-state change vs differences: {err:.1e}");
     assert!(err < 1e-6, "relative error {err:e}");
 }
+
+#[test]
+fn collapsed_elements_are_typed_errors_not_nan() {
+    let (mut model, mut x) = prestressed_model(4);
+    let n = model.dof_count();
+    let v = vec![1.0; n];
+    // wing node i of the (only) hinge moved onto its axis line (midpoint of j and k)
+    model.hinges = vec![model.hinges[2].clone(), model.hinges[3].clone()];
+    model.hinges.swap(0, 1);
+    let [i, j, k, _] = model.hinges[1].nodes;
+    for c in 0..3 {
+        x[3 * i + c] = 0.5 * (x[3 * j + c] + x[3 * k + c]);
+    }
+    let err = directional_form(&model, &x, &v, &v, &v).unwrap_err();
+    let DerivativeError::Element(ElementError::CollapsedHinge { index, what, .. }) = err.clone()
+    else {
+        panic!("{err:?}")
+    };
+    assert_eq!((index, what), (1, "wing node i lies on the axis line"));
+    // a bar whose ends coincide (after moving its second node onto its first)
+    let (model2, mut x2) = prestressed_model(4);
+    let [a, b] = model2.bars[0].nodes;
+    for c in 0..3 {
+        x2[3 * b + c] = x2[3 * a + c];
+    }
+    let err = hessian_derivative(&model2, &x2, &v, &DofMap::all_free(n)).unwrap_err();
+    assert!(
+        matches!(err, DerivativeError::Element(ElementError::CollapsedBar { index: 0, .. })),
+        "{err:?}"
+    );
+    model.hinges.clear();
+    let err = directional_form(&model, &x, &v[..5], &v, &v).unwrap_err();
+    assert_eq!(err.to_string(), format!("direction v has length 5, expected {n}"));
+}
