@@ -19,11 +19,15 @@
 //!   t mu_i(d) + O(t^2)` for `t > 0`, with `mu_1 <= ... <= mu_r` the eigenvalues of `M(d)`,
 //!   which is linear in `d`. An optimizer constrains `M` itself ([`ClusterDerivative::matrix`]).
 //! * Stability margin under load: the lowest eigenvalue of the supported tangent (free DOFs of a
-//!   [`DofMap`]) at an equilibrium ([`stability_margin`]); it vanishes at a limit point or
-//!   bifurcation. Vectors live on the free DOFs and are stored expanded (zero on prescribed
+//!   [`DofMap`]) at an equilibrium ([`stability_margin`]: dense, or sparse shift-invert
+//!   subspace iteration for large models); it vanishes at a limit point or bifurcation. Vectors live on the free DOFs and are stored expanded (zero on prescribed
 //!   DOFs), so every formula above applies unchanged.
 //! * Mode tracking across designs by the modal assurance criterion
 //!   `MAC(a, b) = (a . b)^2 / ((a . a)(b . b))` and its subspace form ([`track_cluster`]).
+
+mod lowest;
+
+pub use lowest::{lowest_eigenpairs, LowestSettings};
 
 use super::tangent_derivative::{combination_block, directional_block, DerivativeError, Parameter};
 use crate::modal::{same_cluster, Cluster};
@@ -186,30 +190,75 @@ impl StabilityMargin {
     }
 }
 
-/// The stability margin of `model` at the equilibrium `x` with the supports `dofs`: the
-/// eigenvalues of the supported tangent within `cluster_tolerance` (relative, see
-/// [`same_cluster`]; floor `1e-12 max|K_ii|`) of the lowest one, with their eigenvectors.
+/// How [`stability_margin_with`] computes the lowest eigenpairs of the supported tangent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MarginSolver {
+    /// All eigenpairs of the dense tangent ([`supported_eigenpairs`]).
+    Dense,
+    /// The lowest ones by sparse shift-invert subspace iteration ([`lowest_eigenpairs`]);
+    /// `count` is the first guess of how many are needed, raised until the cluster ends.
+    Sparse(LowestSettings),
+    /// Dense up to [`DENSE_MARGIN_MAX_DOFS`] free DOFs, sparse with default settings above.
+    Auto,
+}
+
+/// Largest number of free DOFs [`MarginSolver::Auto`] solves densely.
+pub const DENSE_MARGIN_MAX_DOFS: usize = 1500;
+
+/// The stability margin of `model` at the equilibrium `x` with the supports `dofs`:
+/// [`stability_margin_with`] and [`MarginSolver::Auto`].
 pub fn stability_margin(
     model: &Model,
     x: &[f64],
     dofs: &DofMap,
     cluster_tolerance: f64,
 ) -> Result<StabilityMargin, DerivativeError> {
-    let (values, vectors) = supported_eigenpairs(model, x, dofs)?;
-    if values.is_empty() {
-        return Err(DerivativeError::Eigen("no free degree of freedom".to_string()));
+    stability_margin_with(model, x, dofs, cluster_tolerance, MarginSolver::Auto)
+}
+
+/// The stability margin: the eigenvalues of the supported tangent within `cluster_tolerance`
+/// (relative, see [`same_cluster`]; floor `1e-12` times the largest computed `|lambda|`) of the
+/// lowest one, with their eigenvectors and the next eigenvalue.
+pub fn stability_margin_with(
+    model: &Model,
+    x: &[f64],
+    dofs: &DofMap,
+    cluster_tolerance: f64,
+    solver: MarginSolver,
+) -> Result<StabilityMargin, DerivativeError> {
+    let solver = match solver {
+        MarginSolver::Auto if dofs.free_count() <= DENSE_MARGIN_MAX_DOFS => MarginSolver::Dense,
+        MarginSolver::Auto => MarginSolver::Sparse(LowestSettings::default()),
+        s => s,
+    };
+    let mut settings = match solver {
+        MarginSolver::Sparse(s) => s,
+        _ => LowestSettings::default(),
+    };
+    loop {
+        let (values, vectors) = match solver {
+            MarginSolver::Sparse(_) => lowest_eigenpairs(model, x, dofs, &settings)?,
+            _ => supported_eigenpairs(model, x, dofs)?,
+        };
+        if values.is_empty() {
+            return Err(DerivativeError::Eigen("no free degree of freedom".to_string()));
+        }
+        let scale = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let floor = 1e-12 * scale;
+        let r = 1 + values
+            .windows(2)
+            .take_while(|w| same_cluster(w[0], w[1], cluster_tolerance, floor))
+            .count();
+        let complete = r < values.len() || values.len() == dofs.free_count();
+        if complete || !matches!(solver, MarginSolver::Sparse(_)) {
+            return Ok(StabilityMargin {
+                values: values[..r].to_vec(),
+                vectors: vectors.subcols(0, r).to_owned(),
+                next: values.get(r).copied(),
+            });
+        }
+        settings.count *= 2;
     }
-    let scale = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let floor = 1e-12 * scale;
-    let r = 1 + values
-        .windows(2)
-        .take_while(|w| same_cluster(w[0], w[1], cluster_tolerance, floor))
-        .count();
-    Ok(StabilityMargin {
-        values: values[..r].to_vec(),
-        vectors: vectors.subcols(0, r).to_owned(),
-        next: values.get(r).copied(),
-    })
 }
 
 /// Modal assurance criterion `(a . b)^2 / ((a . a)(b . b))`, in `[0, 1]` (0 for a zero vector).

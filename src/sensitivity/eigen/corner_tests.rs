@@ -112,3 +112,32 @@ fn stability_margin_derivative_of_the_loaded_corner_matches_re_solved_equilibria
     );
     assert!(err < 1e-6, "{d} vs {fd} (relative {err:e})");
 }
+
+#[test]
+fn sparse_margin_solver_agrees_with_the_dense_one_on_the_loaded_corner() {
+    let (problem, robot) = paper_robot();
+    let x0 = robot.model.reference_positions();
+    let (supports, _) = ground_supports(&x0, &robot.feet, &[]);
+    let dofs = supports.dof_map(&robot.model);
+    let model = &robot.model;
+    let mut p = StaticProblem::loads_from_zero(model, &supports);
+    p.x0 = x0.clone();
+    let x = solve_static(&p, &problem.solver.equilibrium).unwrap().positions;
+    let dense = stability_margin_with(model, &x, &dofs, 1e-8, MarginSolver::Dense).unwrap();
+    let settings = LowestSettings { count: 1, guard: 4, ..Default::default() };
+    let sparse =
+        stability_margin_with(model, &x, &dofs, 1e-8, MarginSolver::Sparse(settings)).unwrap();
+    assert_eq!(dense.multiplicity(), sparse.multiplicity());
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    assert!(rel(sparse.value(), dense.value()) < 1e-10, "{} vs {}", sparse.value(), dense.value());
+    assert!(rel(sparse.next.unwrap(), dense.next.unwrap()) < 1e-10);
+    let overlap = subspace_mac(sparse.vectors.as_ref(), dense.vectors.as_ref());
+    assert!((overlap - 1.0).abs() < 1e-10, "subspace MAC {overlap}");
+    // the five lowest pairs as well
+    let five = LowestSettings { count: 5, ..Default::default() };
+    let (low, _) = lowest_eigenpairs(model, &x, &dofs, &five).unwrap();
+    let (all, _) = supported_eigenpairs(model, &x, &dofs).unwrap();
+    for (a, b) in low.iter().zip(&all) {
+        assert!(rel(*a, *b) < 1e-9, "{low:?} vs {:?}", &all[..5]);
+    }
+}

@@ -482,3 +482,21 @@ fn length_errors_name_the_vector() {
         format!("mode block rows has length 5, expected {}", model.dof_count())
     );
 }
+
+#[test]
+fn sparse_margin_solver_finds_a_negative_margin_past_the_limit_point() {
+    // the apex pushed below its snap-through height: the vertical stiffness is negative
+    let (model, supports) = von_mises(Vector3::zeros(), 0.0);
+    let dofs = supports.dof_map(&model);
+    let mut x = model.reference_positions();
+    x[8] = 0.05;
+    let dense = stability_margin_with(&model, &x, &dofs, 1e-8, MarginSolver::Dense).unwrap();
+    let settings = LowestSettings { count: 1, guard: 1, ..Default::default() };
+    let sparse =
+        stability_margin_with(&model, &x, &dofs, 1e-8, MarginSolver::Sparse(settings)).unwrap();
+    let (l, l0) = ((1.0_f64 + 0.0025).sqrt(), 1.04_f64.sqrt());
+    let closed = 2000.0 * (0.0025 / (l * l) + (l - l0) / l * (1.0 - 0.0025 / (l * l)));
+    assert!(closed < 0.0);
+    assert!((dense.value() - closed).abs() <= 1e-10 * closed.abs());
+    assert!((sparse.value() - closed).abs() <= 1e-9 * closed.abs(), "{}", sparse.value());
+}
