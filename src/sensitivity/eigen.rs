@@ -136,12 +136,11 @@ pub fn supported_eigenpairs(
     x: &[f64],
     dofs: &DofMap,
 ) -> Result<(Vec<f64>, Mat<f64>), DerivativeError> {
-    if x.len() != model.dof_count() || dofs.dof_count() != model.dof_count() {
-        return Err(DerivativeError::Length {
-            what: "configuration x / DOF map",
-            found: x.len().min(dofs.dof_count()),
-            expected: model.dof_count(),
-        });
+    let n = model.dof_count();
+    for (what, found) in [("configuration x", x.len()), ("DOF map", dofs.dof_count())] {
+        if found != n {
+            return Err(DerivativeError::Length { what, found, expected: n });
+        }
     }
     let asm = Assembler::new(model, dofs.clone());
     let mut values = asm.new_values();

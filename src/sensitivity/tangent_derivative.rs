@@ -66,6 +66,9 @@ pub enum DerivativeError {
     /// An eigen solve failed.
     #[error("eigen solve failed: {0}")]
     Eigen(String),
+    /// The sparse matrix could not be built.
+    #[error("sparse assembly failed: {0}")]
+    Sparse(String),
 }
 
 /// An element parameter the tangent depends on explicitly.
@@ -283,7 +286,7 @@ fn sparse(
 ) -> Result<SparseColMat<usize, f64>, DerivativeError> {
     let nf = dofs.free_count();
     SparseColMat::try_new_from_triplets(nf, nf, t)
-        .map_err(|e| DerivativeError::Eigen(format!("sparse assembly: {e:?}")))
+        .map_err(|e| DerivativeError::Sparse(format!("{e:?}")))
 }
 
 /// `dK[v]` on the free DOFs of `dofs` (full symmetric CSC, duplicates summed).

@@ -84,6 +84,12 @@ pub fn lowest_eigenpairs(
     dofs: &DofMap,
     settings: &LowestSettings,
 ) -> Result<(Vec<f64>, Mat<f64>), DerivativeError> {
+    let n = model.dof_count();
+    for (what, found) in [("configuration x", x.len()), ("DOF map", dofs.dof_count())] {
+        if found != n {
+            return Err(DerivativeError::Length { what, found, expected: n });
+        }
+    }
     let nf = dofs.free_count();
     let want = settings.count.min(nf);
     let b = (want + settings.guard).min(nf);

@@ -500,3 +500,14 @@ fn sparse_margin_solver_finds_a_negative_margin_past_the_limit_point() {
     assert!((dense.value() - closed).abs() <= 1e-10 * closed.abs());
     assert!((sparse.value() - closed).abs() <= 1e-9 * closed.abs(), "{}", sparse.value());
 }
+
+#[test]
+fn margin_solvers_check_the_configuration_length() {
+    let (model, supports) = von_mises(Vector3::zeros(), 0.0);
+    let dofs = supports.dof_map(&model);
+    let x = vec![0.0; 4];
+    let expected = "configuration x has length 4, expected 9";
+    assert_eq!(supported_eigenpairs(&model, &x, &dofs).unwrap_err().to_string(), expected);
+    let s = LowestSettings::default();
+    assert_eq!(lowest_eigenpairs(&model, &x, &dofs, &s).unwrap_err().to_string(), expected);
+}
