@@ -22,16 +22,25 @@
 //! - [`slip`]: the minimum-slip placement and its transpose Jacobian;
 //! - [`functional`]: step, L1, theta1, theta2 and their gradients;
 //! - [`gait`]: the reverse sweep over a walk;
-//! - [`check`]: central finite differences with a step sweep, for `check-gradients`.
+//! - [`check`]: central finite differences with a step sweep, for `check-gradients`;
+//! - [`tangent_derivative`]: exact derivatives of the assembled tangent along a motion,
+//!   `dK[v]` (third derivative of the energy; closed form for bars, dual numbers for
+//!   hinges), and with respect to element parameters;
+//! - [`eigen`]: eigenvalue sensitivities on top of them: `dlambda = phi^T K' phi` for a
+//!   simple eigenvalue, the cluster matrix `Phi^T K' Phi` of a repeated one, the stability
+//!   margin under load (lowest eigenvalue of the supported tangent), mode tracking by MAC,
+//!   with `K' = dK/dp + dK[du/dp]`.
 
 pub mod check;
 pub mod design;
+pub mod eigen;
 pub mod equilibrium;
 pub mod functional;
 pub mod gait;
 pub mod linearization;
 pub mod residual;
 pub mod slip;
+pub mod tangent_derivative;
 
 pub use design::{Parameter, ParameterKind};
 pub use functional::Functional;
