@@ -26,6 +26,21 @@ const EXAMPLES: &str = "Examples:
   activeweave check-gradients --params payload          adjoint vs finite differences
   activeweave <command> --help                 options of one command";
 
+/// `--json[=FILE]`, shared by the commands that report.
+#[derive(Debug, clap::Args)]
+struct JsonOutput {
+    /// Write the result as JSON: `--json` alone to standard output, `--json=FILE` to a file
+    /// (never over an input file; the `=` is required).
+    #[arg(
+        long,
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = "-",
+        value_name = "FILE"
+    )]
+    json: Option<PathBuf>,
+}
+
 /// Top-level arguments.
 #[derive(Debug, Parser)]
 #[command(name = "activeweave", version, about = ABOUT, after_help = EXAMPLES)]
@@ -46,16 +61,8 @@ enum Command {
         /// Problem file (.toml; see problems/ and docs/problem-format.md). Default: the
         /// paper's woven corner.
         file: Option<PathBuf>,
-        /// Write the report as JSON: `--json` alone to standard output, `--json=FILE` to a
-        /// file (never over an input file).
-        #[arg(
-            long,
-            num_args = 0..=1,
-            require_equals = true,
-            default_missing_value = "-",
-            value_name = "FILE"
-        )]
-        json: Option<PathBuf>,
+        #[command(flatten)]
+        json: JsonOutput,
         /// Write trivial, rest, loaded and actuated shapes as VTK files into this folder.
         #[arg(long, value_name = "DIR")]
         vtk: Option<PathBuf>,
@@ -76,16 +83,8 @@ enum Command {
         /// Stiff-mode rule.
         #[arg(long, value_enum, default_value_t = activeweave::robot::StiffRule::WorkConjugate)]
         rule: activeweave::robot::StiffRule,
-        /// Write the analysis as JSON: `--json` alone to standard output, `--json=FILE` to a
-        /// file (never over an input file).
-        #[arg(
-            long,
-            num_args = 0..=1,
-            require_equals = true,
-            default_missing_value = "-",
-            value_name = "FILE"
-        )]
-        json: Option<PathBuf>,
+        #[command(flatten)]
+        json: JsonOutput,
         /// Write the mode shapes (one vector field per mode) as VTK into this folder.
         #[arg(long, value_name = "DIR")]
         vtk: Option<PathBuf>,
@@ -119,16 +118,8 @@ enum Command {
         /// Largest accepted relative error.
         #[arg(long, default_value_t = 1e-6)]
         tolerance: f64,
-        /// Write the rows as JSON: `--json` alone to standard output, `--json=FILE` to a
-        /// file (never over an input file).
-        #[arg(
-            long,
-            num_args = 0..=1,
-            require_equals = true,
-            default_missing_value = "-",
-            value_name = "FILE"
-        )]
-        json: Option<PathBuf>,
+        #[command(flatten)]
+        json: JsonOutput,
         /// Test only: flip the sign of this parameter's adjoint (the check must fail).
         #[arg(long, hide = true, value_name = "NAME")]
         flip_sign: Option<String>,
@@ -141,16 +132,8 @@ enum Command {
     Solve {
         /// The model file (.json).
         file: PathBuf,
-        /// Write the full result as JSON: `--json` alone to standard output, `--json=FILE`
-        /// to a file (never over the model file).
-        #[arg(
-            long,
-            num_args = 0..=1,
-            require_equals = true,
-            default_missing_value = "-",
-            value_name = "FILE"
-        )]
-        json: Option<PathBuf>,
+        #[command(flatten)]
+        json: JsonOutput,
         /// Write the reference and deformed shapes as VTK files for ParaView into this folder.
         #[arg(long, value_name = "DIR")]
         vtk: Option<PathBuf>,
@@ -162,28 +145,28 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
     let done = |r: anyhow::Result<()>| r.map(|()| true);
     match cli.command {
         Command::Run { file, json, vtk } => {
-            done(run::run(file.as_deref(), json.as_deref(), vtk.as_deref()))
+            done(run::run(file.as_deref(), json.json.as_deref(), vtk.as_deref()))
         }
         Command::Modes { file, count, rule, json, vtk, plots } => {
             done(modes::run(modes::ModesArgs {
                 file: file.as_deref(),
                 count,
                 rule,
-                json: json.as_deref(),
+                json: json.json.as_deref(),
                 vtk: vtk.as_deref(),
                 plots: plots.as_deref(),
             }))
         }
         Command::Sweep { files, out } => done(sweep::run(&files, &out)),
         Command::Solve { file, json, vtk } => {
-            done(solve::run(&file, json.as_deref(), vtk.as_deref()))
+            done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
         }
         Command::CheckGradients { file, params, tolerance, json, flip_sign } => {
             check_gradients::run(check_gradients::CheckArgs {
                 file: file.as_deref(),
                 params: params.as_deref(),
                 tolerance,
-                json: json.as_deref(),
+                json: json.json.as_deref(),
                 flip_sign: flip_sign.as_deref(),
             })
         }

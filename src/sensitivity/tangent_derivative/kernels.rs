@@ -204,16 +204,7 @@ pub fn bar_hessian_derivative(
     x: &[f64],
     v: &[f64],
 ) -> Result<SMatrix<f64, 6, 6>, ElementError> {
-    let [i, j] = bar.nodes;
-    axial_hessian_derivative(
-        node(x, i),
-        node(x, j),
-        bar.stiffness,
-        bar.rest_length,
-        node(v, i),
-        node(v, j),
-    )
-    .ok_or(ElementError::CollapsedBar { kind: "bar", index: None, nodes: bar.nodes })
+    axial_element("bar", bar.nodes, bar.stiffness, bar.rest_length, x, v)
 }
 
 /// [`axial_hessian_derivative`] of an active bar (rate `K`, current stress-free length).
@@ -222,16 +213,20 @@ pub fn active_bar_hessian_derivative(
     x: &[f64],
     v: &[f64],
 ) -> Result<SMatrix<f64, 6, 6>, ElementError> {
-    let [i, j] = a.nodes;
-    axial_hessian_derivative(
-        node(x, i),
-        node(x, j),
-        a.rate(),
-        a.rest_length,
-        node(v, i),
-        node(v, j),
-    )
-    .ok_or(ElementError::CollapsedBar { kind: "active bar", index: None, nodes: a.nodes })
+    axial_element("active bar", a.nodes, a.rate(), a.rest_length, x, v)
+}
+
+fn axial_element(
+    kind: &'static str,
+    nodes: [usize; 2],
+    k: f64,
+    rest_length: f64,
+    x: &[f64],
+    v: &[f64],
+) -> Result<SMatrix<f64, 6, 6>, ElementError> {
+    let [i, j] = nodes;
+    axial_hessian_derivative(node(x, i), node(x, j), k, rest_length, node(v, i), node(v, j))
+        .ok_or(ElementError::CollapsedBar { kind, index: None, nodes })
 }
 
 /// Node `n` of a flattened vector.
