@@ -127,3 +127,10 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
          payload, load_centre[x], load_centre[y])"
     );
 }
+
+#[test]
+fn check_gradients_refuses_a_nonsense_tolerance() {
+    let (code, _, err) = common::cli::activeweave(&["check-gradients", "--tolerance", "nan"]);
+    assert_eq!(code, 2);
+    assert_eq!(err.trim(), "error: --tolerance = NaN is out of range: 0 < --tolerance <= 1");
+}

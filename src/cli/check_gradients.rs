@@ -49,6 +49,9 @@ pub fn run(args: CheckArgs) -> anyhow::Result<bool> {
         &args.file.into_iter().collect::<Vec<_>>(),
         &args.json.into_iter().collect::<Vec<_>>(),
     )?;
+    activeweave::check::Range::positive_up_to(1.0)
+        .check("--tolerance", args.tolerance)
+        .map_err(anyhow::Error::msg)?;
     let mut problem = load_problem(args.file)?;
     problem.solver.equilibrium.relative_tolerance = CHECK_TOLERANCE;
     problem.solver.equilibrium.path_tolerance = problem.solver.equilibrium.path_tolerance.min(1e-9);

@@ -104,11 +104,14 @@ enum Command {
     /// Check the adjoint gradients of the walk against central finite differences.
     ///
     /// For every design parameter (SMA free length with coupled coils, installed length,
-    /// payload in multiples of the self-weight) and every functional of the last cycle
-    /// (step, L1, theta1, theta2): the adjoint value, central differences of whole walks
-    /// with a step sweep (one-sided at a bound), absolute and relative error. Walks run at
-    /// relative_tolerance 1e-13. Exits with 1 when a row's relative error is above the
-    /// tolerance (rows whose derivative is below the differences' noise are "unresolved").
+    /// payload in multiples of the self-weight, and under a payload its centre on the tray,
+    /// load_centre[x] and load_centre[y] in m) and every functional (step, L1, theta1,
+    /// theta2 of the last cycle; apex height under load; the first SMA's pull and wire
+    /// stress when actuated): the adjoint value, Richardson-extrapolated central
+    /// differences of whole walks with a step sweep (one-sided at a bound), absolute and
+    /// relative error. Walks run at relative_tolerance 1e-13. Exits with 1 when a row's
+    /// relative error is above the tolerance; rows whose differences do not converge and
+    /// whose adjoint is within their noise are "unresolved".
     CheckGradients {
         /// Problem file (default: the embedded woven corner).
         file: Option<PathBuf>,
