@@ -1,5 +1,6 @@
 //! Goal (issue 10): the adjoint gradients of the gait's planar motion (step, L1, theta1,
-//! theta2) are exact. Model: the paper's woven corner (m = 1 at 0, 20 and 70 x self-weight,
+//! theta2), of the loaded apex height, the SMA pull and stress and the stability margin
+//! under load are exact. Model: the paper's woven corner (m = 1 at 0, 20 and 70 x self-weight,
 //! m = 2 at 20 x, one SMA heated for steering) and the two-legged walker, with tight solver
 //! tolerances so that the finite differences resolve 1e-6. Parameters: the SMA free length
 //! (coils coupled), the installed length and the payload. Reference: central differences of
@@ -23,14 +24,14 @@ fn tight(mut p: Problem) -> Problem {
 /// steering angles), the adjoint must be within that noise, and for the steering angles of
 /// a symmetric gait zero: a change of the parameter by its own size turns the robot by less
 /// than 1e-8 rad (the rest shape is mirror-symmetric to round-off).
-fn check(problem: &Problem, robot: &Robot, symmetric: bool) {
+fn check(problem: &Problem, robot: &Robot, symmetric: bool, functionals: &[Functional]) {
     let params = Parameter::all(robot);
     let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
-    let g = gait_gradient(robot, gait, newton, &params, &Functional::ALL).unwrap();
+    let g = gait_gradient(robot, gait, newton, &params, functionals).unwrap();
     let mut resolved = 0;
     for (k, p) in params.iter().enumerate() {
-        let fd = central_difference(robot, gait, newton, p, &Functional::ALL);
-        for (f, func) in Functional::ALL.iter().enumerate() {
+        let fd = central_difference(robot, gait, newton, p, functionals);
+        for (f, func) in functionals.iter().enumerate() {
             let (a, d) = (g.gradient[f][k], &fd[f]);
             // the mirror (y -> -y) maps every parameter to itself but the sideways load
             // centre, which it reverses: an even functional of an odd parameter and an odd
@@ -71,7 +72,7 @@ fn corner_step_gradients_at_0_20_and_70_times_self_weight() {
     let problem = tight(Problem::default_corner());
     let robot = problem.assemble_robot().unwrap();
     for payload in [0.0, 20.0, 70.0] {
-        check(&problem, &robot.with_payload(payload).unwrap(), true);
+        check(&problem, &robot.with_payload(payload).unwrap(), true, &Functional::ALL);
     }
 }
 
@@ -80,7 +81,7 @@ fn corner_steering_gradients_with_one_sma_heated() {
     let mut problem = tight(Problem::default_corner());
     problem.gait.heated = Some(vec![0]);
     let robot = problem.assemble_robot().unwrap();
-    check(&problem, &robot, false);
+    check(&problem, &robot, false, &Functional::ALL);
 }
 
 #[test]
@@ -89,14 +90,15 @@ fn refined_corner_gradients() {
         activeweave::scene::DEFAULT_PROBLEM.replacen("refinement = 1 ", "refinement = 2 ", 1);
     let problem = tight(Problem::from_toml(&text, std::path::Path::new("m2.toml")).unwrap());
     let robot = problem.assemble_robot().unwrap();
-    check(&problem, &robot, true);
+    // no eigen solve per evaluation on the larger models (the margin is checked at m = 1)
+    check(&problem, &robot, true, &Functional::STATES);
 }
 
 #[test]
 fn walker_gradients() {
     let problem = tight(common::robot_problem("walker"));
     let robot = problem.assemble_robot().unwrap();
-    check(&problem, &robot, true);
+    check(&problem, &robot, true, &Functional::STATES);
 }
 
 #[test]
@@ -105,7 +107,7 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
     let (code, out, err) = activeweave(&["check-gradients", "--params", "payload", "--json"]);
     assert_eq!(code, 0, "{err}");
     let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
-    assert_eq!(rows.len(), 7);
+    assert_eq!(rows.len(), 8);
     let step = rows.iter().find(|r| r["functional"] == "step").unwrap();
     assert_eq!(step["parameter"], "payload");
     assert_eq!(step["value"], 20.0, "payload in multiples of the self-weight");

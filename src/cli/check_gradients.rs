@@ -23,7 +23,9 @@ pub struct Row {
     absolute_error: f64,
     relative_error: f64,
     step: f64,
-    /// `ok`, `fail`, or `unresolved` (the derivative is below the differences' noise).
+    agreement: f64,
+    /// `ok`, `fail`, or `unresolved` (the differences cannot tell: noise, or an error within
+    /// 10 x their own agreement between neighbouring steps, `agreement`).
     /// `relative_error` is relative to `max(|adjoint|, |differences|, 1e-3 |J| / |p|)`.
     status: &'static str,
     note: Option<String>,
@@ -111,6 +113,7 @@ fn row(
         absolute_error,
         relative_error,
         step: fd.step,
+        agreement: fd.agreement,
         status,
         note: fd.note.clone(),
     }
@@ -141,7 +144,7 @@ fn print_table(rows: &[Row], tolerance: f64) {
     let fails = rows.iter().filter(|r| r.status == "fail").count();
     let unresolved = rows.iter().filter(|r| r.status == "unresolved").count();
     outln!(
-        "{} rows: {} ok, {unresolved} unresolved (below the differences' noise), {fails} failed \
+        "{} rows: {} ok, {unresolved} unresolved (the differences cannot tell), {fails} failed \
          (relative error above {tolerance:e})",
         rows.len(),
         rows.len() - fails - unresolved

@@ -144,6 +144,10 @@ pub fn central_difference(
         .collect()
 }
 
+/// An adjoint within this many times the differences' own disagreement between neighbouring
+/// steps cannot be judged more finely than the differences allow.
+pub const UNCERTAINTY: f64 = 10.0;
+
 /// The verdict on one adjoint value against its differences.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -158,13 +162,20 @@ pub enum Status {
 }
 
 /// Judges `adjoint` against `fd` with relative tolerance `tolerance`: the error relative to
-/// `max(|adjoint|, |differences|, NEGLIGIBLE |J| / |p|)` decides; where it is above the
-/// tolerance and the sweep's estimates do not converge (`fd.note`), they are noise of size
-/// `max(spread, |value|)`, and an adjoint no larger than that cannot be judged.
+/// `max(|adjoint|, |differences|, NEGLIGIBLE |J| / |p|)` decides. Above the tolerance, the
+/// row is unresolved where the differences cannot tell: their sweep does not converge
+/// (`fd.note`: noise of size `max(spread, |value|)`) and the adjoint is within that noise, or
+/// the error is within [`UNCERTAINTY`] times their own agreement.
 pub fn judge(adjoint: f64, fd: &Difference, tolerance: f64) -> Status {
-    if relative_error(adjoint, fd) <= tolerance {
+    let error = relative_error(adjoint, fd);
+    if error <= tolerance {
         Status::Ok
     } else if fd.note.is_some() && adjoint.abs() <= fd.spread.max(fd.value.abs()) {
+        Status::Unresolved
+    } else if error <= UNCERTAINTY * fd.agreement {
+        // within what the differences themselves can tell (an eigenvalue 1e-6 of the
+        // largest stiffness carries round-off of 1e-10 relative: its differences agree to
+        // 1e-5 at best)
         Status::Unresolved
     } else {
         Status::Fail

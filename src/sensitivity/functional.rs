@@ -12,7 +12,7 @@
 //! `dh/dv = (I - h h^T) / |v|`.
 
 use crate::gait::FootFrame;
-use crate::model::{ActiveBar, ActuatorState};
+use crate::model::{ActiveBar, ActuatorState, DofMap};
 use crate::robot::{GaitSpec, Robot, Walk};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
@@ -36,11 +36,28 @@ pub enum Functional {
     /// Wahl-corrected wire shear stress of the first SMA there,
     /// `tau = K_W 8 F D / (pi d^3)`, Pa.
     SmaStress,
+    /// Stability margin under load: the lowest elastic eigenvalue of the tangent at the
+    /// loaded state on frictionless ground (feet held in z, in-plane rigid motions deflated;
+    /// the mean of its cluster where repeated, which is differentiable), N/m. It vanishes
+    /// where the weave buckles under the tray.
+    StabilityMargin,
 }
 
 impl Functional {
     /// All of them.
-    pub const ALL: [Functional; 7] = [
+    pub const ALL: [Functional; 8] = [
+        Functional::Step,
+        Functional::L1,
+        Functional::Theta1,
+        Functional::Theta2,
+        Functional::ApexHeight,
+        Functional::SmaPull,
+        Functional::SmaStress,
+        Functional::StabilityMargin,
+    ];
+
+    /// All but the eigenvalue functional (no eigen solve per evaluation).
+    pub const STATES: [Functional; 7] = [
         Functional::Step,
         Functional::L1,
         Functional::Theta1,
@@ -64,6 +81,7 @@ impl Functional {
             Functional::ApexHeight => "apex_height",
             Functional::SmaPull => "sma_pull",
             Functional::SmaStress => "sma_stress",
+            Functional::StabilityMargin => "stability_margin",
         }
     }
 
@@ -86,6 +104,10 @@ impl Functional {
                 Ok([apex, ..]) => w.loaded.positions[3 * apex + 2],
                 _ => f64::NAN,
             },
+            Functional::StabilityMargin => {
+                let (model, u) = loaded_state(robot, w);
+                margin(&model, &u, &robot.feet).map_or(f64::NAN, |m| mean(&m.values))
+            }
             Functional::SmaPull | Functional::SmaStress => {
                 match (hot(), robot.model.actuators.first()) {
                     (Some(x), Some(cold)) => {
@@ -153,6 +175,93 @@ impl Functional {
         }
         (gy, gr)
     }
+}
+
+/// Cluster tolerance (relative) of the stability margin.
+const MARGIN_CLUSTER: f64 = 1e-6;
+
+/// The loaded state as it was solved (before placement) and its model.
+pub(crate) fn loaded_state(robot: &Robot, w: &Walk) -> (crate::model::Model, Vec<f64>) {
+    (robot.model.clone(), super::slip::unplace(&w.loaded_slip, &w.loaded.positions))
+}
+
+/// The stability margin of a robot standing on frictionless ground at `u`: the lowest
+/// eigenvalue cluster of the tangent with the feet held in z only, the three in-plane
+/// rigid motions (translations x, y, rotation about z) deflated by a penalty `s R R^T`
+/// (`R` orthonormal; `K R = 0` exactly: the loads and supports are vertical), so that no
+/// gauge (the solver's in-plane pins, which change the identity-metric eigenvalues) enters.
+/// Dense: meant for models up to a few thousand DOFs.
+pub(crate) fn margin(
+    model: &crate::model::Model,
+    u: &[f64],
+    feet: &[crate::gait::Foot],
+) -> Result<super::eigen::StabilityMargin, super::tangent_derivative::DerivativeError> {
+    let n = model.dof_count();
+    let mut fixed = vec![false; n];
+    for f in feet {
+        fixed[3 * f.node + 2] = true;
+    }
+    let dofs = DofMap::from_fixed(&fixed);
+    let asm = crate::model::Assembler::new(model, dofs.clone());
+    let mut values = asm.new_values();
+    asm.hessian(model, u, &mut values)?;
+    let mut k = asm.dense(&values);
+    // rigid in-plane motions on the free DOFs, orthonormalized
+    let nodes = n / 3;
+    let centre = (0..nodes).fold([0.0; 2], |c, i| {
+        [c[0] + u[3 * i] / nodes as f64, c[1] + u[3 * i + 1] / nodes as f64]
+    });
+    let mut rigid: Vec<Vec<f64>> = (0..3)
+        .map(|m| {
+            dofs.free_dofs()
+                .iter()
+                .map(|&d| match (m, d % 3) {
+                    (0, 0) | (1, 1) => 1.0,
+                    (2, 0) => -(u[d + 1] - centre[1]),
+                    (2, 1) => u[d - 1] - centre[0],
+                    _ => 0.0,
+                })
+                .collect()
+        })
+        .collect();
+    for a in 0..3 {
+        for b in 0..a {
+            let dot: f64 = rigid[a].iter().zip(&rigid[b]).map(|(p, q)| p * q).sum();
+            let rb = rigid[b].clone();
+            rigid[a].iter_mut().zip(&rb).for_each(|(p, q)| *p -= dot * q);
+        }
+        let norm = rigid[a].iter().map(|p| p * p).sum::<f64>().sqrt();
+        rigid[a].iter_mut().for_each(|p| *p /= norm);
+    }
+    let penalty = (0..k.nrows()).map(|i| k[(i, i)].abs()).fold(0.0_f64, f64::max);
+    for r in &rigid {
+        for i in 0..r.len() {
+            for j in 0..r.len() {
+                k[(i, j)] += penalty * r[i] * r[j];
+            }
+        }
+    }
+    let (lambda, vectors) = super::eigen::symmetric_eigen(k.as_ref())?;
+    let floor = 1e-12 * lambda.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let cluster = 1 + lambda
+        .windows(2)
+        .take_while(|w| (w[1] - w[0]).abs() <= MARGIN_CLUSTER * w[0].abs().max(floor))
+        .count();
+    let mut full = faer::Mat::zeros(n, cluster);
+    for (i, &d) in dofs.free_dofs().iter().enumerate() {
+        for j in 0..cluster {
+            full[(d, j)] = vectors[(i, j)];
+        }
+    }
+    Ok(super::eigen::StabilityMargin {
+        values: lambda[..cluster].to_vec(),
+        vectors: full,
+        next: lambda.get(cluster).copied(),
+    })
+}
+
+pub(crate) fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
 /// The hot copy of an installed (cold) actuator.

@@ -129,6 +129,16 @@ pub fn gait_gradient(
     }
     let mut gradient = Vec::with_capacity(functionals.len());
     for f in functionals {
+        if *f == Functional::StabilityMargin {
+            gradient.push(margin_gradient(
+                robot,
+                parameters,
+                &states[0],
+                &mut linear[0],
+                &residuals[0],
+            )?);
+            continue;
+        }
         let (mut xbar, mut g) = seeds(f, robot, parameters, &states, &placed);
         for s in (0..states.len()).rev() {
             let st = &states[s];
@@ -214,4 +224,45 @@ fn seeds(
         _ => {}
     }
     (xbar, explicit)
+}
+
+/// The stability margin's gradient: `d lambda = mean of eig(Phi^T K' Phi)` over its cluster
+/// (its trace over `r`, smooth where the cluster does not split from the rest; the
+/// deflation penalty adds nothing, its modes being orthogonal to `Phi`), with
+/// `K' = dK/dp + dK[du/dp]` and the loaded state's `K_ff du_f = -dR_f/dp` (its prescribed
+/// feet stay at the rest shape, which no parameter moves).
+fn margin_gradient(
+    robot: &Robot,
+    parameters: &[Parameter],
+    loaded: &State,
+    linear: &mut Linearization,
+    residuals: &[Vec<f64>],
+) -> Result<Vec<f64>, SensitivityError> {
+    use super::eigen::TangentChange;
+    use super::tangent_derivative::Parameter as Element;
+    let model = &loaded.model;
+    let margin = super::functional::margin(model, &loaded.solved, &robot.feet)?;
+    parameters
+        .iter()
+        .zip(residuals)
+        .map(|(p, dr)| {
+            let d = p.direction(robot, model);
+            let du: Vec<f64> = linear.solve(dr).iter().map(|v| -v).collect();
+            let mut explicit = Vec::new();
+            for (i, (&dl0, &dk)) in d.actuator_rest.iter().zip(&d.actuator_rate).enumerate() {
+                explicit.push((Element::ActuatorRestLength(i), dl0));
+                explicit.push((Element::ActuatorRate(i), dk));
+            }
+            explicit.extend(
+                d.bar_stiffness.iter().enumerate().map(|(i, &c)| (Element::BarStiffness(i), c)),
+            );
+            explicit.extend(
+                d.hinge_stiffness.iter().enumerate().map(|(i, &c)| (Element::HingeStiffness(i), c)),
+            );
+            explicit.retain(|(_, c)| *c != 0.0);
+            let change = TangentChange::explicit(explicit).with_state(du);
+            let cluster = margin.derivative(model, &loaded.solved, &change)?;
+            Ok(super::functional::mean(&cluster.values))
+        })
+        .collect()
 }

@@ -67,6 +67,9 @@ pub enum SensitivityError {
     /// An element kernel failed (collapsed element).
     #[error(transparent)]
     Element(#[from] crate::model::element::ElementError),
+    /// A tangent derivative or eigen solve failed.
+    #[error(transparent)]
+    Derivative(#[from] tangent_derivative::DerivativeError),
     /// A parameter that does not apply to this robot.
     #[error("parameter {name}: {reason}")]
     Parameter {
