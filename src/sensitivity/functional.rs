@@ -11,8 +11,10 @@
 //! Each is written through its partials in `d`, `h0`, `h1`, chained with
 //! `dh/dv = (I - h h^T) / |v|`.
 
+use super::eigen::StabilityMargin;
+use super::tangent_derivative::DerivativeError;
 use crate::gait::FootFrame;
-use crate::model::{ActiveBar, ActuatorState, DofMap};
+use crate::model::{ActiveBar, ActuatorState, DofMap, Model};
 use crate::robot::{GaitSpec, Robot, Walk};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
@@ -41,11 +43,15 @@ pub enum Functional {
     /// the mean of its cluster where repeated, which is differentiable), N/m. It vanishes
     /// where the weave buckles under the tray.
     StabilityMargin,
+    /// The flexible eigenvalue: the lowest elastic eigenvalue of the free-free rest shape
+    /// with the cold SMAs installed (their axial rate along their line; the mean of its
+    /// cluster where repeated), N/m. It moves with the SMA rate and attachment.
+    FlexibleEigenvalue,
 }
 
 impl Functional {
     /// All of them.
-    pub const ALL: [Functional; 8] = [
+    pub const ALL: [Functional; 9] = [
         Functional::Step,
         Functional::L1,
         Functional::Theta1,
@@ -54,9 +60,10 @@ impl Functional {
         Functional::SmaPull,
         Functional::SmaStress,
         Functional::StabilityMargin,
+        Functional::FlexibleEigenvalue,
     ];
 
-    /// All but the eigenvalue functional (no eigen solve per evaluation).
+    /// All but the eigenvalue functionals (no eigen solve per evaluation).
     pub const STATES: [Functional; 7] = [
         Functional::Step,
         Functional::L1,
@@ -82,6 +89,7 @@ impl Functional {
             Functional::SmaPull => "sma_pull",
             Functional::SmaStress => "sma_stress",
             Functional::StabilityMargin => "stability_margin",
+            Functional::FlexibleEigenvalue => "flexible_eigenvalue",
         }
     }
 
@@ -107,6 +115,9 @@ impl Functional {
             Functional::StabilityMargin => {
                 let (model, u) = loaded_state(robot, w);
                 margin(&model, &u, &robot.feet).map_or(f64::NAN, |m| mean(&m.values))
+            }
+            Functional::FlexibleEigenvalue => {
+                flexible(&robot.model, &robot.rest.positions).map_or(f64::NAN, |m| mean(&m.values))
             }
             Functional::SmaPull | Functional::SmaStress => {
                 match (hot(), robot.model.actuators.first()) {
@@ -181,56 +192,83 @@ impl Functional {
 const MARGIN_CLUSTER: f64 = 1e-6;
 
 /// The loaded state as it was solved (before placement) and its model.
-pub(crate) fn loaded_state(robot: &Robot, w: &Walk) -> (crate::model::Model, Vec<f64>) {
+pub(crate) fn loaded_state(robot: &Robot, w: &Walk) -> (Model, Vec<f64>) {
     (robot.model.clone(), super::slip::unplace(&w.loaded_slip, &w.loaded.positions))
 }
 
 /// The stability margin of a robot standing on frictionless ground at `u`: the lowest
-/// eigenvalue cluster of the tangent with the feet held in z only, the three in-plane
-/// rigid motions (translations x, y, rotation about z) deflated by a penalty `s R R^T`
-/// (`R` orthonormal; `K R = 0` exactly: the loads and supports are vertical), so that no
+/// elastic eigenvalue cluster with the feet held in z only and the three in-plane rigid
+/// motions (translations x, y, rotation about z) deflated ([`lowest_elastic`]), so that no
 /// gauge (the solver's in-plane pins, which change the identity-metric eigenvalues) enters.
-/// Dense: meant for models up to a few thousand DOFs.
 pub(crate) fn margin(
-    model: &crate::model::Model,
+    model: &Model,
     u: &[f64],
     feet: &[crate::gait::Foot],
-) -> Result<super::eigen::StabilityMargin, super::tangent_derivative::DerivativeError> {
-    let n = model.dof_count();
-    let mut fixed = vec![false; n];
+) -> Result<StabilityMargin, DerivativeError> {
+    let mut fixed = vec![false; model.dof_count()];
     for f in feet {
         fixed[3 * f.node + 2] = true;
     }
-    let dofs = DofMap::from_fixed(&fixed);
+    lowest_elastic(model, u, &fixed, &[[1, 0, 0], [0, 1, 0]], &[2])
+}
+
+/// The flexible cluster of a free-free model at `x`: its lowest elastic eigenvalues, the six
+/// rigid motions deflated.
+pub(crate) fn flexible(model: &Model, x: &[f64]) -> Result<StabilityMargin, DerivativeError> {
+    let fixed = vec![false; model.dof_count()];
+    lowest_elastic(model, x, &fixed, &[[1, 0, 0], [0, 1, 0], [0, 0, 1]], &[0, 1, 2])
+}
+
+/// The lowest eigenvalue cluster of the tangent on the free DOFs with the rigid motions
+/// deflated: translations along the unit `translations` and rotations about the coordinate
+/// axes `rotations` (through the centroid), orthonormalized into `R`, are shifted by a
+/// penalty `s R R^T` (`s` = the largest diagonal entry). They are exact null vectors of the
+/// tangent where loads and supports are invariant under them, so the elastic eigenpairs are
+/// unchanged and orthogonal to `R`, and no gauge enters. Dense: for models up to a few
+/// thousand DOFs.
+fn lowest_elastic(
+    model: &Model,
+    u: &[f64],
+    fixed: &[bool],
+    translations: &[[usize; 3]],
+    rotations: &[usize],
+) -> Result<StabilityMargin, DerivativeError> {
+    let n = model.dof_count();
+    let dofs = DofMap::from_fixed(fixed);
     let asm = crate::model::Assembler::new(model, dofs.clone());
     let mut values = asm.new_values();
     asm.hessian(model, u, &mut values)?;
     let mut k = asm.dense(&values);
-    // rigid in-plane motions on the free DOFs, orthonormalized
-    let nodes = n / 3;
-    let centre = (0..nodes).fold([0.0; 2], |c, i| {
-        [c[0] + u[3 * i] / nodes as f64, c[1] + u[3 * i + 1] / nodes as f64]
-    });
-    let mut rigid: Vec<Vec<f64>> = (0..3)
-        .map(|m| {
-            dofs.free_dofs()
-                .iter()
-                .map(|&d| match (m, d % 3) {
-                    (0, 0) | (1, 1) => 1.0,
-                    (2, 0) => -(u[d + 1] - centre[1]),
-                    (2, 1) => u[d - 1] - centre[0],
-                    _ => 0.0,
-                })
-                .collect()
-        })
-        .collect();
-    for a in 0..3 {
+    let nodes = (n / 3).max(1) as f64;
+    let centre: Vec<f64> =
+        (0..3).map(|c| u.iter().skip(c).step_by(3).sum::<f64>() / nodes).collect();
+    let motion = |d: usize| -> Vec<f64> {
+        let (node, c) = (d / 3, d % 3);
+        let p = |a: usize| u[3 * node + a] - centre[a];
+        let mut m: Vec<f64> = translations.iter().map(|t| t[c] as f64).collect();
+        // rotation about axis a: omega x p, component c
+        m.extend(rotations.iter().map(|&a| match (a, c) {
+            (0, 1) => -p(2),
+            (0, 2) => p(1),
+            (1, 0) => p(2),
+            (1, 2) => -p(0),
+            (2, 0) => -p(1),
+            (2, 1) => p(0),
+            _ => 0.0,
+        }));
+        m
+    };
+    let count = translations.len() + rotations.len();
+    let by_dof: Vec<Vec<f64>> = dofs.free_dofs().iter().map(|&d| motion(d)).collect();
+    let mut rigid: Vec<Vec<f64>> =
+        (0..count).map(|m| by_dof.iter().map(|row| row[m]).collect()).collect();
+    for a in 0..count {
         for b in 0..a {
             let dot: f64 = rigid[a].iter().zip(&rigid[b]).map(|(p, q)| p * q).sum();
             let rb = rigid[b].clone();
             rigid[a].iter_mut().zip(&rb).for_each(|(p, q)| *p -= dot * q);
         }
-        let norm = rigid[a].iter().map(|p| p * p).sum::<f64>().sqrt();
+        let norm = rigid[a].iter().map(|p| p * p).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
         rigid[a].iter_mut().for_each(|p| *p /= norm);
     }
     let penalty = (0..k.nrows()).map(|i| k[(i, i)].abs()).fold(0.0_f64, f64::max);
@@ -253,7 +291,7 @@ pub(crate) fn margin(
             full[(d, j)] = vectors[(i, j)];
         }
     }
-    Ok(super::eigen::StabilityMargin {
+    Ok(StabilityMargin {
         values: lambda[..cluster].to_vec(),
         vectors: full,
         next: lambda.get(cluster).copied(),

@@ -129,14 +129,10 @@ pub fn gait_gradient(
     }
     let mut gradient = Vec::with_capacity(functionals.len());
     for f in functionals {
-        if *f == Functional::StabilityMargin {
-            gradient.push(margin_gradient(
-                robot,
-                parameters,
-                &states[0],
-                &mut linear[0],
-                &residuals[0],
-            )?);
+        if matches!(f, Functional::StabilityMargin | Functional::FlexibleEigenvalue) {
+            let g =
+                eigen_gradient(*f, robot, parameters, &states[0], &mut linear[0], &residuals[0]);
+            gradient.push(g?);
             continue;
         }
         let (mut xbar, mut g) = seeds(f, robot, parameters, &states, &placed);
@@ -226,12 +222,14 @@ fn seeds(
     (xbar, explicit)
 }
 
-/// The stability margin's gradient: `d lambda = mean of eig(Phi^T K' Phi)` over its cluster
-/// (its trace over `r`, smooth where the cluster does not split from the rest; the
+/// The gradient of an eigenvalue functional: `d lambda = mean of eig(Phi^T K' Phi)` over its
+/// cluster (its trace over `r`, smooth where the cluster does not split from the rest; the
 /// deflation penalty adds nothing, its modes being orthogonal to `Phi`), with
-/// `K' = dK/dp + dK[du/dp]` and the loaded state's `K_ff du_f = -dR_f/dp` (its prescribed
-/// feet stay at the rest shape, which no parameter moves).
-fn margin_gradient(
+/// `K' = dK/dp + dK[du/dp]`. The stability margin lives at the loaded state, whose
+/// `K_ff du_f = -dR_f/dp` (its prescribed feet stay at the rest shape, which no parameter
+/// moves); the flexible eigenvalue at the rest shape, which no parameter moves (`du = 0`).
+fn eigen_gradient(
+    f: Functional,
     robot: &Robot,
     parameters: &[Parameter],
     loaded: &State,
@@ -241,28 +239,34 @@ fn margin_gradient(
     use super::eigen::TangentChange;
     use super::tangent_derivative::Parameter as Element;
     let model = &loaded.model;
-    let margin = super::functional::margin(model, &loaded.solved, &robot.feet)?;
+    let (x, cluster) = match f {
+        Functional::StabilityMargin => {
+            (&loaded.solved, super::functional::margin(model, &loaded.solved, &robot.feet)?)
+        }
+        _ => (&robot.rest.positions, super::functional::flexible(model, &robot.rest.positions)?),
+    };
     parameters
         .iter()
         .zip(residuals)
         .map(|(p, dr)| {
             let d = p.direction(robot, model);
-            let du: Vec<f64> = linear.solve(dr).iter().map(|v| -v).collect();
             let mut explicit = Vec::new();
             for (i, (&dl0, &dk)) in d.actuator_rest.iter().zip(&d.actuator_rate).enumerate() {
                 explicit.push((Element::ActuatorRestLength(i), dl0));
                 explicit.push((Element::ActuatorRate(i), dk));
             }
-            explicit.extend(
-                d.bar_stiffness.iter().enumerate().map(|(i, &c)| (Element::BarStiffness(i), c)),
-            );
-            explicit.extend(
-                d.hinge_stiffness.iter().enumerate().map(|(i, &c)| (Element::HingeStiffness(i), c)),
-            );
+            let bars =
+                d.bar_stiffness.iter().enumerate().map(|(i, &c)| (Element::BarStiffness(i), c));
+            let hinges =
+                d.hinge_stiffness.iter().enumerate().map(|(i, &c)| (Element::HingeStiffness(i), c));
+            explicit.extend(bars.chain(hinges));
             explicit.retain(|(_, c)| *c != 0.0);
-            let change = TangentChange::explicit(explicit).with_state(du);
-            let cluster = margin.derivative(model, &loaded.solved, &change)?;
-            Ok(super::functional::mean(&cluster.values))
+            let mut change = TangentChange::explicit(explicit);
+            if f == Functional::StabilityMargin {
+                change = change.with_state(linear.solve(dr).iter().map(|v| -v).collect());
+            }
+            let derivative = cluster.derivative(model, x, &change)?;
+            Ok(super::functional::mean(&derivative.values))
         })
         .collect()
 }
