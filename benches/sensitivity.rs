@@ -1,8 +1,10 @@
 //! Cost of the adjoint gradient of the step against the step evaluation itself (issue 10):
 //! for the corner at m = 1, 2, 4 (rest shape assembled once, as an optimizer would):
 //! * `walk`: one evaluation of the step (loading and two cycles);
-//! * `walk_and_gradient`: the same walk plus the adjoint gradient of step, L1, theta1 and
-//!   theta2 with respect to every parameter (free length, installed length, payload);
+//! * `walk_and_gradient`: the same walk plus the adjoint gradient of the seven state
+//!   functionals (step, L1, theta1, theta2, apex height, SMA pull and stress; the two
+//!   eigenvalue functionals need eigen solves of their own) with respect to every parameter
+//!   (free length, installed length, payload, load centre x and y);
 //! * `central_differences`: the step's gradient by central differences (two walks per
 //!   parameter).
 //!
@@ -30,7 +32,7 @@ fn bench(c: &mut Criterion) {
         });
         group.bench_with_input(BenchmarkId::new("walk_and_gradient", m), &m, |b, _| {
             b.iter(|| {
-                gait_gradient(&robot, gait, newton, &params, &Functional::ALL).expect("gradient")
+                gait_gradient(&robot, gait, newton, &params, &Functional::STATES).expect("gradient")
             })
         });
         group.bench_with_input(BenchmarkId::new("central_differences", m), &m, |b, _| {
