@@ -136,3 +136,22 @@ fn check_gradients_refuses_a_nonsense_tolerance() {
     assert_eq!(code, 2);
     assert_eq!(err.trim(), "error: --tolerance = NaN is out of range: 0 < --tolerance <= 1");
 }
+
+#[test]
+fn check_gradients_takes_a_list_of_functionals() {
+    use common::cli::activeweave;
+    let args =
+        ["check-gradients", "--params", "payload", "--functionals", "step,sma_pull", "--json"];
+    let (code, out, err) = activeweave(&args);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    let names: Vec<&str> = rows.iter().map(|r| r["functional"].as_str().unwrap()).collect();
+    assert_eq!(names, ["step", "sma_pull"]);
+    let (code, _, err) = activeweave(&["check-gradients", "--functionals", "speed"]);
+    assert_eq!(code, 2);
+    assert_eq!(
+        err.trim(),
+        "error: unknown functional 'speed' (functionals: step, l1, theta1, theta2, apex_height, \
+         sma_pull, sma_stress, stability_margin, flexible_eigenvalue)"
+    );
+}

@@ -12,6 +12,9 @@ use std::path::Path;
 /// Relative solver tolerance of the check's walks: differences must resolve 1e-6.
 const CHECK_TOLERANCE: f64 = 1e-13;
 
+/// Above this many DOFs the eigenvalue functionals are left out unless named.
+const DENSE_EIGEN_DOFS: usize = 1500;
+
 /// One row of the check.
 #[derive(Debug, Serialize)]
 pub struct Row {
@@ -37,6 +40,8 @@ pub struct CheckArgs<'a> {
     pub file: Option<&'a Path>,
     /// Parameter names to check (default: all).
     pub params: Option<&'a str>,
+    /// Functional names to check (default: all, or the state functionals above 1500 DOFs).
+    pub functionals: Option<&'a str>,
     /// Largest accepted relative error.
     pub tolerance: f64,
     /// JSON output.
@@ -67,14 +72,39 @@ pub fn run(args: CheckArgs) -> anyhow::Result<bool> {
         }
         params.retain(|p| wanted.contains(&p.name.as_str()));
     }
+    let functionals: Vec<Functional> = match args.functionals {
+        Some(list) => {
+            let mut out = Vec::new();
+            for name in list.split(',').map(str::trim) {
+                let Some(f) = Functional::ALL.iter().find(|f| f.name() == name) else {
+                    let known: Vec<&str> = Functional::ALL.iter().map(|f| f.name()).collect();
+                    anyhow::bail!(
+                        "unknown functional '{name}' (functionals: {})",
+                        known.join(", ")
+                    );
+                };
+                out.push(*f);
+            }
+            out
+        }
+        None if robot.model.dof_count() > DENSE_EIGEN_DOFS => {
+            eprintln!(
+                "{} DOFs: the eigenvalue functionals are left out (dense eigen solves); name \
+                 them with --functionals to include them",
+                robot.model.dof_count()
+            );
+            Functional::STATES.to_vec()
+        }
+        None => Functional::ALL.to_vec(),
+    };
     let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
-    let g = gait_gradient(&robot, gait, newton, &params, &Functional::ALL)
+    let g = gait_gradient(&robot, gait, newton, &params, &functionals)
         .with_context(|| source_name(args.file))?;
     let bar = indicatif::ProgressBar::new(params.len() as u64).with_message("finite differences");
     let mut rows = Vec::new();
     for (k, p) in params.iter().enumerate() {
-        let fd = central_difference(&robot, gait, newton, p, &Functional::ALL);
-        for (f, func) in Functional::ALL.iter().enumerate() {
+        let fd = central_difference(&robot, gait, newton, p, &functionals);
+        for (f, func) in functionals.iter().enumerate() {
             let flip = args.flip_sign == Some(p.name.as_str());
             let adjoint = if flip { -g.gradient[f][k] } else { g.gradient[f][k] };
             rows.push(row(func, p, g.values[k], adjoint, &fd[f], args.tolerance));

@@ -120,6 +120,11 @@ enum Command {
         /// Comma-separated parameter names, e.g. "payload,free_length[0]" (default: all).
         #[arg(long, value_name = "NAMES")]
         params: Option<String>,
+        /// Comma-separated functionals, e.g. "step,stability_margin" (default: all; above
+        /// 1500 DOFs all but the two eigenvalue functionals, whose dense eigen solves would
+        /// dominate every evaluation).
+        #[arg(long, value_name = "NAMES")]
+        functionals: Option<String>,
         /// Largest accepted relative error.
         #[arg(long, default_value_t = 1e-6)]
         tolerance: f64,
@@ -166,10 +171,11 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
         Command::Solve { file, json, vtk } => {
             done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
         }
-        Command::CheckGradients { file, params, tolerance, json, flip_sign } => {
+        Command::CheckGradients { file, params, functionals, tolerance, json, flip_sign } => {
             check_gradients::run(check_gradients::CheckArgs {
                 file: file.as_deref(),
                 params: params.as_deref(),
+                functionals: functionals.as_deref(),
                 tolerance,
                 json: json.json.as_deref(),
                 flip_sign: flip_sign.as_deref(),
