@@ -23,7 +23,7 @@ fn main() -> anyhow::Result<()> {
                     if base.weave.set("holes")?.contains(&node)
                         && !refs.iter().any(|(m, _): &(usize, HoleRef)| *m == node)
                     {
-                        refs.push((node, HoleRef { face: f.name.clone(), at: [i, j] }));
+                        refs.push((node, HoleRef::grid(&f.name, i, j)));
                     }
                 }
             }
@@ -57,7 +57,7 @@ fn main() -> anyhow::Result<()> {
             let step = walk(&robot, &problem.gait, &problem.solver.equilibrium)
                 .map(|w| w.motion().step)
                 .unwrap_or(f64::NAN);
-            Some((format!("{} {:?} - {} {:?}", a.face, a.at, b.face, b.at), *d, step))
+            Some((format!("{a} - {b}"), *d, step))
         })
         .collect();
     rows.sort_by(|p, q| q.2.total_cmp(&p.2));

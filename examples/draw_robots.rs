@@ -131,7 +131,7 @@ fn main() -> anyhow::Result<()> {
         let w = walk(&r, &problem.gait, &problem.solver.equilibrium)?;
         let actuated = &w.cycles.first().expect("one cycle").actuated.positions;
         let lines: Vec<[usize; 2]> = r.model.bars.iter().map(|b| b.nodes).collect();
-        let smas: Vec<[usize; 2]> = r.model.actuators.iter().map(|a| a.nodes).collect();
+        let smas: Vec<[usize; 2]> = r.model.actuators.iter().map(|a| a.main_nodes()).collect();
         let shapes = [
             Shape {
                 name: "trivial".into(),

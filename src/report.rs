@@ -102,7 +102,7 @@ impl SolveReport {
                 let t = a.tension(x);
                 BarResult {
                     index,
-                    nodes: a.nodes,
+                    nodes: a.main_nodes(),
                     length: a.length(x),
                     tension: t,
                     energy: 0.5 * t * t / a.rate(),

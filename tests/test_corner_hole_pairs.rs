@@ -37,7 +37,7 @@ fn pairs(problem: &Problem) -> Vec<Pair> {
             for j in 0..=5 {
                 if let Some(node) = f.grid_node(i, j) {
                     if holes.contains(&node) && !refs.iter().any(|(m, _)| *m == node) {
-                        refs.push((node, HoleRef { face: f.name.clone(), at: [i, j] }));
+                        refs.push((node, HoleRef::grid(&f.name, i, j)));
                     }
                 }
             }
@@ -67,7 +67,7 @@ fn pairs(problem: &Problem) -> Vec<Pair> {
                             .map_err(|e| e.to_string())
                     });
                 out.push(Pair {
-                    name: format!("{} {:?} - {} {:?}", ra.face, ra.at, rb.face, rb.at),
+                    name: format!("{ra} - {rb}"),
                     from: ra.clone(),
                     to: rb.clone(),
                     distance: d,

@@ -346,9 +346,9 @@ fn an_asymmetric_rest_shape_is_named_when_mirroring_the_smas() {
     }
     // docs/validation.md: "its plain ramp in two or three increments even reaches an
     // asymmetric shape, which the mirrored SMAs report as an error naming the hole"
-    let message = "actuators[0].mirror: no node of the rest shape lies at the mirror image (about \
-                   the x-z plane) of hole node 18: the rest shape is not mirror-symmetric (a \
-                   multistable weave can form-find to an asymmetric equilibrium; see \
+    let message = "actuators[0].mirror: the rest shape is not mirror-symmetric (about the x-z \
+                   plane) at xy [0, 3] (node 18): the mirror-image SMA would not be its mirror \
+                   image (a multistable weave can form-find to an asymmetric equilibrium; see \
                    docs/validation.md, \"Solver knobs\")";
     assert_eq!(errors, [(2, message.to_string()), (3, message.to_string())]);
     problem.solver.form_finding.max_step = 1.0;

@@ -74,8 +74,8 @@ fn the_decline_depends_on_the_holes() {
     let mut p = corner(1);
     for alternative in [false, true] {
         if alternative {
-            p.actuators[0].from = HoleRef { face: "xy".into(), at: [0, 4] };
-            p.actuators[0].to = HoleRef { face: "zx".into(), at: [2, 2] };
+            p.actuators[0].from = HoleRef::grid("xy", 0, 4);
+            p.actuators[0].to = HoleRef::grid("zx", 2, 2);
         }
         let robot = p.assemble_robot().unwrap();
         let s: Vec<f64> = step_vs_payload(&robot, &[0.0, 70.0], &p.gait, &p.solver.equilibrium)

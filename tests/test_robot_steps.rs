@@ -61,7 +61,7 @@ fn hole_at(w: &Weave, node: usize) -> HoleRef {
         for j in 0..=f.squares[1] {
             for i in 0..=f.squares[0] {
                 if f.grid_node(i, j) == Some(node) {
-                    return HoleRef { face: f.name.clone(), at: [i, j] };
+                    return HoleRef::grid(&f.name, i, j);
                 }
             }
         }
@@ -201,7 +201,7 @@ fn hole_refs(w: &Weave) -> Vec<(HoleRef, usize)> {
                 {
                     continue;
                 }
-                out.push((HoleRef { face: f.name.clone(), at: [i, j] }, n));
+                out.push((HoleRef::grid(&f.name, i, j), n));
             }
         }
     }
@@ -300,9 +300,7 @@ fn problem_files_use_the_best_hole_pair() {
                         best = Some((s, ha.clone(), hb.clone()));
                     }
                 }
-                Err(e) => {
-                    failed.push(format!("{} {:?} - {} {:?}: {e}", ha.face, ha.at, hb.face, hb.at))
-                }
+                Err(e) => failed.push(format!("{ha} - {hb}: {e}")),
             }
         }
         assert_eq!(failed.len(), failures, "{robot}: pairs whose gait fails: {failed:#?}");
@@ -311,9 +309,8 @@ fn problem_files_use_the_best_hole_pair() {
         let spec = &p.actuators[0];
         assert!(
             (spec.from == from && spec.to == to) || (spec.from == to && spec.to == from),
-            "{robot}: the best of {} pairs is {} {:?} - {} {:?} ({:.4} mm), the problem file has {} {:?} - {} {:?}",
-            pairs.len(), from.face, from.at, to.face, to.at, step * 1e3,
-            spec.from.face, spec.from.at, spec.to.face, spec.to.at
+            "{robot}: the best of {} pairs is {from} - {to} ({:.4} mm), the problem file has {} - {}",
+            pairs.len(), step * 1e3, spec.from, spec.to
         );
     }
     let text = common::doc::validation_doc().replace("\n  ", " ");
@@ -357,11 +354,7 @@ fn enumerate_sma_holes() {
     );
     for (ha, hb, d, s, t) in &results {
         println!(
-            "| {} {:?} | {} {:?} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
-            ha.face,
-            ha.at,
-            hb.face,
-            hb.at,
+            "| {ha} | {hb} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
             d * 1e3,
             s * 1e3,
             t[0] * 1e3,

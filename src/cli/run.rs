@@ -122,7 +122,7 @@ fn write_shapes(dir: &Path, robot: &Robot, w: &Walk) -> anyhow::Result<()> {
         .bars
         .iter()
         .map(|b| b.nodes)
-        .chain(robot.model.actuators.iter().map(|a| a.nodes))
+        .chain(robot.model.actuators.iter().map(|a| a.main_nodes()))
         .collect();
     let mut shapes: Vec<(&str, &[f64])> = vec![
         ("trivial", &robot.rest.trivial_positions),
@@ -166,7 +166,7 @@ fn print_summary(r: &RunReport) {
     outln!("  mass             {:.2} g (self-weight {:.4} N)", r.mass_kg * 1e3, r.self_weight_n);
     outln!("  calibration      ribbon bar {:.4e} N/m, shear bar {:.4e} N/m (factor {}), bending hinge {:.4e} N m/rad (scale {:.3}), twisting hinge {:.4e} N m/rad, bar/hinge ratio {:.2e}", c.ribbon_bar, c.shear_bar, c.weave_shear_factor, c.bending_hinge, c.bending_scale, c.twisting_hinge, c.bar_hinge_ratio);
     for (i, a) in r.actuators.iter().enumerate() {
-        outln!("  SMA {i}            nodes {:?}, rate {:.1} N/m, installed {:.2} mm, hot pull {:.3} N, wire stress {:.0} MPa", a.nodes, a.rate, a.installed_length * 1e3, a.hot_pull, a.hot_stress * 1e-6);
+        outln!("  SMA {i}            {} - {} (nodes {:?}), rate {:.1} N/m, installed {:.2} mm, hot pull {:.3} N, wire stress {:.0} MPa", a.ends[0], a.ends[1], a.nodes, a.rate, a.installed_length * 1e3, a.hot_pull, a.hot_stress * 1e-6);
     }
     let rs = r.rest;
     outln!("  rest shape       apex height {:.2} mm (trivial {:.2} mm), feet triangle {:.1}/{:.1}/{:.1} mm (trivial {:.1}), pre-stress energy {:.3e} J", rs.height * 1e3, rs.trivial_height * 1e3, rs.foot_triangle[0] * 1e3, rs.foot_triangle[1] * 1e3, rs.foot_triangle[2] * 1e3, rs.trivial_foot_triangle[0] * 1e3, rs.energy.strain());

@@ -78,8 +78,12 @@ fn print_summary(file: &Path, r: &SolveReport, seconds: f64) {
 /// Reference and deformed shapes (bars and active bars as lines) with displacements.
 fn write_shapes(dir: &Path, model: &Model, x: &[f64]) -> anyhow::Result<()> {
     super::output::ensure_dir(dir)?;
-    let lines: Vec<[usize; 2]> =
-        model.bars.iter().map(|b| b.nodes).chain(model.actuators.iter().map(|a| a.nodes)).collect();
+    let lines: Vec<[usize; 2]> = model
+        .bars
+        .iter()
+        .map(|b| b.nodes)
+        .chain(model.actuators.iter().map(|a| a.main_nodes()))
+        .collect();
     let reference: Vec<[f64; 3]> = model.nodes.iter().map(|p| [p.x, p.y, p.z]).collect();
     let deformed: Vec<[f64; 3]> = x.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
     let disp: Vec<[f64; 3]> = deformed

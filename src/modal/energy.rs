@@ -141,7 +141,15 @@ pub fn energy_splits(
     }
     for (i, a) in model.actuators.iter().enumerate() {
         let ke = a.derivatives(x, true).map_err(|e| e.at(i))?.2.unwrap_or_else(SMatrix::zeros);
-        accumulate(&a.nodes, &ke, modes, |j, e| out[j].actuators += e);
+        for (j, m) in out.iter_mut().enumerate() {
+            // the ends' motion W phi (6 entries)
+            let end = |e: usize, r: usize| {
+                let at = &a.ends[e];
+                (0..4).map(|k| at.weights[k] * modes[(3 * at.nodes[k] + r, j)]).sum::<f64>()
+            };
+            let phi = SVector::<f64, 6>::from_fn(|r, _| end(r / 3, r % 3));
+            m.actuators += 0.5 * phi.dot(&(ke * phi));
+        }
     }
     for (i, h) in model.hinges.iter().enumerate() {
         let ke = h.derivatives(x, true).map_err(|e| e.at(i))?.2.unwrap_or_else(SMatrix::zeros);

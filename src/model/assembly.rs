@@ -8,9 +8,13 @@
 use super::element::ElementError;
 use super::Model;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
-use nalgebra::{Matrix3, SVector, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 const NONE: u32 = u32::MAX;
+
+/// Value slots of one active bar: 8 x 8 node blocks of 3 columns (its two ends are
+/// interpolated from up to four nodes each, see `element::Attachment`).
+const ACTUATOR_SLOTS: usize = 3 * 64;
 
 /// Which degrees of freedom are free (unknown) and which are prescribed.
 #[derive(Debug, Clone, PartialEq)]
@@ -171,12 +175,13 @@ impl Assembler {
             .collect();
         let (nb, na) = (model.bars.len(), model.actuators.len());
         let actuator_offset = 12 * nb;
-        let hinge_offset = 12 * (nb + na);
+        let hinge_offset = actuator_offset + ACTUATOR_SLOTS * na;
+        let actuator_nodes: Vec<[usize; 8]> = model.actuators.iter().map(|a| a.nodes()).collect();
         let element = |e: usize| -> (&[usize], usize) {
             if e < nb {
                 (&model.bars[e].nodes, 12 * e)
             } else if e < nb + na {
-                (&model.actuators[e - nb].nodes, actuator_offset + 12 * (e - nb))
+                (&actuator_nodes[e - nb], actuator_offset + ACTUATOR_SLOTS * (e - nb))
             } else {
                 let h = e - nb - na;
                 (&model.hinges[h].nodes, hinge_offset + 48 * h)
@@ -348,7 +353,7 @@ impl Assembler {
         for (i, a) in model.actuators.iter().enumerate() {
             let (_, g, _) = a.derivatives(x, false).map_err(|er| er.at(i))?;
             scale = scale.max(g.amax());
-            scatter_vector(out, &a.nodes, &g);
+            a.spread(&g, out);
         }
         for (i, h) in model.hinges.iter().enumerate() {
             let (_, g) = h.energy_gradient(x).map_err(|er| er.at(i))?;
@@ -450,15 +455,21 @@ impl Assembler {
         for (i, a) in model.actuators.iter().enumerate() {
             let (_, g, h) = a.derivatives(x, true).map_err(|er| er.at(i))?;
             let Some(h) = h else { unreachable!("the Hessian was asked for") };
-            let base = self.actuator_offset + 12 * i;
-            let slots = &self.slots[base..base + 12];
-            for (p, q) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-                let s = &slots[3 * (2 * p + q)..][..3];
-                add_block(values, s, free[a.nodes[p]], |r, c| h[(3 * p + r, 3 * q + c)]);
+            let base = self.actuator_offset + ACTUATOR_SLOTS * i;
+            let slots = &self.slots[base..base + ACTUATOR_SLOTS];
+            // W^T H W: node block (k, l) is w_k w_l H[end(k), end(l)]
+            let nodes = a.nodes();
+            for k in (0..8).filter(|&k| a.weight(k) != 0.0) {
+                for l in (0..8).filter(|&l| a.weight(l) != 0.0) {
+                    let w = a.weight(k) * a.weight(l);
+                    let (p, q) = (3 * (k / 4), 3 * (l / 4));
+                    let s = &slots[3 * (8 * k + l)..][..3];
+                    add_block(values, s, free[nodes[k]], |r, c| w * h[(p + r, q + c)]);
+                }
             }
             if let Some(out) = grad.as_deref_mut() {
                 scale = scale.max(g.amax());
-                scatter_vector(out, &a.nodes, &g);
+                a.spread(&g, out);
             }
         }
         let mut blocks = [[Matrix3::zeros(); 4]; 4];
@@ -581,18 +592,6 @@ fn scatter_nodes<const N: usize>(out: &mut [f64], nodes: &[usize; N], g: &[Vecto
 #[inline(always)]
 fn scatter_pair(out: &mut [f64], nodes: &[usize; 2], f: &Vector3<f64>) {
     scatter_nodes(out, nodes, &[-f, *f]);
-}
-
-fn scatter_vector<const N: usize, const D: usize>(
-    out: &mut [f64],
-    nodes: &[usize; N],
-    g: &SVector<f64, D>,
-) {
-    for (a, &n) in nodes.iter().enumerate() {
-        for c in 0..3 {
-            out[3 * n + c] += g[3 * a + c];
-        }
-    }
 }
 
 #[cfg(test)]

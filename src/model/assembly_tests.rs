@@ -20,7 +20,7 @@ fn reference_pattern(model: &Model, dofs: &DofMap) -> (Vec<usize>, Vec<usize>) {
         }
     };
     model.bars.iter().for_each(|b| add(&b.nodes));
-    model.actuators.iter().for_each(|a| add(&a.nodes));
+    model.actuators.iter().for_each(|a| add(&a.nodes()));
     model.hinges.iter().for_each(|h| add(&h.nodes));
     let (mut col_ptr, mut row_idx) = (vec![0], Vec::new());
     for mut c in cols {
@@ -94,8 +94,18 @@ fn pattern_and_values_match_the_straightforward_assembly() {
             add(&b.nodes, g.as_slice(), k.unwrap().transpose().as_slice());
         }
         for a in &model.actuators {
+            // W^T g and W^T H W on the 8 interpolation nodes
             let (_, g, k) = a.derivatives(&x, true).unwrap();
-            add(&a.nodes, g.as_slice(), k.unwrap().transpose().as_slice());
+            let k = k.unwrap();
+            let gn: Vec<f64> = (0..24).map(|r| a.weight(r / 3) * g[3 * (r / 12) + r % 3]).collect();
+            let kn: Vec<f64> = (0..24 * 24)
+                .map(|i| {
+                    let (r, c) = (i / 24, i % 24);
+                    let w = a.weight(r / 3) * a.weight(c / 3);
+                    w * k[(3 * (r / 12) + r % 3, 3 * (c / 12) + c % 3)]
+                })
+                .collect();
+            add(&a.nodes(), &gn, &kn);
         }
         for h in &model.hinges {
             let (_, g, k) = h.derivatives(&x, true).unwrap();

@@ -1,5 +1,6 @@
 //! Checks that a model is well formed before any analysis touches it.
 
+use super::element::Attachment;
 use super::Model;
 use thiserror::Error;
 
@@ -120,6 +121,26 @@ fn non_negative(
     Err(ModelError::InvalidValue { kind, index, field, value, reason })
 }
 
+/// An active bar's end: nodes in range, distinct where weighted, finite non-negative
+/// weights that sum to 1.
+fn check_attachment(index: usize, end: &Attachment, count: usize) -> Result<(), ModelError> {
+    let used: Vec<usize> =
+        (0..4).filter(|&k| end.weights[k] != 0.0).map(|k| end.nodes[k]).collect();
+    check_nodes("active bar", index, &used, count)?;
+    let sum: f64 = end.weights.iter().sum();
+    let bad = end.weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)).copied();
+    if let Some(value) = bad.or(((sum - 1.0).abs() > 1e-12).then_some(sum)) {
+        return Err(ModelError::InvalidValue {
+            kind: "active bar",
+            index,
+            field: "attachment weights",
+            value,
+            reason: "must be non-negative and sum to 1",
+        });
+    }
+    Ok(())
+}
+
 fn check_nodes(
     kind: &'static str,
     index: usize,
@@ -169,7 +190,9 @@ impl Model {
             }
         }
         for (i, a) in self.actuators.iter().enumerate() {
-            check_nodes("active bar", i, &a.nodes, count)?;
+            for end in &a.ends {
+                check_attachment(i, end, count)?;
+            }
             a.spring
                 .check_installed(a.installed_length)
                 .map_err(|error| ModelError::InvalidSpring { index: i, error })?;
@@ -177,7 +200,7 @@ impl Model {
                 return Err(ModelError::ZeroLengthBar {
                     kind: "active bar",
                     index: i,
-                    nodes: a.nodes,
+                    nodes: a.main_nodes(),
                 });
             }
         }

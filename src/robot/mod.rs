@@ -3,6 +3,7 @@
 //! from the [`Robot`] this module assembles.
 
 pub mod actuators;
+pub mod attachment;
 pub mod form_finding;
 pub mod loading;
 pub mod modes;

@@ -39,10 +39,13 @@ fn problem_files_map_to_their_models() {
         let spec = &p.actuators[0];
         let from = resolve_hole(&r.weave, &spec.from, "from").unwrap();
         let to = resolve_hole(&r.weave, &spec.to, "to").unwrap();
-        assert_eq!(m.actuators[0].nodes, [from, to], "{name}");
         let x = &r.rest.positions;
-        for (a, b) in m.actuators[0].nodes.iter().zip(m.actuators[1].nodes) {
-            let (p, q) = (node_position(x, *a), node_position(x, b));
+        let at = [from, to].map(|n| node_position(x, n));
+        for (k, p) in m.actuators[0].end_positions(x).into_iter().enumerate() {
+            assert!((p - at[k]).norm() < 1e-15, "{name}: end {k} at its hole");
+        }
+        let mirrored = m.actuators[1].end_positions(x);
+        for (p, q) in m.actuators[0].end_positions(x).into_iter().zip(mirrored) {
             assert!(
                 (p.x - q.x).abs() < 1e-9 && (p.y + q.y).abs() < 1e-9 && (p.z - q.z).abs() < 1e-9
             );

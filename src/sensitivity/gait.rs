@@ -204,13 +204,11 @@ fn seeds(
                 _ => 1.0,
             };
             let x = placed[s];
-            let [i, j] = a.nodes;
-            let d = crate::model::node_position(x, j) - crate::model::node_position(x, i);
-            let e = d / d.norm();
-            for k in 0..3 {
-                xbar[s][3 * j + k] += c * a.rate() * e[k];
-                xbar[s][3 * i + k] -= c * a.rate() * e[k];
-            }
+            let [xa, xb] = a.end_positions(x);
+            let d = xb - xa;
+            let f = c * a.rate() / d.norm() * d;
+            a.ends[1].spread(&f, &mut xbar[s]);
+            a.ends[0].spread(&-f, &mut xbar[s]);
             for (g, p) in explicit.iter_mut().zip(parameters) {
                 let dir = p.direction(robot, &states[s].model);
                 let (dl0, dk) = (dir.actuator_rest[0], dir.actuator_rate[0]);

@@ -58,7 +58,12 @@ pub fn residual_derivative(
         let dl0 = *direction.actuator_rest.get(i).unwrap_or(&none);
         let dk = *direction.actuator_rate.get(i).unwrap_or(&none);
         if dl0 != 0.0 || dk != 0.0 {
-            axial(&mut out, x, a.nodes, |l| -a.rate() * dl0 + (l - a.rest_length) * dk);
+            // the end forces, spread on the nodes by the interpolation weights
+            let [xa, xb] = a.end_positions(x);
+            let (d, l) = (xb - xa, (xb - xa).norm());
+            let f = (-a.rate() * dl0 + (l - a.rest_length) * dk) / l * d;
+            a.ends[1].spread(&f, &mut out);
+            a.ends[0].spread(&-f, &mut out);
         }
     }
     Ok(out)

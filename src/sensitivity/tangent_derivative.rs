@@ -24,7 +24,7 @@
 
 pub mod kernels;
 
-use crate::model::element::{fold_angle_derivatives, ElementError};
+use crate::model::element::{fold_angle_derivatives, Attachment, ElementError};
 use crate::model::{ActuatorState, DofMap, Model};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Mat, MatRef};
@@ -90,7 +90,7 @@ pub enum Parameter {
 
 /// An axial spring (bar or active bar) at the configuration.
 struct Axial {
-    nodes: [usize; 2],
+    ends: [Attachment; 2],
     e: Vector3<f64>,
     l: f64,
     k: f64,
@@ -124,13 +124,17 @@ impl<'m> Prepared<'m> {
             let (e, l) = axial_frame(node(x, b.nodes[0]), node(x, b.nodes[1])).ok_or(
                 ElementError::CollapsedBar { kind: "bar", index: Some(i), nodes: b.nodes },
             )?;
-            axial.push(Axial { nodes: b.nodes, e, l, k: b.stiffness, l0: b.rest_length });
+            let ends = b.nodes.map(Attachment::node);
+            axial.push(Axial { ends, e, l, k: b.stiffness, l0: b.rest_length });
         }
         for (i, a) in model.actuators.iter().enumerate() {
-            let (e, l) = axial_frame(node(x, a.nodes[0]), node(x, a.nodes[1])).ok_or(
-                ElementError::CollapsedBar { kind: "active bar", index: Some(i), nodes: a.nodes },
-            )?;
-            axial.push(Axial { nodes: a.nodes, e, l, k: a.rate(), l0: a.rest_length });
+            let [xa, xb] = a.end_positions(x);
+            let (e, l) = axial_frame(xa, xb).ok_or(ElementError::CollapsedBar {
+                kind: "active bar",
+                index: Some(i),
+                nodes: a.main_nodes(),
+            })?;
+            axial.push(Axial { ends: a.ends, e, l, k: a.rate(), l0: a.rest_length });
         }
         let hinges = model
             .hinges
@@ -142,10 +146,10 @@ impl<'m> Prepared<'m> {
     }
 }
 
-/// Relative motion `u_j - u_i` of an axial spring.
+/// Relative motion `u_b - u_a` of the ends of an axial spring.
 #[inline]
-fn relative(u: &[f64], nodes: [usize; 2]) -> Vector3<f64> {
-    node(u, nodes[1]) - node(u, nodes[0])
+fn relative(u: &[f64], ends: &[Attachment; 2]) -> Vector3<f64> {
+    ends[1].position(u) - ends[0].position(u)
 }
 
 /// The columns of a `3 n x r` matrix as vectors.
@@ -172,7 +176,7 @@ pub fn directional_form(
 fn form(p: &Prepared, v: &[f64], phi: &[f64], psi: &[f64]) -> f64 {
     let mut sum = 0.0;
     for s in &p.axial {
-        let (a, b, w) = (relative(phi, s.nodes), relative(psi, s.nodes), relative(v, s.nodes));
+        let (a, b, w) = (relative(phi, &s.ends), relative(psi, &s.ends), relative(v, &s.ends));
         sum += axial_third(&s.e, s.l, s.k, s.l0, &a, &b, &w);
     }
     for (h, q) in p.model.hinges.iter().zip(&p.hinges) {
@@ -197,8 +201,8 @@ pub fn directional_block(
     let r = cols.len();
     let mut out = Mat::zeros(r, r);
     for s in &p.axial {
-        let w = relative(v, s.nodes);
-        let a: Vec<_> = cols.iter().map(|c| relative(c, s.nodes)).collect();
+        let w = relative(v, &s.ends);
+        let a: Vec<_> = cols.iter().map(|c| relative(c, &s.ends)).collect();
         for i in 0..r {
             for j in i..r {
                 out[(i, j)] += axial_third(&s.e, s.l, s.k, s.l0, &a[i], &a[j], &w);
@@ -236,12 +240,10 @@ pub fn form_gradient(
     let p = Prepared::new(model, x)?;
     let mut out = vec![0.0; n];
     for s in &p.axial {
-        let (a, b) = (relative(phi, s.nodes), relative(psi, s.nodes));
+        let (a, b) = (relative(phi, &s.ends), relative(psi, &s.ends));
         let g = axial_third_gradient(&s.e, s.l, s.k, s.l0, &a, &b);
-        for c in 0..3 {
-            out[3 * s.nodes[1] + c] += g[c];
-            out[3 * s.nodes[0] + c] -= g[c];
-        }
+        s.ends[1].spread(&g, &mut out);
+        s.ends[0].spread(&-g, &mut out);
     }
     for (h, q) in p.model.hinges.iter().zip(&p.hinges) {
         let [a, b] = [phi, psi].map(|u| h.nodes.map(|m| node(u, m)));
@@ -274,11 +276,23 @@ fn push_local(
     }
 }
 
-/// `[[H, -H], [-H, H]]` entry `(r, c)` of an axial element from its block `H`.
-#[inline]
-fn axial_entry(h: &Matrix3<f64>, r: usize, c: usize) -> f64 {
-    let s = if (r < 3) == (c < 3) { 1.0 } else { -1.0 };
-    s * h[(r % 3, c % 3)]
+/// Adds the axial element matrix `W^T [[H, -H], [-H, H]] W` over the nodes of its two
+/// ends (interpolation weights `W`) to triplets on the free DOFs.
+fn push_axial(
+    t: &mut Vec<Triplet<usize, usize, f64>>,
+    dofs: &DofMap,
+    ends: &[Attachment; 2],
+    h: &Matrix3<f64>,
+) {
+    // node k of the 8: end k / 4, signed weight -w (first end) or +w (second)
+    let signed: Vec<(usize, f64)> = (0..8)
+        .map(|k| (ends[k / 4].nodes[k % 4], ends[k / 4].weights[k % 4]))
+        .enumerate()
+        .filter(|(_, (_, w))| *w != 0.0)
+        .map(|(k, (n, w))| (n, if k < 4 { -w } else { w }))
+        .collect();
+    let nodes: Vec<usize> = signed.iter().map(|s| s.0).collect();
+    push_local(t, dofs, &nodes, |r, c| signed[r / 3].1 * signed[c / 3].1 * h[(r % 3, c % 3)]);
 }
 
 fn sparse(
@@ -302,8 +316,8 @@ pub fn hessian_derivative(
     let p = Prepared::new(model, x)?;
     let mut t = Vec::new();
     for s in &p.axial {
-        let h = axial_third_block(&s.e, s.l, s.k, s.l0, &relative(v, s.nodes));
-        push_local(&mut t, dofs, &s.nodes, |r, c| axial_entry(&h, r, c));
+        let h = axial_third_block(&s.e, s.l, s.k, s.l0, &relative(v, &s.ends));
+        push_axial(&mut t, dofs, &s.ends, &h);
     }
     for h in &model.hinges {
         let k = hinge_hessian_derivative(h, x, v)?;
@@ -314,8 +328,8 @@ pub fn hessian_derivative(
 
 /// The local matrix `dK_e/dp` of the element that `p` names.
 enum Local {
-    /// Nodes and block `H'` of `[[H', -H'], [-H', H']]`.
-    Axial([usize; 2], Matrix3<f64>),
+    /// Ends and block `H'` of `[[H', -H'], [-H', H']]`.
+    Axial([Attachment; 2], Matrix3<f64>),
     /// Nodes and the 12 x 12 matrix.
     Hinge([usize; 4], Box<SMatrix<f64, 12, 12>>),
 }
@@ -323,25 +337,30 @@ enum Local {
 fn parameter_local(model: &Model, x: &[f64], p: Parameter) -> Result<Local, DerivativeError> {
     check_length("configuration x", x, model.dof_count())?;
     let out_of_range = |count| DerivativeError::Parameter { parameter: p, count };
-    let axial = |nodes: [usize; 2], k: f64, l0: f64, kind: &'static str, index: usize| {
-        let (e, l) = axial_frame(node(x, nodes[0]), node(x, nodes[1]))
-            .ok_or(ElementError::CollapsedBar { kind, index: Some(index), nodes })?;
+    let axial = |ends: [Attachment; 2], k: f64, l0: f64, kind: &'static str, index: usize| {
+        let (e, l) = axial_frame(ends[0].position(x), ends[1].position(x)).ok_or(
+            ElementError::CollapsedBar {
+                kind,
+                index: Some(index),
+                nodes: ends.map(|a| a.main_node()),
+            },
+        )?;
         let eet = e * e.transpose();
         let q = Matrix3::identity() - eet;
         let h = match p {
             Parameter::BarStiffness(_) | Parameter::ActuatorRate(_) => eet + (1.0 - l0 / l) * q,
             _ => -(k / l) * q,
         };
-        Ok::<_, DerivativeError>(Local::Axial(nodes, h))
+        Ok::<_, DerivativeError>(Local::Axial(ends, h))
     };
     match p {
         Parameter::BarStiffness(i) | Parameter::BarRestLength(i) => {
             let b = model.bars.get(i).ok_or_else(|| out_of_range(model.bars.len()))?;
-            axial(b.nodes, b.stiffness, b.rest_length, "bar", i)
+            axial(b.nodes.map(Attachment::node), b.stiffness, b.rest_length, "bar", i)
         }
         Parameter::ActuatorRate(i) | Parameter::ActuatorRestLength(i) => {
             let a = model.actuators.get(i).ok_or_else(|| out_of_range(model.actuators.len()))?;
-            axial(a.nodes, a.rate(), a.rest_length, "active bar", i)
+            axial(a.ends, a.rate(), a.rest_length, "active bar", i)
         }
         Parameter::HingeStiffness(i) | Parameter::HingeRestAngle(i) => {
             let h = model.hinges.get(i).ok_or_else(|| out_of_range(model.hinges.len()))?;
@@ -364,7 +383,7 @@ fn parameter_local(model: &Model, x: &[f64], p: Parameter) -> Result<Local, Deri
 impl Local {
     fn form(&self, phi: &[f64], psi: &[f64]) -> f64 {
         match self {
-            Local::Axial(nodes, h) => relative(phi, *nodes).dot(&(h * relative(psi, *nodes))),
+            Local::Axial(ends, h) => relative(phi, ends).dot(&(h * relative(psi, ends))),
             Local::Hinge(nodes, m) => {
                 let gather =
                     |u: &[f64]| SMatrix::<f64, 12, 1>::from_fn(|r, _| u[3 * nodes[r / 3] + r % 3]);
@@ -435,7 +454,7 @@ pub fn parameter_hessian(
     check_count("DOF map", dofs.dof_count(), model.dof_count())?;
     let mut t = Vec::new();
     match parameter_local(model, x, p)? {
-        Local::Axial(nodes, h) => push_local(&mut t, dofs, &nodes, |r, c| axial_entry(&h, r, c)),
+        Local::Axial(ends, h) => push_axial(&mut t, dofs, &ends, &h),
         Local::Hinge(nodes, m) => push_local(&mut t, dofs, &nodes, |r, c| m[(r, c)]),
     }
     sparse(dofs, &t)
@@ -455,7 +474,7 @@ pub fn rest_state_change(
     let mut out = Vec::new();
     let nb = model.bars.len();
     for (i, s) in p.axial.iter().enumerate() {
-        let d = s.e.dot(&relative(v, s.nodes));
+        let d = s.e.dot(&relative(v, &s.ends));
         let param = if i < nb {
             Parameter::BarRestLength(i)
         } else if model.actuators[i - nb].state == ActuatorState::Cold {

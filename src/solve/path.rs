@@ -35,10 +35,14 @@ fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
         }
     }
     for (i, a) in model.actuators.iter().enumerate() {
-        if dir(before, a.nodes).dot(&dir(after, a.nodes)) <= 0.0 {
+        let axis = |x: &[f64]| {
+            let [xa, xb] = a.end_positions(x);
+            xb - xa
+        };
+        if axis(before).dot(&axis(after)) <= 0.0 {
             return Some(format!(
                 "active bar {i} (nodes {:?}) passed through zero length",
-                a.nodes
+                a.main_nodes()
             ));
         }
     }

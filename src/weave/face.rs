@@ -208,6 +208,33 @@ impl Face {
         }
     }
 
+    /// The sub-square that contains the point at face coordinates `(u, v)` (in grid squares,
+    /// `0 <= u <= a`, `0 <= v <= b`): its corner nodes `[c00, c10, c01, c11]` and the local
+    /// coordinates `(s, t)` in `[0, 1]` with `u m = p + s`, `v m = q + t` (`m` the refinement,
+    /// `(p, q)` the sub-square's lowest corner). On a sub-grid line the sub-square above it is
+    /// taken (below it at the face's far edge), so integer coordinates give local `0` (or
+    /// `1` at the far edge) and weight 1 on the grid-corner node. `None` outside the face or
+    /// for a non-finite coordinate.
+    pub fn locate(&self, u: f64, v: f64) -> Option<([usize; 4], [f64; 2])> {
+        let [nu, nv] = self.sub_squares();
+        let m = self.refinement as f64;
+        let cell = |c: f64, n: usize| -> Option<(usize, f64)> {
+            if !(c.is_finite() && (0.0..=n as f64).contains(&(c * m))) {
+                return None;
+            }
+            let p = ((c * m).floor() as usize).min(n - 1);
+            Some((p, c * m - p as f64))
+        };
+        let ((p, s), (q, t)) = (cell(u, nu)?, cell(v, nv)?);
+        let corners = [
+            self.node(p, q)?,
+            self.node(p + 1, q)?,
+            self.node(p, q + 1)?,
+            self.node(p + 1, q + 1)?,
+        ];
+        Some((corners, [s, t]))
+    }
+
     /// The point at surface coordinates `(a, b)` (metres along `u` and `v` from the origin) in
     /// the reference configuration.
     pub fn point(&self, a: f64, b: f64) -> Vector3<f64> {

@@ -1,4 +1,4 @@
-//! Active bar: an SMA coil spring between two attachment nodes whose stress-free length
+//! Active bar: an SMA coil spring between two attachment points whose stress-free length
 //! switches with temperature (Tu & Filipov, "Mechanics Modeling").
 //!
 //! Cold (martensite): stress-free at its installed length, so it carries no force.
@@ -6,9 +6,15 @@
 //! so it pulls the attachment points together.
 //! This is the one interface the solver sees of an actuator: a rate and a stress-free length.
 //! A richer SMA law (martensite fraction) replaces `rate`/`rest_length` here.
+//!
+//! Each end is an [`Attachment`]: a node, or a point interpolated from the nodes of the
+//! sub-square that contains it. The kernel ([`ActiveBar::derivatives`]) works on the two end
+//! points (6 coordinates); [`ActiveBar::gather`] and [`ActiveBar::spread`] are the
+//! interpolation `W` and its transpose, so the element's gradient is `W^T g` and its
+//! Hessian `W^T H W` on its (up to 8) nodes [`ActiveBar::nodes`].
 
-use super::{axial_spring, CoilSpring, Derivatives, ElementError};
-use crate::model::node_position;
+use super::{axial_spring, Attachment, CoilSpring, Derivatives, ElementError};
+use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Thermal state of an SMA actuator.
@@ -25,8 +31,8 @@ pub enum ActuatorState {
 /// An SMA actuator modelled as a bar with a switching stress-free length.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ActiveBar {
-    /// Attachment nodes `[i, j]`.
-    pub nodes: [usize; 2],
+    /// The two ends.
+    pub ends: [Attachment; 2],
     /// The coil spring.
     pub spring: CoilSpring,
     /// Length at installation (distance between the holes in the mesh), m.
@@ -38,10 +44,15 @@ pub struct ActiveBar {
 }
 
 impl ActiveBar {
-    /// A cold actuator installed at `installed_length`.
+    /// A cold actuator between nodes `[i, j]`, installed at `installed_length`.
     pub fn new(nodes: [usize; 2], spring: CoilSpring, installed_length: f64) -> Self {
+        Self::attached(nodes.map(Attachment::node), spring, installed_length)
+    }
+
+    /// A cold actuator between two attachment points, installed at `installed_length`.
+    pub fn attached(ends: [Attachment; 2], spring: CoilSpring, installed_length: f64) -> Self {
         Self {
-            nodes,
+            ends,
             spring,
             installed_length,
             rest_length: installed_length,
@@ -68,9 +79,47 @@ impl ActiveBar {
         self.spring.rate()
     }
 
+    /// The element's nodes: the four of the first end, then the four of the second.
+    pub fn nodes(&self) -> [usize; 8] {
+        let [a, b] = &self.ends;
+        std::array::from_fn(|k| if k < 4 { a.nodes[k] } else { b.nodes[k - 4] })
+    }
+
+    /// Interpolation weight of node `k` of [`ActiveBar::nodes`].
+    #[inline]
+    pub fn weight(&self, k: usize) -> f64 {
+        self.ends[k / 4].weights[k % 4]
+    }
+
+    /// The node of largest weight of each end (how messages name the bar).
+    pub fn main_nodes(&self) -> [usize; 2] {
+        self.ends.map(|e| e.main_node())
+    }
+
+    /// Positions of the two ends in configuration `x`.
+    #[inline]
+    pub fn end_positions(&self, x: &[f64]) -> [Vector3<f64>; 2] {
+        [self.ends[0].position(x), self.ends[1].position(x)]
+    }
+
+    /// The motion of the two ends, `W v` (6 entries), for a nodal vector `v`.
+    #[inline]
+    pub fn gather(&self, v: &[f64]) -> SVector<f64, 6> {
+        let [a, b] = self.end_positions(v);
+        SVector::<f64, 6>::from_iterator(a.iter().chain(b.iter()).copied())
+    }
+
+    /// Adds `W^T g` (the end forces `g`, 6 entries, spread on the nodes) to `out`.
+    #[inline]
+    pub fn spread(&self, g: &SVector<f64, 6>, out: &mut [f64]) {
+        self.ends[0].spread(&g.fixed_rows::<3>(0).into_owned(), out);
+        self.ends[1].spread(&g.fixed_rows::<3>(3).into_owned(), out);
+    }
+
     /// Current length, m.
     pub fn length(&self, x: &[f64]) -> f64 {
-        (node_position(x, self.nodes[1]) - node_position(x, self.nodes[0])).norm()
+        let [a, b] = self.end_positions(x);
+        (b - a).norm()
     }
 
     /// Pull (tension), N.
@@ -78,25 +127,21 @@ impl ActiveBar {
         self.rate() * (self.length(x) - self.rest_length)
     }
 
-    /// Energy, gradient and (optionally) Hessian with respect to the 6 end coordinates.
+    /// Energy, gradient and (optionally) Hessian with respect to the 6 coordinates of the
+    /// two end points (not the nodes: see [`ActiveBar::spread`]).
     pub fn derivatives(
         &self,
         x: &[f64],
         with_hessian: bool,
     ) -> Result<Derivatives<6>, ElementError> {
-        let [i, j] = self.nodes;
-        axial_spring(
-            node_position(x, i),
-            node_position(x, j),
-            self.rate(),
-            self.rest_length,
-            with_hessian,
+        let [a, b] = self.end_positions(x);
+        axial_spring(a, b, self.rate(), self.rest_length, with_hessian).ok_or(
+            ElementError::CollapsedBar {
+                kind: "active bar",
+                index: None,
+                nodes: self.main_nodes(),
+            },
         )
-        .ok_or(ElementError::CollapsedBar {
-            kind: "active bar",
-            index: None,
-            nodes: self.nodes,
-        })
     }
 }
 

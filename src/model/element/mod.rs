@@ -2,11 +2,13 @@
 //! configuration. Kernels work on flattened positions `x = [x0, y0, z0, x1, ...]`.
 
 mod active_bar;
+mod attachment;
 mod bar;
 mod coil_spring;
 mod hinge;
 
 pub use active_bar::{ActiveBar, ActuatorState};
+pub use attachment::{bilinear_weight_derivatives, bilinear_weights, Attachment};
 pub use bar::{axial_spring, Bar, BarKind};
 pub use coil_spring::{CoilSpring, SpringError, MIN_SPRING_INDEX};
 pub use hinge::{fold_angle, fold_angle_derivatives, FoldAngle, Hinge, HingeKind};

@@ -124,19 +124,32 @@ fn sparse_margin_solver_agrees_with_the_dense_one_on_the_loaded_corner() {
     p.x0 = x0.clone();
     let x = solve_static(&p, &problem.solver.equilibrium).unwrap().positions;
     let dense = stability_margin_with(model, &x, &dofs, 1e-8, MarginSolver::Dense).unwrap();
-    let settings = LowestSettings { count: 1, guard: 4, ..Default::default() };
+    // the Lanczos residual tolerance is relative to max|K_ii| (~1e5 N/m here): at the
+    // default 1e-10 the value agrees to ~1e-10 only by luck of the fill ordering, so the
+    // comparison at 1e-10 asks for a residual of 1e-12
+    let settings = LowestSettings { count: 1, guard: 4, tolerance: 1e-12, ..Default::default() };
     let sparse =
         stability_margin_with(model, &x, &dofs, 1e-8, MarginSolver::Sparse(settings)).unwrap();
     assert_eq!(dense.multiplicity(), sparse.multiplicity());
-    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-    assert!(rel(sparse.value(), dense.value()) < 1e-10, "{} vs {}", sparse.value(), dense.value());
-    assert!(rel(sparse.next.unwrap(), dense.next.unwrap()) < 1e-10);
+    // a backward-stable dense eigensolver is exact to about eps ||K||_2 in absolute terms
+    // (Golub & Van Loan, 4th ed., sec. 8.3.6): with ||K||_2 ~ 1e6 N/m that is ~1e-10 of this
+    // margin, so the agreement asked for is 1e-10 relative plus 16 eps ||K||_2
+    let (all, _) = supported_eigenpairs(model, &x, &dofs).unwrap();
+    let norm = all.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let agree = |a: f64, b: f64| (a - b).abs() <= 1e-10 * b.abs() + 16.0 * f64::EPSILON * norm;
+    assert!(
+        agree(sparse.value(), dense.value()),
+        "{} vs {} (||K|| = {norm:e})",
+        sparse.value(),
+        dense.value()
+    );
+    assert!(agree(sparse.next.unwrap(), dense.next.unwrap()));
     let overlap = subspace_mac(sparse.vectors.as_ref(), dense.vectors.as_ref());
     assert!((overlap - 1.0).abs() < 1e-10, "subspace MAC {overlap}");
     // the five lowest pairs as well
     let five = LowestSettings { count: 5, ..Default::default() };
     let (low, _) = lowest_eigenpairs(model, &x, &dofs, &five).unwrap();
-    let (all, _) = supported_eigenpairs(model, &x, &dofs).unwrap();
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     for (a, b) in low.iter().zip(&all) {
         assert!(rel(*a, *b) < 1e-9, "{low:?} vs {:?}", &all[..5]);
     }

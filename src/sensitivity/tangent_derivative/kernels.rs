@@ -207,13 +207,17 @@ pub fn bar_hessian_derivative(
     axial_element("bar", bar.nodes, bar.stiffness, bar.rest_length, x, v)
 }
 
-/// [`axial_hessian_derivative`] of an active bar (rate `K`, current stress-free length).
+/// [`axial_hessian_derivative`] of an active bar (rate `K`, current stress-free length) in
+/// the coordinates of its two end points (`x` and `v` full vectors, interpolated).
 pub fn active_bar_hessian_derivative(
     a: &ActiveBar,
     x: &[f64],
     v: &[f64],
 ) -> Result<SMatrix<f64, 6, 6>, ElementError> {
-    axial_element("active bar", a.nodes, a.rate(), a.rest_length, x, v)
+    let ([xa, xb], [va, vb]) = (a.end_positions(x), a.end_positions(v));
+    axial_hessian_derivative(xa, xb, a.rate(), a.rest_length, va, vb).ok_or(
+        ElementError::CollapsedBar { kind: "active bar", index: None, nodes: a.main_nodes() },
+    )
 }
 
 fn axial_element(
