@@ -101,10 +101,16 @@ mod tests {
     fn weight_derivatives_match_central_differences() {
         let (s, t, h) = (0.37, 0.61, 1e-6);
         let d = bilinear_weight_derivatives(s, t);
-        for k in 0..4 {
-            let ds = (bilinear_weights(s + h, t)[k] - bilinear_weights(s - h, t)[k]) / (2.0 * h);
-            let dt = (bilinear_weights(s, t + h)[k] - bilinear_weights(s, t - h)[k]) / (2.0 * h);
-            assert!((ds - d[0][k]).abs() < 1e-9 && (dt - d[1][k]).abs() < 1e-9);
+        let central = |a: [f64; 4], b: [f64; 4]| {
+            std::array::from_fn::<f64, 4, _>(|k| (a[k] - b[k]) / (2.0 * h))
+        };
+        let ds = central(bilinear_weights(s + h, t), bilinear_weights(s - h, t));
+        let dt = central(bilinear_weights(s, t + h), bilinear_weights(s, t - h));
+        for (fd, exact) in [(ds, d[0]), (dt, d[1])] {
+            assert!(
+                fd.iter().zip(&exact).all(|(a, b)| (a - b).abs() < 1e-9),
+                "{fd:?} vs {exact:?}"
+            );
         }
     }
 
