@@ -68,6 +68,8 @@ pub struct Robot {
     pub frame: FootFrame,
     /// Installed actuators.
     pub actuators: Vec<InstalledActuator>,
+    /// The actuator specs they were installed from (the design).
+    pub specs: Vec<ActuatorSpec>,
     /// The load case applied.
     pub load: LoadSpec,
     /// Load summary.
@@ -123,9 +125,18 @@ impl Robot {
             feet,
             frame,
             actuators: installed,
+            specs: actuators.to_vec(),
             load: load.clone(),
             loads,
         })
+    }
+
+    /// Installs the actuators again from [`Robot::specs`] (after a design change), cold,
+    /// at the rest shape.
+    pub fn reinstall_actuators(&mut self) -> Result<(), RobotError> {
+        self.model.actuators.clear();
+        self.actuators = install(&mut self.model, &self.weave, &self.rest.positions, &self.specs)?;
+        Ok(())
     }
 
     /// The same robot under another load case (rest shape and actuators unchanged).

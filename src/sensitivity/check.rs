@@ -3,7 +3,8 @@
 //!
 //! For each parameter `p` and a sweep of steps `h = s 10^-k` (`s` = [`Parameter::scale`]),
 //! central differences `D(h) = (J(p + h) - J(p - h)) / 2h` (one-sided of second order at a
-//! bound) at `h` and `h/2` are combined by Richardson extrapolation,
+//! bound, and at a kink from the side the derivative is taken, [`Parameter::side`]) at `h`
+//! and `h/2` are combined by Richardson extrapolation,
 //! `(4 D(h/2) - D(h)) / 3`, which cancels the `h^2` truncation error; the step is chosen
 //! where two consecutive estimates agree best (truncation falls with `h`, round-off of the
 //! solver grows as `1/h`). Every evaluation walks from the same rest shape along the same
@@ -11,7 +12,7 @@
 //! steps disagree by more than 1e-3 relative, the row carries a note (a derivative at the
 //! level of the noise, or a branch change).
 
-use super::design::Parameter;
+use super::design::{Parameter, Side};
 use super::functional::Functional;
 use super::SensitivityError;
 use crate::robot::{walk, GaitSpec, Robot};
@@ -75,12 +76,17 @@ pub fn central_difference(
     let nominal = at(v);
     let mut estimates: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut failures = Vec::new();
-    // one difference at step h: central, or one-sided of second order at the lower bound
+    let side = p.side(robot);
+    let upper = p.upper_bound(robot);
+    // one difference at step h: central, or one-sided of second order at a bound or a kink
     let difference = |h: f64| -> Result<Vec<f64>, SensitivityError> {
-        if v - h >= p.lower_bound() {
+        let below = v - h >= p.lower_bound();
+        let above = v + h <= upper;
+        if side == Side::Central && below && above {
             let (a, b) = (at(v + h)?, at(v - h)?);
             return Ok(a.iter().zip(&b).map(|(x, y)| (x - y) / (2.0 * h)).collect());
         }
+        let h = if side == Side::Backward || !above { -h } else { h };
         let n = nominal.as_ref().map_err(|e| SensitivityError::Parameter {
             name: p.name.clone(),
             reason: format!("the nominal walk fails: {e}"),

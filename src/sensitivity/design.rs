@@ -13,9 +13,10 @@
 //! of ends). The rate `K = G d^4 / (8 n D^3)` then falls as `1 / L`: `dK/dL = -K / L`.
 
 use super::SensitivityError;
+use crate::model::ActiveBar;
 use crate::model::{ActuatorState, CoilSpring, Model};
 use crate::robot::loading::tray_weights;
-use crate::robot::Robot;
+use crate::robot::{ActuatorSpec, Robot};
 use serde::Serialize;
 
 /// What a parameter is.
@@ -35,6 +36,18 @@ pub enum ParameterKind {
         /// Index of the `[[actuators]]` entry.
         spec: usize,
     },
+    /// Face coordinate `axis` (0 = u, 1 = v), in grid squares, of end `end` (0 = `from`,
+    /// 1 = `to`) of actuator spec `spec`; its mirror image follows in mirrored coordinates.
+    /// With the default installed length (the attachment distance in the rest shape) the
+    /// installed length follows too.
+    Attachment {
+        /// Index of the `[[actuators]]` entry.
+        spec: usize,
+        /// 0 = `from`, 1 = `to`.
+        end: usize,
+        /// 0 = u, 1 = v.
+        axis: usize,
+    },
     /// Payload on the tray, multiple of the self-weight.
     Payload,
     /// Offset of the payload's centre from the tray centre along ground axis `axis`
@@ -43,6 +56,18 @@ pub enum ParameterKind {
         /// 0 = x (forward), 1 = y.
         axis: usize,
     },
+}
+
+/// From which side a derivative is taken ([`Parameter::side`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// Smooth: both sides agree.
+    Central,
+    /// The derivative from above (`p + h`).
+    Forward,
+    /// The derivative from below (`p - h`).
+    Backward,
 }
 
 /// A named design parameter with its reference spring (for coupled coils).
@@ -70,6 +95,9 @@ pub struct ModelDirection {
     pub actuator_rest: Vec<f64>,
     /// `d K_a / dp` per actuator, N/m per unit of `p`.
     pub actuator_rate: Vec<f64>,
+    /// `d w / dp` of the interpolation weights of both ends, per actuator (the ends move on
+    /// the mesh).
+    pub actuator_ends: Vec<[[f64; 4]; 2]>,
     /// `d f / dp` per DOF, N per unit of `p`.
     pub forces: Vec<f64>,
 }
@@ -82,7 +110,9 @@ impl Parameter {
     /// The parameter `kind` of `robot`, named by kind and spec.
     pub fn new(robot: &Robot, kind: ParameterKind) -> Result<Self, SensitivityError> {
         let (name, reference) = match kind {
-            ParameterKind::FreeLength { spec, .. } | ParameterKind::InstalledLength { spec } => {
+            ParameterKind::FreeLength { spec, .. }
+            | ParameterKind::InstalledLength { spec }
+            | ParameterKind::Attachment { spec, .. } => {
                 let first = spec_actuators(robot, spec).next().ok_or_else(|| {
                     SensitivityError::Parameter {
                         name: format!("actuators[{spec}]"),
@@ -92,11 +122,16 @@ impl Parameter {
                         ),
                     }
                 })?;
-                let prefix = match kind {
-                    ParameterKind::FreeLength { .. } => "free_length",
-                    _ => "installed_length",
+                let name = match kind {
+                    ParameterKind::FreeLength { .. } => format!("free_length[{spec}]"),
+                    ParameterKind::Attachment { end, axis, .. } => format!(
+                        "{}[{spec}].{}",
+                        ["from", "to"][end.min(1)],
+                        ["u", "v"][axis.min(1)]
+                    ),
+                    _ => format!("installed_length[{spec}]"),
                 };
-                (format!("{prefix}[{spec}]"), Some(robot.model.actuators[first].spring))
+                (name, Some(robot.model.actuators[first].spring))
             }
             ParameterKind::Payload => ("payload".to_string(), None),
             ParameterKind::LoadCentre { axis } => {
@@ -118,6 +153,9 @@ impl Parameter {
             ] {
                 out.extend(Self::new(robot, kind));
             }
+            for (end, axis) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                out.extend(Self::new(robot, ParameterKind::Attachment { spec, end, axis }));
+            }
         }
         out.extend(Self::new(robot, ParameterKind::Payload));
         if robot.loads.payload > 0.0 {
@@ -128,14 +166,43 @@ impl Parameter {
         out
     }
 
-    /// Smallest admissible value: 0 for the payload, for a free or installed length the
-    /// smallest positive number (the spring checks say more), none for a load centre.
+    /// Smallest admissible value: 0 for the payload and a face coordinate, for a free or
+    /// installed length the smallest positive number (the spring checks say more), none for
+    /// a load centre.
     pub fn lower_bound(&self) -> f64 {
         match self.kind {
-            ParameterKind::Payload => 0.0,
+            ParameterKind::Payload | ParameterKind::Attachment { .. } => 0.0,
             ParameterKind::LoadCentre { .. } => f64::NEG_INFINITY,
             _ => f64::MIN_POSITIVE,
         }
+    }
+
+    /// Largest admissible value: the face's size for a face coordinate, none otherwise.
+    pub fn upper_bound(&self, robot: &Robot) -> f64 {
+        match self.attachment_face(robot) {
+            Some((face, axis)) => face.squares[axis] as f64,
+            None => f64::INFINITY,
+        }
+    }
+
+    /// The side from which the derivative is taken. Central except at a kink: a face
+    /// coordinate on a sub-grid line, where the interpolation weights are continuous but
+    /// their slope jumps. The end then lies in the sub-square above the line (below it at the
+    /// face's far edge), and the derivative is the one-sided one from that side.
+    pub fn side(&self, robot: &Robot) -> Side {
+        let Some((face, axis)) = self.attachment_face(robot) else { return Side::Central };
+        let c = self.value(robot) * face.refinement as f64;
+        match (c == c.round(), self.value(robot) >= face.squares[axis] as f64) {
+            (false, _) => Side::Central,
+            (true, false) => Side::Forward,
+            (true, true) => Side::Backward,
+        }
+    }
+
+    fn attachment_face<'r>(&self, robot: &'r Robot) -> Option<(&'r crate::weave::Face, usize)> {
+        let ParameterKind::Attachment { spec, end, axis } = self.kind else { return None };
+        let hole = robot.specs.get(spec).map(|s| [&s.from, &s.to][end.min(1)])?;
+        Some((robot.weave.face(&hole.face)?, axis.min(1)))
     }
 
     /// Size of a typical change: the value's magnitude, or where it is zero the natural
@@ -143,6 +210,8 @@ impl Parameter {
     /// millimetres).
     pub fn scale(&self, robot: &Robot) -> f64 {
         match (self.value(robot).abs(), self.kind) {
+            // a grid square: a coordinate's magnitude says nothing of its scale
+            (_, ParameterKind::Attachment { .. }) => 1.0,
             (v, _) if v > 0.0 => v,
             (_, ParameterKind::LoadCentre { .. }) => 1e-3,
             _ => 1.0,
@@ -159,41 +228,43 @@ impl Parameter {
             ParameterKind::InstalledLength { spec } => {
                 first(spec).map_or(f64::NAN, |a| a.installed_length)
             }
+            ParameterKind::Attachment { spec, end, axis } => robot
+                .specs
+                .get(spec)
+                .map_or(f64::NAN, |s| [&s.from, &s.to][end.min(1)].at[axis.min(1)]),
             ParameterKind::Payload => robot.loads.payload_multiple,
             ParameterKind::LoadCentre { axis } => robot.load.centre[axis],
         }
     }
 
-    /// `robot` with this parameter set to `value` (rest shape kept).
+    /// `robot` with this parameter set to `value` (rest shape kept): the problem file's
+    /// actuator specs are changed and the actuators installed again.
     pub fn apply(&self, robot: &Robot, value: f64) -> Result<Robot, SensitivityError> {
         let mut r = robot.clone();
         match self.kind {
             ParameterKind::FreeLength { spec, coupled_coils } => {
                 let reference = self.reference.unwrap_or_else(CoilSpring::paper);
-                for i in spec_actuators(robot, spec) {
-                    let a = &mut r.model.actuators[i];
-                    a.spring.free_length = value;
-                    if coupled_coils {
-                        a.spring.active_coils =
-                            reference.active_coils * value / reference.free_length;
-                    }
-                    a.set_state(a.state);
+                let s = spec_of(&mut r.specs, spec)?;
+                s.spring.free_length = value;
+                if coupled_coils {
+                    s.spring.active_coils = reference.active_coils * value / reference.free_length;
                 }
             }
             ParameterKind::InstalledLength { spec } => {
-                for i in spec_actuators(robot, spec) {
-                    let a = &mut r.model.actuators[i];
-                    a.installed_length = value;
-                    a.set_state(a.state);
-                }
+                spec_of(&mut r.specs, spec)?.installed_length = Some(value);
             }
-            ParameterKind::Payload => r = robot.with_payload(value)?,
+            ParameterKind::Attachment { spec, end, axis } => {
+                let s = spec_of(&mut r.specs, spec)?;
+                [&mut s.from, &mut s.to][end.min(1)].at[axis.min(1)] = value;
+            }
+            ParameterKind::Payload => return Ok(robot.with_payload(value)?),
             ParameterKind::LoadCentre { axis } => {
                 let mut load = robot.load.clone();
                 load.centre[axis] = value;
-                r = robot.with_load(&load)?;
+                return Ok(robot.with_load(&load)?);
             }
         }
+        r.reinstall_actuators()?;
         Ok(r)
     }
 
@@ -204,6 +275,7 @@ impl Parameter {
         let mut d = ModelDirection {
             actuator_rest: vec![0.0; na],
             actuator_rate: vec![0.0; na],
+            actuator_ends: vec![[[0.0; 4]; 2]; na],
             forces: vec![0.0; model.dof_count()],
             ..Default::default()
         };
@@ -223,6 +295,24 @@ impl Parameter {
                 for i in spec_actuators(robot, spec) {
                     if model.actuators[i].state == ActuatorState::Cold {
                         d.actuator_rest[i] = 1.0;
+                    }
+                }
+            }
+            ParameterKind::Attachment { spec, end, axis } => {
+                for i in spec_actuators(robot, spec) {
+                    let installed = &robot.actuators[i];
+                    // the actuator's own coordinates of this end move by J e_axis
+                    let map = installed.coordinate_map[end];
+                    let rates = installed.weight_rates[end];
+                    let dw: [f64; 4] = std::array::from_fn(|k| {
+                        map[0][axis] * rates[0][k] + map[1][axis] * rates[1][k]
+                    });
+                    d.actuator_ends[i][end] = dw;
+                    let a = &model.actuators[i];
+                    if installed.installed_at_distance && a.state == ActuatorState::Cold {
+                        // L_installed = |x_b - x_a| in the rest shape
+                        d.actuator_rest[i] =
+                            end_motion_along_axis(a, end, &dw, &robot.rest.positions);
                     }
                 }
             }
@@ -246,4 +336,22 @@ impl Parameter {
         }
         d
     }
+}
+
+/// The change of the distance between the ends of `a` in configuration `x` when the weights
+/// of end `end` change by `dw`: `e . (+-) sum_k dw_k x_k` (`+` for the second end).
+pub fn end_motion_along_axis(a: &ActiveBar, end: usize, dw: &[f64; 4], x: &[f64]) -> f64 {
+    let [xa, xb] = a.end_positions(x);
+    let e = (xb - xa) / (xb - xa).norm();
+    let moved = crate::model::element::Attachment { nodes: a.ends[end].nodes, weights: *dw };
+    let sign = if end == 0 { -1.0 } else { 1.0 };
+    sign * e.dot(&moved.position(x))
+}
+
+fn spec_of(specs: &mut [ActuatorSpec], spec: usize) -> Result<&mut ActuatorSpec, SensitivityError> {
+    let count = specs.len();
+    specs.get_mut(spec).ok_or_else(|| SensitivityError::Parameter {
+        name: format!("actuators[{spec}]"),
+        reason: format!("the robot has {count} actuator specs"),
+    })
 }

@@ -212,7 +212,15 @@ fn seeds(
             for (g, p) in explicit.iter_mut().zip(parameters) {
                 let dir = p.direction(robot, &states[s].model);
                 let (dl0, dk) = (dir.actuator_rest[0], dir.actuator_rate[0]);
-                *g += c * (dk * (d.norm() - a.rest_length) - a.rate() * dl0);
+                // the length changes at fixed x where the ends move on the mesh
+                let dl: f64 = (0..2)
+                    .map(|end| {
+                        dir.actuator_ends.first().map_or(0.0, |dw| {
+                            super::design::end_motion_along_axis(a, end, &dw[end], x)
+                        })
+                    })
+                    .sum();
+                *g += c * (dk * (d.norm() - a.rest_length) + a.rate() * (dl - dl0));
             }
         }
         _ => {}
@@ -252,6 +260,12 @@ fn eigen_gradient(
             for (i, (&dl0, &dk)) in d.actuator_rest.iter().zip(&d.actuator_rate).enumerate() {
                 explicit.push((Element::ActuatorRestLength(i), dl0));
                 explicit.push((Element::ActuatorRate(i), dk));
+            }
+            for (actuator, dw) in d.actuator_ends.iter().enumerate() {
+                for (end, node) in (0..2).flat_map(|e| (0..4).map(move |k| (e, k))) {
+                    explicit
+                        .push((Element::ActuatorEndWeight { actuator, end, node }, dw[end][node]));
+                }
             }
             let bars =
                 d.bar_stiffness.iter().enumerate().map(|(i, &c)| (Element::BarStiffness(i), c));

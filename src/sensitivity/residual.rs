@@ -11,9 +11,12 @@
 //! actuator: dR_j = (-K dL0 + (L - L0) dK) e,   dR_i = -dR_j
 //! loads:    dR  -= df
 //! ```
+//!
+//! (for an actuator between interpolated points the end forces are spread by the weights
+//! `W`, and a change `W'` of the weights adds `W'^T g + W^T H (W' x)`.)
 
 use super::design::ModelDirection;
-use crate::model::element::ElementError;
+use crate::model::element::{Attachment, ElementError};
 use crate::model::{node_position, Model};
 
 fn axial(out: &mut [f64], x: &[f64], [i, j]: [usize; 2], scale: impl Fn(f64) -> f64) {
@@ -24,6 +27,28 @@ fn axial(out: &mut [f64], x: &[f64], [i, j]: [usize; 2], scale: impl Fn(f64) -> 
         out[3 * j + c] += s * d[c];
         out[3 * i + c] -= s * d[c];
     }
+}
+
+/// Adds `dR/dp` of active bar `a` whose end weights change by `dw`: with the end
+/// gradient `g` and Hessian `H` (6 coordinates of the two end points), `R = W^T g(W x)`, so
+/// `dR = W'^T g + W^T H (W' x)`.
+fn moving_ends(
+    out: &mut [f64],
+    x: &[f64],
+    a: &crate::model::ActiveBar,
+    dw: &[[f64; 4]; 2],
+) -> Result<(), ElementError> {
+    let (_, g, h) = a.derivatives(x, true)?;
+    let Some(h) = h else { unreachable!("the Hessian was asked for") };
+    let rates = [0, 1].map(|e| Attachment { nodes: a.ends[e].nodes, weights: dw[e] });
+    let moved: Vec<f64> =
+        rates.iter().flat_map(|r| r.position(x).iter().copied().collect::<Vec<_>>()).collect();
+    let f = h * nalgebra::SVector::<f64, 6>::from_column_slice(&moved);
+    a.spread(&f, out);
+    for (e, r) in rates.iter().enumerate() {
+        r.spread(&g.fixed_rows::<3>(3 * e).into_owned(), out);
+    }
+    Ok(())
 }
 
 /// `dR/dp` (all DOFs) of `model` at the configuration `x` along `direction`.
@@ -57,6 +82,11 @@ pub fn residual_derivative(
     for (i, a) in model.actuators.iter().enumerate() {
         let dl0 = *direction.actuator_rest.get(i).unwrap_or(&none);
         let dk = *direction.actuator_rate.get(i).unwrap_or(&none);
+        if let Some(dw) =
+            direction.actuator_ends.get(i).filter(|dw| dw.iter().flatten().any(|&w| w != 0.0))
+        {
+            moving_ends(&mut out, x, a, dw).map_err(|err| err.at(i))?;
+        }
         if dl0 != 0.0 || dk != 0.0 {
             // the end forces, spread on the nodes by the interpolation weights
             let [xa, xb] = a.end_positions(x);

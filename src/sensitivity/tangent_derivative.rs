@@ -22,6 +22,7 @@
 //! instead of one state derivative per parameter), and the sparse matrix on the free DOFs of a
 //! [`DofMap`]. For a supported tangent pass vectors that are zero on the prescribed DOFs.
 
+mod end_weight;
 pub mod kernels;
 
 use crate::model::element::{fold_angle_derivatives, Attachment, ElementError};
@@ -86,6 +87,16 @@ pub enum Parameter {
     HingeStiffness(usize),
     /// Rest angle `theta0` of hinge `i`, rad.
     HingeRestAngle(usize),
+    /// Interpolation weight `node` (0..4) of end `end` (0, 1) of active bar `actuator`: its
+    /// end moves along the mesh ([`end_weight`]).
+    ActuatorEndWeight {
+        /// Active bar index.
+        actuator: usize,
+        /// 0 for the first end, 1 for the second.
+        end: usize,
+        /// Slot of the weight in the end's attachment (0..4).
+        node: usize,
+    },
 }
 
 /// An axial spring (bar or active bar) at the configuration.
@@ -332,6 +343,8 @@ enum Local {
     Axial([Attachment; 2], Matrix3<f64>),
     /// Nodes and the 12 x 12 matrix.
     Hinge([usize; 4], Box<SMatrix<f64, 12, 12>>),
+    /// An active bar's change with one end weight.
+    EndWeight(Box<end_weight::EndWeight>),
 }
 
 fn parameter_local(model: &Model, x: &[f64], p: Parameter) -> Result<Local, DerivativeError> {
@@ -377,6 +390,14 @@ fn parameter_local(model: &Model, x: &[f64], p: Parameter) -> Result<Local, Deri
             };
             Ok(Local::Hinge(h.nodes, Box::new(m)))
         }
+        Parameter::ActuatorEndWeight { actuator, end, node } => {
+            let a =
+                model.actuators.get(actuator).ok_or_else(|| out_of_range(model.actuators.len()))?;
+            if end > 1 || node > 3 {
+                return Err(out_of_range(model.actuators.len()));
+            }
+            Ok(Local::EndWeight(Box::new(end_weight::EndWeight::new(a, actuator, x, end, node)?)))
+        }
     }
 }
 
@@ -384,6 +405,7 @@ impl Local {
     fn form(&self, phi: &[f64], psi: &[f64]) -> f64 {
         match self {
             Local::Axial(ends, h) => relative(phi, ends).dot(&(h * relative(psi, ends))),
+            Local::EndWeight(w) => w.form(phi, psi),
             Local::Hinge(nodes, m) => {
                 let gather =
                     |u: &[f64]| SMatrix::<f64, 12, 1>::from_fn(|r, _| u[3 * nodes[r / 3] + r % 3]);
@@ -455,6 +477,7 @@ pub fn parameter_hessian(
     let mut t = Vec::new();
     match parameter_local(model, x, p)? {
         Local::Axial(ends, h) => push_axial(&mut t, dofs, &ends, &h),
+        Local::EndWeight(w) => w.push(&mut t, dofs),
         Local::Hinge(nodes, m) => push_local(&mut t, dofs, &nodes, |r, c| m[(r, c)]),
     }
     sparse(dofs, &t)

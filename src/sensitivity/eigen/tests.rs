@@ -52,6 +52,9 @@ fn apply(model: &mut Model, parameters: &[(Parameter, f64)], t: f64) {
             Parameter::ActuatorRestLength(i) => model.actuators[i].rest_length += t * c,
             Parameter::HingeStiffness(i) => model.hinges[i].stiffness += t * c,
             Parameter::HingeRestAngle(i) => model.hinges[i].rest_angle += t * c,
+            Parameter::ActuatorEndWeight { actuator, end, node } => {
+                model.actuators[actuator].ends[end].weights[node] += t * c
+            }
         }
     }
 }

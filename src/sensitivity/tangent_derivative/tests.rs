@@ -264,6 +264,7 @@ fn parameter_derivatives_match_central_differences() {
         Parameter::ActuatorRestLength(1),
         Parameter::HingeStiffness(2),
         Parameter::HingeRestAngle(4),
+        Parameter::ActuatorEndWeight { actuator: 1, end: 1, node: 0 },
     ];
     for p in params {
         let exact = parameter_hessian(&model, &x, p, &dofs).unwrap().to_dense();
@@ -279,6 +280,9 @@ fn parameter_derivatives_match_central_differences() {
             Parameter::ActuatorRestLength(i) => m.actuators[i].rest_length += t,
             Parameter::HingeStiffness(i) => m.hinges[i].stiffness += t,
             Parameter::HingeRestAngle(i) => m.hinges[i].rest_angle += t,
+            Parameter::ActuatorEndWeight { actuator, end, node } => {
+                m.actuators[actuator].ends[end].weights[node] += t
+            }
         };
         let fd = assembled_difference(
             |t| {
