@@ -126,7 +126,7 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
     assert_eq!(
         err.trim(),
         "error: unknown parameter 'stiffness' (parameters: free_length[0], installed_length[0], \
-         payload, load_centre[x], load_centre[y])"
+         from[0].u, from[0].v, to[0].u, to[0].v, payload, load_centre[x], load_centre[y])"
     );
 }
 
