@@ -21,6 +21,7 @@ pub mod io;
 pub mod modal;
 pub mod model;
 pub mod numeric;
+pub mod optimize;
 pub mod report;
 pub mod robot;
 pub mod scene;

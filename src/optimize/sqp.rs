@@ -1,0 +1,516 @@
+//! Trust-region SQP with an l1 exact-penalty merit function (Nocedal & Wright, *Numerical
+//! Optimization*, 2nd ed., §18.5 "Trust-region SQP methods", Sl1QP; merit §15.4).
+//!
+//! Internally the objective `f = -F` is minimized in scaled variables `x_k / w_k`
+//! ([`super::settings`]). Iteration `k`:
+//!
+//! 1. solve the elastic QP ([`super::qp`]) with the damped-BFGS matrix `B` and the box
+//!    `max(lower - x, -Delta w) <= d <= min(upper - x, Delta w)`;
+//! 2. steering (Byrd, Nocedal & Waltz 2008): if the step leaves the linearized constraints
+//!    violated, solve the feasibility LP for the least attainable linearized violation
+//!    `v_inf`; while the step achieves less than a tenth of the attainable reduction
+//!    `v(0) - v_inf`, multiply `rho` by `penalty_growth` and re-solve. This is the
+//!    feasibility restoration: far from feasibility a large `rho` makes the step the
+//!    restoration step. If even the LP cannot reduce the violation, the point is a
+//!    stationary point of the infeasibility and the run stops `Infeasible`;
+//! 3. stop on the KKT residual (QP multipliers) at a feasible point;
+//! 4. evaluate `x + d`; the ratio `(phi(x) - phi(x+d)) / (m(0) - m(d))` of the actual to the
+//!    predicted reduction of `phi = f + rho (sum max(0,-c_i) + sum max(0,-margin_j))` decides
+//!    acceptance and the radius (N&W Algorithm 4.1); a failed evaluation shrinks the radius;
+//! 5. update `B` by damped BFGS ([`super::bfgs`]) with the Lagrangian gradient change.
+
+use super::bfgs::DampedBfgs;
+use super::problem::{ClusterConstraint, EvalFailure, Evaluation, SmoothProblem, Sym2, Values};
+use super::qp::{solve_qp, Linearization, QpMode, QpStep};
+use super::report::{ConstraintReport, IterationRecord, SqpResult, Termination};
+use super::settings::{SettingsError, SqpSettings};
+
+/// A problem the SQP method cannot start on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SqpError {
+    /// The settings are out of range.
+    #[error("invalid SQP settings: {0}")]
+    Settings(#[from] SettingsError),
+    /// A vector of the problem or the start has the wrong length.
+    #[error("{what} has {got} entries, expected {expected}")]
+    Dimension {
+        /// Which vector.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The number of variables.
+        expected: usize,
+    },
+    /// A variable's bounds are NaN or crossed.
+    #[error("variable {name}: bounds [{lower}, {upper}] are not an interval")]
+    Bounds {
+        /// The variable.
+        name: String,
+        /// Its lower bound.
+        lower: f64,
+        /// Its upper bound.
+        upper: f64,
+    },
+    /// A start coordinate is not finite.
+    #[error("start value of {name} is not finite")]
+    Start {
+        /// The variable.
+        name: String,
+    },
+}
+
+/// The trust-region SQP method; `run` it on a [`SmoothProblem`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sqp {
+    settings: SqpSettings,
+}
+
+/// The current iterate with its evaluation.
+#[derive(Debug, Clone)]
+struct Point {
+    x: Vec<f64>,
+    lin: Linearization,
+    values: Values,
+}
+
+impl Point {
+    fn merit(&self, rho: f64) -> f64 {
+        self.lin.f + rho * self.values.violation()
+    }
+}
+
+/// State of one run.
+struct Run<'a, P: ?Sized> {
+    problem: &'a P,
+    settings: &'a SqpSettings,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    width: Vec<f64>,
+    names: Vec<String>,
+    evaluations: usize,
+    failed: usize,
+    solves: usize,
+    history: Vec<IterationRecord>,
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |a, b| a.max(b.abs()))
+}
+
+impl Sqp {
+    /// A method with validated settings.
+    pub fn new(settings: SqpSettings) -> Result<Self, SqpError> {
+        settings.validate()?;
+        Ok(Self { settings })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SqpSettings {
+        &self.settings
+    }
+
+    /// Runs from `x0` (clipped into the bounds).
+    pub fn run<P: SmoothProblem + ?Sized>(
+        &self,
+        problem: &P,
+        x0: &[f64],
+    ) -> Result<SqpResult, SqpError> {
+        self.run_with_observer(problem, x0, &mut |_| {})
+    }
+
+    /// Runs from `x0`, handing every iteration's record to `observer` as it happens.
+    pub fn run_with_observer<P: SmoothProblem + ?Sized>(
+        &self,
+        problem: &P,
+        x0: &[f64],
+        observer: &mut dyn FnMut(&IterationRecord),
+    ) -> Result<SqpResult, SqpError> {
+        let n = problem.num_variables();
+        let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
+        let variables = problem.variable_names();
+        for (what, got) in [
+            ("lower_bounds", lower.len()),
+            ("upper_bounds", upper.len()),
+            ("variable_names", variables.len()),
+            ("x0", x0.len()),
+        ] {
+            if got != n {
+                return Err(SqpError::Dimension { what, got, expected: n });
+            }
+        }
+        for k in 0..n {
+            if !(lower[k] <= upper[k]) || lower[k] == f64::INFINITY || upper[k] == f64::NEG_INFINITY
+            {
+                let name = variables[k].clone();
+                return Err(SqpError::Bounds { name, lower: lower[k], upper: upper[k] });
+            }
+            if !x0[k].is_finite() {
+                return Err(SqpError::Start { name: variables[k].clone() });
+            }
+        }
+        let width = lower
+            .iter()
+            .zip(&upper)
+            .map(|(l, u)| if (u - l).is_finite() && u > l { u - l } else { 1.0 })
+            .collect();
+        let mut names = problem.constraint_names();
+        names.extend(problem.cluster_names());
+        let mut run = Run {
+            problem,
+            settings: &self.settings,
+            lower,
+            upper,
+            width,
+            names,
+            evaluations: 0,
+            failed: 0,
+            solves: 0,
+            history: Vec::new(),
+        };
+        let x0: Vec<f64> = (0..n).map(|k| x0[k].clamp(run.lower[k], run.upper[k])).collect();
+        Ok(run.iterate(x0, observer))
+    }
+}
+
+impl<P: SmoothProblem + ?Sized> Run<'_, P> {
+    /// Evaluates at `x` and scales the derivatives.
+    fn evaluate(&mut self, x: Vec<f64>) -> Result<Point, EvalFailure> {
+        self.evaluations += 1;
+        let m = self.problem.constraint_names().len();
+        let p = self.names.len() - m;
+        let result = self.problem.evaluate(&x).and_then(|e| e.check(x.len(), m, p).map(|_| e));
+        match result {
+            Ok(e) => {
+                self.solves += e.solves;
+                Ok(self.point(x, e))
+            }
+            Err(fail) => {
+                self.solves += fail.solves;
+                self.failed += 1;
+                Err(fail)
+            }
+        }
+    }
+
+    fn point(&self, x: Vec<f64>, e: Evaluation) -> Point {
+        let w = &self.width;
+        let scale = |v: &[f64]| -> Vec<f64> { v.iter().zip(w).map(|(a, b)| a * b).collect() };
+        let clusters = e
+            .clusters
+            .iter()
+            .map(|cl| ClusterConstraint {
+                shift: cl.shift,
+                shift_gradient: scale(&cl.shift_gradient),
+                matrix: cl.matrix,
+                matrix_derivatives: cl
+                    .matrix_derivatives
+                    .iter()
+                    .zip(w)
+                    .map(|(m, wk)| Sym2::new(m.a * wk, m.b * wk, m.c * wk))
+                    .collect(),
+            })
+            .collect();
+        let lin = Linearization {
+            f: -e.objective,
+            g: e.gradient.iter().zip(w).map(|(g, wk)| -g * wk).collect(),
+            c: e.constraints.clone(),
+            jac: e.jacobian.iter().map(|row| scale(row)).collect(),
+            clusters,
+        };
+        Point { x, lin, values: e.values() }
+    }
+
+    /// The QP box: variable bounds intersected with the trust region, in scaled units.
+    fn step_box(&self, x: &[f64], radius: f64) -> (Vec<f64>, Vec<f64>) {
+        let lo =
+            (0..x.len()).map(|k| ((self.lower[k] - x[k]) / self.width[k]).max(-radius).min(0.0));
+        let hi =
+            (0..x.len()).map(|k| ((self.upper[k] - x[k]) / self.width[k]).min(radius).max(0.0));
+        (lo.collect(), hi.collect())
+    }
+
+    /// Relative KKT residual: projected Lagrangian gradient and complementarity.
+    fn kkt_residual(&self, cur: &Point, qp: &QpStep) -> f64 {
+        let cg = qp.constraint_gradient(&cur.lin);
+        let tiny = 1e-10;
+        let stat = (0..cur.x.len()).fold(0.0_f64, |acc, k| {
+            let r = cur.lin.g[k] - cg[k];
+            let at_lower = (cur.x[k] - self.lower[k]) / self.width[k] <= tiny;
+            let at_upper = (self.upper[k] - cur.x[k]) / self.width[k] <= tiny;
+            let r = match (at_lower, at_upper) {
+                (true, true) => 0.0,
+                (true, false) => (-r).max(0.0),
+                (false, true) => r.max(0.0),
+                (false, false) => r.abs(),
+            };
+            acc.max(r)
+        });
+        stat.max(qp.complementarity(&cur.lin)) / inf_norm(&cur.lin.g).max(1.0)
+    }
+
+    fn constraint_values(values: &Values) -> Vec<f64> {
+        values.constraints.iter().chain(&values.cluster_margins).copied().collect()
+    }
+
+    fn infeasible(&self, cur: &Point) -> Termination {
+        let all = Self::constraint_values(&cur.values);
+        let tol = self.settings.feasibility_tolerance;
+        let worst = (0..all.len()).fold(0, |w, i| if all[i] < all[w] { i } else { w });
+        Termination::Infeasible {
+            worst: self.names.get(worst).cloned().unwrap_or_default(),
+            violation: cur.values.worst_violation(),
+            violated: (0..all.len())
+                .filter(|&i| all[i] < -tol)
+                .map(|i| self.names[i].clone())
+                .collect(),
+        }
+    }
+
+    fn feasible(&self, cur: &Point) -> bool {
+        cur.values.worst_violation() <= self.settings.feasibility_tolerance
+    }
+
+    /// Terminates after a vanishing step or radius: converged if feasible, else infeasible.
+    fn small_step_end(&self, cur: &Point) -> Termination {
+        if self.feasible(cur) {
+            Termination::StepConverged
+        } else {
+            self.infeasible(cur)
+        }
+    }
+
+    /// Solves the elastic QP and applies the steering rule; `Ok(None)` when the point is a
+    /// stationary point of the linearized infeasibility.
+    fn steered_step(
+        &self,
+        cur: &Point,
+        b: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+        rho: &mut f64,
+    ) -> Result<Option<QpStep>, super::qp::QpError> {
+        let s = self.settings;
+        let mut qp = solve_qp(&cur.lin, b, lo, hi, QpMode::Elastic { penalty: *rho })?;
+        let v0 = cur.lin.violation_at(&vec![0.0; lo.len()]);
+        let mut vd = cur.lin.violation_at(&qp.d);
+        if vd <= s.feasibility_tolerance {
+            return Ok(Some(qp));
+        }
+        let feas = solve_qp(&cur.lin, b, lo, hi, QpMode::Feasibility)?;
+        let v_inf = cur.lin.violation_at(&feas.d).min(vd);
+        if v0 > s.feasibility_tolerance && v0 - v_inf <= 1e-12 * v0.max(1.0) {
+            return Ok(None);
+        }
+        while v0 - vd < 0.1 * (v0 - v_inf) && *rho < s.max_penalty {
+            *rho = (*rho * s.penalty_growth).min(s.max_penalty);
+            qp = solve_qp(&cur.lin, b, lo, hi, QpMode::Elastic { penalty: *rho })?;
+            vd = cur.lin.violation_at(&qp.d);
+        }
+        Ok(Some(qp))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        iteration: usize,
+        cur: &Point,
+        multipliers: &[f64],
+        kkt: f64,
+        step: (f64, f64, Option<f64>, bool),
+        penalty: f64,
+        message: String,
+        observer: &mut dyn FnMut(&IterationRecord),
+    ) {
+        let (step_norm, radius, ratio, accepted) = step;
+        let rec = IterationRecord {
+            iteration,
+            objective: -cur.lin.f,
+            constraints: Self::constraint_values(&cur.values),
+            worst_violation: cur.values.worst_violation(),
+            multipliers: multipliers.to_vec(),
+            kkt_residual: kkt,
+            step_norm,
+            radius,
+            ratio,
+            accepted,
+            penalty,
+            evaluations: self.evaluations,
+            solves: self.solves,
+            message,
+            x: cur.x.clone(),
+        };
+        observer(&rec);
+        self.history.push(rec);
+    }
+
+    fn iterate(&mut self, x0: Vec<f64>, observer: &mut dyn FnMut(&IterationRecord)) -> SqpResult {
+        let s = self.settings;
+        let n = x0.len();
+        let mut cur = match self.evaluate(x0.clone()) {
+            Ok(p) => p,
+            Err(fail) => {
+                let end = Termination::StartFailed { reason: fail.reason };
+                return self.finish(None, x0, &[], f64::NAN, end, 0);
+            }
+        };
+        let mut radius = s.initial_radius;
+        let mut rho = s.initial_penalty;
+        let mut bfgs = DampedBfgs::new(n, s.initial_hessian);
+        let mut multipliers = vec![0.0; self.names.len()];
+        let mut kkt = f64::NAN;
+        let mut qp_failures = 0;
+        for it in 1..=s.max_iterations {
+            let (lo, hi) = self.step_box(&cur.x, radius);
+            let qp = match self.steered_step(&cur, bfgs.matrix(), &lo, &hi, &mut rho) {
+                Ok(Some(qp)) => qp,
+                Ok(None) => {
+                    let msg = "no step reduces the linearized violation".to_string();
+                    self.record(
+                        it,
+                        &cur,
+                        &multipliers,
+                        kkt,
+                        (0.0, radius, None, false),
+                        rho,
+                        msg,
+                        observer,
+                    );
+                    let end = self.infeasible(&cur);
+                    return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+                }
+                Err(e) => {
+                    qp_failures += 1;
+                    radius *= s.shrink_factor;
+                    let msg = format!("{e}; radius shrunk");
+                    self.record(
+                        it,
+                        &cur,
+                        &multipliers,
+                        kkt,
+                        (0.0, radius, None, false),
+                        rho,
+                        msg,
+                        observer,
+                    );
+                    if qp_failures > s.max_qp_failures || radius < s.min_radius {
+                        let end = Termination::QpFailed { reason: e.to_string() };
+                        return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+                    }
+                    continue;
+                }
+            };
+            qp_failures = 0;
+            multipliers = qp.lambda.iter().copied().chain(qp.cluster_multipliers()).collect();
+            kkt = self.kkt_residual(&cur, &qp);
+            let step_norm = inf_norm(&qp.d);
+            let v0 = cur.lin.violation_at(&vec![0.0; n]);
+            let pred = -cur.lin.model_objective(bfgs.matrix(), &qp.d)
+                - rho * (cur.lin.violation_at(&qp.d) - v0);
+            let phi = cur.merit(rho);
+            let converged = kkt <= s.kkt_tolerance && self.feasible(&cur);
+            let vanished = step_norm <= s.step_tolerance || pred <= 1e-15 * phi.abs().max(1.0);
+            if converged || vanished {
+                let msg = if converged { "KKT converged" } else { "step vanished" };
+                self.record(
+                    it,
+                    &cur,
+                    &multipliers,
+                    kkt,
+                    (step_norm, radius, None, false),
+                    rho,
+                    msg.to_string(),
+                    observer,
+                );
+                let end =
+                    if converged { Termination::KktConverged } else { self.small_step_end(&cur) };
+                return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+            }
+            let trial_x: Vec<f64> = (0..n)
+                .map(|k| (cur.x[k] + qp.d[k] * self.width[k]).clamp(self.lower[k], self.upper[k]))
+                .collect();
+            let step_radius = radius;
+            let (ratio, accepted, message) = match self.evaluate(trial_x) {
+                Err(fail) => {
+                    radius = s.shrink_factor * radius.min(step_norm);
+                    (None, false, format!("{fail}; radius shrunk"))
+                }
+                Ok(trial) => {
+                    let ratio = (phi - trial.merit(rho)) / pred;
+                    let grad_l = |p: &Point| -> Vec<f64> {
+                        let cg = qp.constraint_gradient(&p.lin);
+                        p.lin.g.iter().zip(&cg).map(|(g, c)| g - c).collect()
+                    };
+                    let y: Vec<f64> =
+                        grad_l(&trial).iter().zip(grad_l(&cur)).map(|(a, b)| a - b).collect();
+                    bfgs.update(&qp.d, &y);
+                    let accepted = ratio >= s.accept_ratio;
+                    if ratio < s.shrink_ratio {
+                        radius = s.shrink_factor * radius.min(step_norm);
+                    } else if ratio > s.expand_ratio && step_norm >= 0.99 * radius {
+                        radius = (s.expand_factor * radius).min(s.max_radius);
+                    }
+                    if accepted {
+                        cur = trial;
+                    }
+                    let msg = if accepted { "accepted" } else { "rejected: ratio below threshold" };
+                    (Some(ratio), accepted, msg.to_string())
+                }
+            };
+            self.record(
+                it,
+                &cur,
+                &multipliers,
+                kkt,
+                (step_norm, step_radius, ratio, accepted),
+                rho,
+                message,
+                observer,
+            );
+            if radius < s.min_radius {
+                let end = self.small_step_end(&cur);
+                return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+            }
+        }
+        let end = Termination::MaxIterations;
+        self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, s.max_iterations)
+    }
+
+    fn finish(
+        &mut self,
+        cur: Option<&Point>,
+        x: Vec<f64>,
+        multipliers: &[f64],
+        kkt: f64,
+        termination: Termination,
+        iterations: usize,
+    ) -> SqpResult {
+        let m = self.problem.constraint_names().len();
+        let values = cur.map(|c| Self::constraint_values(&c.values)).unwrap_or_default();
+        let constraints = values
+            .iter()
+            .enumerate()
+            .map(|(i, &value)| ConstraintReport {
+                name: self.names[i].clone(),
+                value,
+                active: value <= self.settings.active_tolerance,
+                multiplier: multipliers.get(i).copied().unwrap_or(0.0),
+                cluster: i >= m,
+            })
+            .collect();
+        let worst = cur.map_or(f64::NAN, |c| c.values.worst_violation());
+        SqpResult {
+            x,
+            objective: cur.map_or(f64::NAN, |c| -c.lin.f),
+            constraints,
+            worst_violation: worst,
+            feasible: worst <= self.settings.feasibility_tolerance,
+            kkt_residual: kkt,
+            termination,
+            iterations,
+            evaluations: self.evaluations,
+            failed_evaluations: self.failed,
+            solves: self.solves,
+            history: std::mem::take(&mut self.history),
+        }
+    }
+}
