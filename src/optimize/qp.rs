@@ -123,6 +123,8 @@ pub(crate) struct QpStep {
     pub lambda: Vec<f64>,
     /// Dual cone vectors of the clusters (`z_j` in the second-order cone).
     pub cluster_duals: Vec<[f64; 3]>,
+    /// The elastic slacks `t` (one per inequality) then `u` (one per cluster).
+    pub elastic: Vec<f64>,
 }
 
 /// The QP solver did not return a solution.
@@ -238,6 +240,7 @@ pub(crate) fn solve_qp(
                 [sol.z[soc_row + 3 * j], sol.z[soc_row + 3 * j + 1], sol.z[soc_row + 3 * j + 2]]
             })
             .collect(),
+        elastic: sol.x[n..].to_vec(),
     })
 }
 
