@@ -203,8 +203,8 @@ pub(crate) fn solve_qp(
     let soc_row = box_row + 2 * n;
     for (j, cl) in lin.clusters.iter().enumerate() {
         let (h, g) = cluster_affine(cl);
-        for r in 0..3 {
-            g[r].iter().enumerate().for_each(|(k, v)| push(soc_row + 3 * j + r, k, -v));
+        for (r, row) in g.iter().enumerate() {
+            row.iter().enumerate().for_each(|(k, v)| push(soc_row + 3 * j + r, k, -v));
         }
         push(soc_row + 3 * j, n + m + j, -2.0);
         rhs.extend(h);

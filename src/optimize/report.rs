@@ -20,8 +20,9 @@ pub struct IterationRecord {
     /// QP multipliers of the constraints, same order as `constraints` (cluster entries are
     /// with respect to the shift `s_j`).
     pub multipliers: Vec<f64>,
-    /// KKT residual (relative) at the iterate the QP was built at.
-    pub kkt_residual: f64,
+    /// KKT residual (relative) at the iterate the last QP was built at (none before the
+    /// first QP solved).
+    pub kkt_residual: Option<f64>,
     /// Scaled infinity norm of the trial step (0 when no QP was solved).
     pub step_norm: f64,
     /// Trust radius the step was computed with (scaled).
@@ -95,7 +96,7 @@ pub struct ConstraintReport {
 pub struct SqpResult {
     /// The final iterate.
     pub x: Vec<f64>,
-    /// The objective `F(x)` (maximized).
+    /// The objective `F(x)` (maximized); NaN (`null` in JSON) when the start failed.
     pub objective: f64,
     /// Every constraint (inequalities, then clusters) with value, activity and multiplier.
     pub constraints: Vec<ConstraintReport>,
@@ -103,8 +104,8 @@ pub struct SqpResult {
     pub worst_violation: f64,
     /// Whether `worst_violation <= feasibility_tolerance`.
     pub feasible: bool,
-    /// Last KKT residual (relative).
-    pub kkt_residual: f64,
+    /// Last KKT residual (relative); none if no QP was solved.
+    pub kkt_residual: Option<f64>,
     /// Why it stopped.
     pub termination: Termination,
     /// Iterations done.

@@ -315,7 +315,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
         iteration: usize,
         cur: &Point,
         multipliers: &[f64],
-        kkt: f64,
+        kkt: Option<f64>,
         step: (f64, f64, Option<f64>, bool),
         penalty: f64,
         message: String,
@@ -350,14 +350,14 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
             Ok(p) => p,
             Err(fail) => {
                 let end = Termination::StartFailed { reason: fail.reason };
-                return self.finish(None, x0, &[], f64::NAN, end, 0);
+                return self.finish(None, x0, &[], None, end, 0);
             }
         };
         let mut radius = s.initial_radius;
         let mut rho = s.initial_penalty;
         let mut bfgs = DampedBfgs::new(n, s.initial_hessian);
         let mut multipliers = vec![0.0; self.names.len()];
-        let mut kkt = f64::NAN;
+        let mut kkt = None;
         let mut qp_failures = 0;
         for it in 1..=s.max_iterations {
             let (lo, hi) = self.step_box(&cur.x, radius);
@@ -401,13 +401,14 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
             };
             qp_failures = 0;
             multipliers = qp.lambda.iter().copied().chain(qp.cluster_multipliers()).collect();
-            kkt = self.kkt_residual(&cur, &qp);
+            let residual = self.kkt_residual(&cur, &qp);
+            kkt = Some(residual);
             let step_norm = inf_norm(&qp.d);
             let v0 = cur.lin.violation_at(&vec![0.0; n]);
             let pred = -cur.lin.model_objective(bfgs.matrix(), &qp.d)
                 - rho * (cur.lin.violation_at(&qp.d) - v0);
             let phi = cur.merit(rho);
-            let converged = kkt <= s.kkt_tolerance && self.feasible(&cur);
+            let converged = residual <= s.kkt_tolerance && self.feasible(&cur);
             let vanished = step_norm <= s.step_tolerance || pred <= 1e-15 * phi.abs().max(1.0);
             if converged || vanished {
                 let msg = if converged { "KKT converged" } else { "step vanished" };
@@ -480,7 +481,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
         cur: Option<&Point>,
         x: Vec<f64>,
         multipliers: &[f64],
-        kkt: f64,
+        kkt: Option<f64>,
         termination: Termination,
         iterations: usize,
     ) -> SqpResult {

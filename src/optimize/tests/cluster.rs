@@ -6,9 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::fixtures::trace_under_eigenvalue_bound;
-use crate::optimize::qp::{
-    in_second_order_cone, soc_form, solve_qp, Linearization, QpMode,
-};
+use crate::optimize::qp::{in_second_order_cone, soc_form, solve_qp, Linearization, QpMode};
 use crate::optimize::{ClusterConstraint, Sqp, SqpSettings, Sym2, Termination};
 
 /// `(s, M)` with entries uniform in [-2, 2].

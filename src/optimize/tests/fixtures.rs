@@ -45,7 +45,7 @@ pub fn eval(objective: f64, gradient: Vec<f64>, constraints: Vec<(f64, Vec<f64>)
 pub fn rosenbrock_eval(x: &[f64]) -> Evaluation {
     let (a, b) = (x[0], x[1]);
     let f = (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2);
-    let g = vec![-2.0 * (1.0 - a) - 400.0 * a * (b - a * a), 200.0 * (b - a * a)];
+    let g = [-2.0 * (1.0 - a) - 400.0 * a * (b - a * a), 200.0 * (b - a * a)];
     eval(-f, g.iter().map(|v| -v).collect(), vec![])
 }
 
@@ -93,8 +93,8 @@ pub fn hs43() -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync> 
 /// on the feasible set (both eigenvalues at most 1), the optimum is `a = c = 1, t = 0`,
 /// `F* = 2`, where the cluster matrix is `I`: a double eigenvalue exactly at the bound.
 /// Raising the shift 1 to `1 + delta` raises `F*` by `2 delta`: multiplier 2.
-pub fn trace_under_eigenvalue_bound() -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync>
-{
+pub fn trace_under_eigenvalue_bound(
+) -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync> {
     Fun {
         lower: vec![-3.0; 3],
         upper: vec![3.0; 3],
@@ -135,9 +135,9 @@ pub fn hs21() -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync> 
     }
 }
 
-/// Hock & Schittkowski (1981) problem 35: min 9 - 8 x1 - 6 x2 - 4 x3 + 2 x1^2 + 2 x2^2 + x3^2
-/// + 2 x1 x2 + 2 x1 x3 s.t. 3 - x1 - x2 - 2 x3 >= 0, x >= 0; x* = (4/3, 7/9, 4/9),
-/// f* = 1/9, the inequality active.
+/// Hock & Schittkowski (1981) problem 35: min `9 - 8 x1 - 6 x2 - 4 x3 + 2 x1^2 + 2 x2^2 +
+/// x3^2 + 2 x1 x2 + 2 x1 x3` s.t. `3 - x1 - x2 - 2 x3 >= 0`, `x >= 0`;
+/// x* = (4/3, 7/9, 4/9), f* = 1/9, the inequality active.
 pub fn hs35() -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync> {
     Fun {
         lower: vec![0.0; 3],
@@ -146,10 +146,17 @@ pub fn hs35() -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync> 
         clusters: vec![],
         f: |x: &[f64]| {
             let (a, b, c) = (x[0], x[1], x[2]);
-            let f = 9.0 - 8.0 * a - 6.0 * b - 4.0 * c + 2.0 * a * a + 2.0 * b * b + c * c
+            let f = 9.0 - 8.0 * a - 6.0 * b - 4.0 * c
+                + 2.0 * a * a
+                + 2.0 * b * b
+                + c * c
                 + 2.0 * a * b
                 + 2.0 * a * c;
-            let g = [-8.0 + 4.0 * a + 2.0 * b + 2.0 * c, -6.0 + 4.0 * b + 2.0 * a, -4.0 + 2.0 * c + 2.0 * a];
+            let g = [
+                -8.0 + 4.0 * a + 2.0 * b + 2.0 * c,
+                -6.0 + 4.0 * b + 2.0 * a,
+                -4.0 + 2.0 * c + 2.0 * a,
+            ];
             let con = 3.0 - a - b - 2.0 * c;
             Ok(eval(-f, g.iter().map(|v| -v).collect(), vec![(con, vec![-1.0, -1.0, -2.0])]))
         },

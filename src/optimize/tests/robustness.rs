@@ -84,7 +84,10 @@ fn malformed_evaluation_is_a_failed_start_not_a_panic() {
 #[test]
 fn bad_input_gives_typed_errors_with_exact_messages() {
     let bad = SqpSettings { initial_radius: -1.0, ..SqpSettings::default() };
-    assert_eq!(bad.validate().unwrap_err().to_string(), "initial_radius must be positive and finite, got -1");
+    assert_eq!(
+        bad.validate().unwrap_err().to_string(),
+        "initial_radius must be positive and finite, got -1"
+    );
     let bad = SqpSettings { max_radius: 0.01, ..SqpSettings::default() };
     let err = Sqp::new(bad).unwrap_err();
     assert_eq!(

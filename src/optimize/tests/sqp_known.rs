@@ -8,7 +8,10 @@ fn solve<P: SmoothProblem>(problem: &P, x0: &[f64]) -> SqpResult {
 }
 
 fn assert_converged(r: &SqpResult, x_star: &[f64], objective: f64, tol: f64) {
-    eprintln!("{:?} iterations {} evaluations {} kkt {:e} x {:?}", r.termination, r.iterations, r.evaluations, r.kkt_residual, r.x);
+    eprintln!(
+        "{:?} iterations {} evaluations {} kkt {:?} x {:?}",
+        r.termination, r.iterations, r.evaluations, r.kkt_residual, r.x
+    );
     assert!(
         matches!(r.termination, Termination::KktConverged | Termination::StepConverged),
         "termination {:?} after {} iterations",
