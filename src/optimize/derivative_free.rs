@@ -18,6 +18,7 @@ use argmin::solver::neldermead::NelderMead;
 use serde::{Deserialize, Serialize};
 
 use super::problem::{SmoothProblem, Values};
+use super::scaling::Scaling;
 
 /// Settings of the Nelder-Mead baseline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -119,19 +120,13 @@ pub struct NelderMeadResult {
 
 struct Penalized<'a, P: ?Sized> {
     problem: &'a P,
-    lower: &'a [f64],
-    upper: &'a [f64],
-    width: &'a [f64],
+    scaling: &'a Scaling,
     settings: &'a NelderMeadSettings,
     evaluations: &'a Cell<usize>,
     solves: &'a Cell<usize>,
 }
 
 impl<P: SmoothProblem + ?Sized> Penalized<'_, P> {
-    fn clamp(&self, x: &[f64]) -> Vec<f64> {
-        (0..x.len()).map(|k| x[k].clamp(self.lower[k], self.upper[k])).collect()
-    }
-
     fn values(&self, x: &[f64]) -> Option<Values> {
         self.evaluations.set(self.evaluations.get() + 1);
         match self.problem.evaluate_values(x) {
@@ -152,8 +147,9 @@ impl<P: SmoothProblem + ?Sized> CostFunction for Penalized<'_, P> {
     type Output = f64;
 
     fn cost(&self, x: &Vec<f64>) -> Result<f64, ArgminError> {
-        let inside = self.clamp(x);
-        let outside: f64 = (0..x.len()).map(|k| (x[k] - inside[k]).abs() / self.width[k]).sum();
+        let inside = self.scaling.clamp(x);
+        let outside: f64 =
+            (0..x.len()).map(|k| (x[k] - inside[k]).abs() / self.scaling.width[k]).sum();
         let cost = match self.values(&inside) {
             Some(v) => -v.objective + self.settings.penalty * (v.violation() + outside),
             None => self.settings.failure_cost,
@@ -178,32 +174,22 @@ pub fn nelder_mead<P: SmoothProblem + ?Sized>(
             return Err(NelderMeadError::Dimension { what, got, expected: n });
         }
     }
-    let width: Vec<f64> = (0..n)
-        .map(|k| {
-            if (upper[k] - lower[k]).is_finite() && upper[k] > lower[k] {
-                upper[k] - lower[k]
-            } else {
-                1.0
-            }
-        })
-        .collect();
+    let scaling = Scaling::new(lower, upper);
     let (evaluations, solves) = (Cell::new(0), Cell::new(0));
     let make = || Penalized {
         problem,
-        lower: &lower,
-        upper: &upper,
-        width: &width,
+        scaling: &scaling,
         settings,
         evaluations: &evaluations,
         solves: &solves,
     };
     let cost = make();
-    let start = cost.clamp(x0);
+    let start = scaling.clamp(x0);
     let mut simplex = vec![start.clone()];
     for k in 0..n {
         let mut vertex = start.clone();
-        let h = settings.initial_step * width[k];
-        vertex[k] += if vertex[k] + h <= upper[k] { h } else { -h };
+        let h = settings.initial_step * scaling.width[k];
+        vertex[k] += if vertex[k] + h <= scaling.upper[k] { h } else { -h };
         simplex.push(vertex);
     }
     let solver = NelderMead::new(simplex)
@@ -218,7 +204,7 @@ pub fn nelder_mead<P: SmoothProblem + ?Sized>(
     let termination =
         state.get_termination_reason().map_or("unknown".to_string(), |r| r.text().to_string());
     let iterations = state.get_iter();
-    let x: Vec<f64> = (0..n).map(|k| best[k].clamp(lower[k], upper[k])).collect();
+    let x = scaling.clamp(&best);
     let values = make().values(&x);
     let (objective, worst) =
         values.map_or((f64::NAN, f64::NAN), |v| (v.objective, v.worst_violation()));

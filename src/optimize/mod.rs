@@ -24,6 +24,7 @@ pub mod multistart;
 pub mod problem;
 pub mod qp;
 pub mod report;
+mod scaling;
 pub mod settings;
 pub mod sqp;
 #[cfg(test)]

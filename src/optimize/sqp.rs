@@ -20,9 +20,10 @@
 //! 5. update `B` by damped BFGS ([`super::bfgs`]) with the Lagrangian gradient change.
 
 use super::bfgs::DampedBfgs;
-use super::problem::{ClusterConstraint, EvalFailure, Evaluation, SmoothProblem, Sym2, Values};
+use super::problem::{EvalFailure, SmoothProblem, Values};
 use super::qp::{solve_qp, Linearization, QpMode, QpStep};
 use super::report::{ConstraintReport, IterationRecord, SqpResult, Termination};
+use super::scaling::Scaling;
 use super::settings::{SettingsError, SqpSettings};
 
 /// A problem the SQP method cannot start on.
@@ -83,9 +84,7 @@ impl Point {
 struct Run<'a, P: ?Sized> {
     problem: &'a P,
     settings: &'a SqpSettings,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
-    width: Vec<f64>,
+    scaling: Scaling,
     names: Vec<String>,
     evaluations: usize,
     failed: usize,
@@ -148,26 +147,19 @@ impl Sqp {
                 return Err(SqpError::Start { name: variables[k].clone() });
             }
         }
-        let width = lower
-            .iter()
-            .zip(&upper)
-            .map(|(l, u)| if (u - l).is_finite() && u > l { u - l } else { 1.0 })
-            .collect();
         let mut names = problem.constraint_names();
         names.extend(problem.cluster_names());
         let mut run = Run {
             problem,
             settings: &self.settings,
-            lower,
-            upper,
-            width,
+            scaling: Scaling::new(lower, upper),
             names,
             evaluations: 0,
             failed: 0,
             solves: 0,
             history: Vec::new(),
         };
-        let x0: Vec<f64> = (0..n).map(|k| x0[k].clamp(run.lower[k], run.upper[k])).collect();
+        let x0 = run.scaling.clamp(x0);
         Ok(run.iterate(x0, observer))
     }
 }
@@ -182,7 +174,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
         match result {
             Ok(e) => {
                 self.solves += e.solves;
-                Ok(self.point(x, e))
+                Ok(Point { lin: self.scaling.linearize(&e), values: e.values(), x })
             }
             Err(fail) => {
                 self.solves += fail.solves;
@@ -190,62 +182,6 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
                 Err(fail)
             }
         }
-    }
-
-    fn point(&self, x: Vec<f64>, e: Evaluation) -> Point {
-        let w = &self.width;
-        let scale = |v: &[f64]| -> Vec<f64> { v.iter().zip(w).map(|(a, b)| a * b).collect() };
-        let clusters = e
-            .clusters
-            .iter()
-            .map(|cl| ClusterConstraint {
-                shift: cl.shift,
-                shift_gradient: scale(&cl.shift_gradient),
-                matrix: cl.matrix,
-                matrix_derivatives: cl
-                    .matrix_derivatives
-                    .iter()
-                    .zip(w)
-                    .map(|(m, wk)| Sym2::new(m.a * wk, m.b * wk, m.c * wk))
-                    .collect(),
-            })
-            .collect();
-        let lin = Linearization {
-            f: -e.objective,
-            g: e.gradient.iter().zip(w).map(|(g, wk)| -g * wk).collect(),
-            c: e.constraints.clone(),
-            jac: e.jacobian.iter().map(|row| scale(row)).collect(),
-            clusters,
-        };
-        Point { x, lin, values: e.values() }
-    }
-
-    /// The QP box: variable bounds intersected with the trust region, in scaled units.
-    fn step_box(&self, x: &[f64], radius: f64) -> (Vec<f64>, Vec<f64>) {
-        let lo =
-            (0..x.len()).map(|k| ((self.lower[k] - x[k]) / self.width[k]).max(-radius).min(0.0));
-        let hi =
-            (0..x.len()).map(|k| ((self.upper[k] - x[k]) / self.width[k]).min(radius).max(0.0));
-        (lo.collect(), hi.collect())
-    }
-
-    /// Relative KKT residual: projected Lagrangian gradient and complementarity.
-    fn kkt_residual(&self, cur: &Point, qp: &QpStep) -> f64 {
-        let cg = qp.constraint_gradient(&cur.lin);
-        let tiny = 1e-10;
-        let stat = (0..cur.x.len()).fold(0.0_f64, |acc, k| {
-            let r = cur.lin.g[k] - cg[k];
-            let at_lower = (cur.x[k] - self.lower[k]) / self.width[k] <= tiny;
-            let at_upper = (self.upper[k] - cur.x[k]) / self.width[k] <= tiny;
-            let r = match (at_lower, at_upper) {
-                (true, true) => 0.0,
-                (true, false) => (-r).max(0.0),
-                (false, true) => r.max(0.0),
-                (false, false) => r.abs(),
-            };
-            acc.max(r)
-        });
-        stat.max(qp.complementarity(&cur.lin)) / inf_norm(&cur.lin.g).max(1.0)
     }
 
     fn constraint_values(values: &Values) -> Vec<f64> {
@@ -360,7 +296,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
         let mut kkt = None;
         let mut qp_failures = 0;
         for it in 1..=s.max_iterations {
-            let (lo, hi) = self.step_box(&cur.x, radius);
+            let (lo, hi) = self.scaling.step_box(&cur.x, radius);
             let qp = match self.steered_step(&cur, bfgs.matrix(), &lo, &hi, &mut rho) {
                 Ok(Some(qp)) => qp,
                 Ok(None) => {
@@ -401,7 +337,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
             };
             qp_failures = 0;
             multipliers = qp.lambda.iter().copied().chain(qp.cluster_multipliers()).collect();
-            let residual = self.kkt_residual(&cur, &qp);
+            let residual = self.scaling.kkt_residual(&cur.x, &cur.lin, &qp);
             kkt = Some(residual);
             let step_norm = inf_norm(&qp.d);
             let v0 = cur.lin.violation_at(&vec![0.0; n]);
@@ -426,9 +362,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
                     if converged { Termination::KktConverged } else { self.small_step_end(&cur) };
                 return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
             }
-            let trial_x: Vec<f64> = (0..n)
-                .map(|k| (cur.x[k] + qp.d[k] * self.width[k]).clamp(self.lower[k], self.upper[k]))
-                .collect();
+            let trial_x = self.scaling.trial(&cur.x, &qp.d);
             let step_radius = radius;
             let (ratio, accepted, message) = match self.evaluate(trial_x) {
                 Err(fail) => {
