@@ -232,7 +232,10 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
         if vd <= s.feasibility_tolerance {
             return Ok(Some(qp));
         }
-        let feas = solve_qp(&cur.lin, b, lo, hi, QpMode::Feasibility)?;
+        // without the feasibility LP there is no steering target: keep the step
+        let Ok(feas) = solve_qp(&cur.lin, b, lo, hi, QpMode::Feasibility) else {
+            return Ok(Some(qp));
+        };
         let v_inf = cur.lin.violation_at(&feas.d).min(vd);
         if v0 > s.feasibility_tolerance && v0 - v_inf <= 1e-12 * v0.max(1.0) {
             return Ok(None);

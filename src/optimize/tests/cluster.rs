@@ -5,7 +5,7 @@ use nalgebra::Matrix2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::fixtures::trace_under_eigenvalue_bound;
+use super::fixtures::{trace_under_eigenvalue_bound, variable_shift_cluster};
 use crate::optimize::qp::{in_second_order_cone, soc_form, solve_qp, Linearization, QpMode};
 use crate::optimize::{ClusterConstraint, Sqp, SqpSettings, Sym2, Termination};
 
@@ -100,4 +100,15 @@ fn trace_under_an_eigenvalue_bound_reaches_the_double_eigenvalue() {
         assert!(gap.cluster && gap.active && gap.name == "eigen_gap", "{gap:?}");
         assert!((gap.multiplier - 2.0).abs() < 1e-4, "{gap:?}");
     }
+}
+
+#[test]
+fn variable_shift_and_matrix_reach_the_closed_form_optimum() {
+    let sqp = Sqp::new(SqpSettings::default()).unwrap();
+    let r = sqp.run(&variable_shift_cluster(), &[0.0, -1.0]).unwrap();
+    let t = (11.8f64.sqrt() - 1.0) / 2.0;
+    assert!(matches!(r.termination, Termination::KktConverged), "{:?}", r.termination);
+    assert!((r.x[0] - t).abs() < 1e-6 && (r.x[1] - t).abs() < 1e-6, "{:?} vs {t}", r.x);
+    assert!((r.objective - 2.0 * t).abs() < 1e-6 * 2.0 * t);
+    assert!(r.constraints[0].active && r.constraints[0].value.abs() < 1e-8);
 }

@@ -128,6 +128,7 @@ fn nelder_mead_reaches_rosenbrock_roughly_and_counts_evaluations() {
     assert!(r.evaluations > 50);
     // the SQP core needs far fewer evaluations on the same problem
     let sqp = Sqp::new(SqpSettings::default()).unwrap().run(&p, &[-1.2, 1.0]).unwrap();
+    eprintln!("evaluations: SQP {}, Nelder-Mead {}", sqp.evaluations, r.evaluations);
     assert!(sqp.evaluations * 2 < r.evaluations, "{} vs {}", sqp.evaluations, r.evaluations);
     let bad = NelderMeadSettings { penalty: f64::NAN, ..NelderMeadSettings::default() };
     let err = nelder_mead(&p, &[0.0, 0.0], &bad).unwrap_err();

@@ -162,3 +162,27 @@ pub fn hs35() -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync> 
         },
     }
 }
+
+/// Maximize `p + q` subject to `s(x) I - M(x) ⪰ 0` with a variable shift
+/// `s = 3 - (p^2 + q^2)/2` and `M = [[p, 0.3], [0.3, q]]`. The feasible set is convex
+/// (`s - lambda_max(M)` is concave) and symmetric in `p, q`, so the optimum has `p = q = t`
+/// with `lambda_max = t + 0.3 = 3 - t^2`: `t = (sqrt(11.8) - 1)/2`, `F* = 2t`.
+pub fn variable_shift_cluster() -> Fun<impl Fn(&[f64]) -> Result<Evaluation, EvalFailure> + Sync> {
+    Fun {
+        lower: vec![-3.0; 2],
+        upper: vec![3.0; 2],
+        constraints: vec![],
+        clusters: vec!["stiff_over_flexible"],
+        f: |x: &[f64]| {
+            let (p, q) = (x[0], x[1]);
+            let mut e = eval(p + q, vec![1.0, 1.0], vec![]);
+            e.clusters.push(ClusterConstraint {
+                shift: 3.0 - 0.5 * (p * p + q * q),
+                shift_gradient: vec![-p, -q],
+                matrix: Sym2::new(p, 0.3, q),
+                matrix_derivatives: vec![Sym2::new(1.0, 0.0, 0.0), Sym2::new(0.0, 0.0, 1.0)],
+            });
+            Ok(e)
+        },
+    }
+}

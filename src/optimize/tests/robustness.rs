@@ -26,6 +26,7 @@ fn infeasible_problem_is_reported_with_the_violated_constraint() {
         },
     };
     let r = sqp().run(&p, &[-2.0, 1.0]).unwrap();
+    eprintln!("{} iterations, last: {}", r.iterations, r.history.last().unwrap().message);
     assert!(!r.feasible);
     match &r.termination {
         Termination::Infeasible { worst, violation, violated } => {
@@ -131,7 +132,11 @@ fn damped_bfgs_stays_positive_definite_and_satisfies_the_secant_condition() {
 
 #[test]
 fn every_iteration_is_one_json_line_that_reads_back() {
-    let r = sqp().run(&rosenbrock(), &[-1.2, 1.0]).unwrap();
+    let mut seen = Vec::new();
+    let r = sqp()
+        .run_with_observer(&rosenbrock(), &[-1.2, 1.0], &mut |rec| seen.push(rec.clone()))
+        .unwrap();
+    assert_eq!(seen, r.history);
     let lines = r.history_json_lines().unwrap();
     let records: Vec<IterationRecord> =
         lines.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
@@ -139,4 +144,13 @@ fn every_iteration_is_one_json_line_that_reads_back() {
     assert_eq!(records.len(), r.iterations);
     assert!(records.windows(2).all(|w| w[1].solves >= w[0].solves));
     assert_eq!(records.last().unwrap().solves, r.solves);
+}
+
+#[test]
+fn iteration_limit_is_a_termination_reason() {
+    let settings = SqpSettings { max_iterations: 3, ..SqpSettings::default() };
+    let r = Sqp::new(settings).unwrap().run(&rosenbrock(), &[-1.2, 1.0]).unwrap();
+    assert_eq!(r.termination, Termination::MaxIterations);
+    assert_eq!((r.iterations, r.history.len(), r.evaluations), (3, 3, 4));
+    assert!(r.feasible && r.kkt_residual.is_some());
 }
