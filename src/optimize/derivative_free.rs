@@ -73,6 +73,9 @@ pub enum NelderMeadError {
         /// The number of variables.
         expected: usize,
     },
+    /// The problem has no variables.
+    #[error("the problem has no variables")]
+    NoVariables,
     /// argmin reported an error.
     #[error("Nelder-Mead failed: {0}")]
     Argmin(String),
@@ -166,6 +169,9 @@ pub fn nelder_mead<P: SmoothProblem + ?Sized>(
 ) -> Result<NelderMeadResult, NelderMeadError> {
     settings.validate()?;
     let n = problem.num_variables();
+    if n == 0 {
+        return Err(NelderMeadError::NoVariables);
+    }
     let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
     for (what, got) in
         [("x0", x0.len()), ("lower_bounds", lower.len()), ("upper_bounds", upper.len())]

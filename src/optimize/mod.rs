@@ -35,7 +35,8 @@ pub use discrete::{
     enumerate, nearest, round_and_search, DiscreteError, DiscreteValue, Enumeration, LocalSearch,
 };
 pub use multistart::{
-    halton_points, multistart, multistart_from, MultistartError, MultistartResult,
+    halton_points, multistart, multistart_from, MultistartError, MultistartObserver,
+    MultistartResult,
 };
 pub use problem::{ClusterConstraint, EvalFailure, Evaluation, SmoothProblem, Sym2, Values};
 pub use report::{ConstraintReport, IterationRecord, SqpResult, Termination};

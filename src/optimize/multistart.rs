@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::problem::SmoothProblem;
-use super::report::SqpResult;
+use super::report::{IterationRecord, SqpResult};
 use super::sqp::{Sqp, SqpError};
 
 /// Why a multi-start could not run.
@@ -101,8 +101,14 @@ pub fn halton_points(lower: &[f64], upper: &[f64], count: usize, skip: u64) -> V
         .collect()
 }
 
+/// Receives `(start index, record)` for every iteration of every run, from any thread.
+pub type MultistartObserver<'a> = &'a (dyn Fn(usize, &IterationRecord) + Sync);
+
 /// Runs `sqp` from `count` Halton points (seed `skip`) in parallel on the current rayon pool.
-pub fn multistart<P: SmoothProblem>(
+///
+/// The evaluations run on rayon threads: an evaluation that itself uses faer's parallelism
+/// should set it to sequential (`faer::set_global_parallelism(Par::Seq)`) before.
+pub fn multistart<P: SmoothProblem + Sync>(
     problem: &P,
     sqp: &Sqp,
     count: usize,
@@ -116,21 +122,24 @@ pub fn multistart<P: SmoothProblem>(
         let name = names.get(k).cloned().unwrap_or_else(|| format!("x{k}"));
         return Err(MultistartError::Unbounded { name });
     }
-    multistart_from(problem, sqp, halton_points(&lower, &upper, count, skip))
+    multistart_from(problem, sqp, halton_points(&lower, &upper, count, skip), &|_, _| {})
 }
 
 /// Runs `sqp` from the given starting points (e.g. the best points of a coarse enumeration)
-/// in parallel on the current rayon pool.
-pub fn multistart_from<P: SmoothProblem>(
+/// in parallel on the current rayon pool, handing every iteration record to `observer`
+/// (for a progress bar; the order of the calls depends on the scheduling, the result not).
+pub fn multistart_from<P: SmoothProblem + Sync>(
     problem: &P,
     sqp: &Sqp,
     starts: Vec<Vec<f64>>,
+    observer: MultistartObserver<'_>,
 ) -> Result<MultistartResult, MultistartError> {
     if starts.is_empty() {
         return Err(MultistartError::NoStarts);
     }
-    let runs: Vec<SqpResult> =
-        starts.par_iter().map(|x0| sqp.run(problem, x0)).collect::<Result<_, _>>()?;
+    let runs: Vec<SqpResult> = (starts.par_iter().enumerate())
+        .map(|(i, x0)| sqp.run_with_observer(problem, x0, &mut |rec| observer(i, rec)))
+        .collect::<Result<_, _>>()?;
     let feasible = (0..runs.len()).filter(|&i| runs[i].feasible);
     let best = feasible.fold(None, |best: Option<usize>, i| match best {
         Some(b) if !(runs[i].objective > runs[b].objective) => Some(b),

@@ -198,8 +198,8 @@ impl EvalFailure {
 /// A smooth design problem for [`crate::optimize::Sqp`] (and, through
 /// [`SmoothProblem::evaluate_values`], for the derivative-free baseline).
 ///
-/// `Sync` so that multi-start runs can share it between rayon threads.
-pub trait SmoothProblem: Sync {
+/// Multi-start and enumeration also need it to be `Sync` (shared between rayon threads).
+pub trait SmoothProblem {
     /// Number of design variables `n`.
     fn num_variables(&self) -> usize;
 

@@ -52,6 +52,9 @@ pub enum SqpError {
         /// Its upper bound.
         upper: f64,
     },
+    /// The problem has no variables.
+    #[error("the problem has no variables")]
+    NoVariables,
     /// A start coordinate is not finite.
     #[error("start value of {name} is not finite")]
     Start {
@@ -125,6 +128,9 @@ impl Sqp {
         observer: &mut dyn FnMut(&IterationRecord),
     ) -> Result<SqpResult, SqpError> {
         let n = problem.num_variables();
+        if n == 0 {
+            return Err(SqpError::NoVariables);
+        }
         let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
         let variables = problem.variable_names();
         for (what, got) in [

@@ -71,3 +71,20 @@ fn multistart_needs_finite_bounds() {
     assert_eq!(err, MultistartError::Unbounded { name: "x2".to_string() });
     assert_eq!(multistart(&bumpy(), &sqp, 0, 0).unwrap_err(), MultistartError::NoStarts);
 }
+
+#[test]
+fn multistart_from_given_points_reports_every_iteration_to_the_observer() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let sqp = Sqp::new(SqpSettings::default()).unwrap();
+    let calls = AtomicUsize::new(0);
+    let starts = vec![vec![0.5, 0.0], vec![-0.5, 1.0], vec![1.5, -1.5]];
+    let observer = |i: usize, rec: &crate::optimize::IterationRecord| {
+        assert!(i < 3 && rec.iteration >= 1);
+        calls.fetch_add(1, Ordering::Relaxed);
+    };
+    let r = crate::optimize::multistart_from(&bumpy(), &sqp, starts.clone(), &observer).unwrap();
+    assert_eq!(r.starts, starts);
+    let iterations: usize = r.runs.iter().map(|run| run.history.len()).sum();
+    assert_eq!(calls.load(Ordering::Relaxed), iterations);
+    assert_eq!(r.runs[0].history[0].x.len(), 2);
+}
