@@ -6,7 +6,8 @@
 //!
 //! 1. solve the elastic QP ([`super::qp`]) with the damped-BFGS matrix `B` and the box
 //!    `max(lower - x, -Delta w) <= d <= min(upper - x, Delta w)`;
-//! 2. steering (Byrd, Nocedal & Waltz 2008): if the step leaves the linearized constraints
+//! 2. steering (Byrd, Nocedal & Waltz 2008, "Steering exact penalty methods for nonlinear
+//!    programming", Optim. Methods Softw. 23): if the step leaves the linearized constraints
 //!    violated, solve the feasibility LP for the least attainable linearized violation
 //!    `v_inf`; while the step achieves less than a tenth of the attainable reduction
 //!    `v(0) - v_inf`, multiply `rho` by `penalty_growth` and re-solve. This is the
@@ -17,7 +18,7 @@
 //! 4. evaluate `x + d`; the ratio `(phi(x) - phi(x+d)) / (m(0) - m(d))` of the actual to the
 //!    predicted reduction of `phi = f + rho (sum max(0,-c_i) + sum max(0,-margin_j))` decides
 //!    acceptance and the radius (N&W Algorithm 4.1); a failed evaluation shrinks the radius;
-//! 5. update `B` by damped BFGS ([`super::bfgs`]) with the Lagrangian gradient change.
+//! 5. update `B` by damped BFGS (`bfgs.rs`) with the Lagrangian gradient change.
 
 use super::bfgs::DampedBfgs;
 use super::problem::{EvalFailure, SmoothProblem, Values};
@@ -83,11 +84,42 @@ impl Point {
     }
 }
 
+/// The iterate and the quantities that change with it.
+struct State {
+    cur: Point,
+    /// Trust radius (scaled).
+    radius: f64,
+    /// l1 penalty parameter.
+    rho: f64,
+    /// Last QP multipliers (inequalities, then clusters w.r.t. their shift).
+    multipliers: Vec<f64>,
+    /// Last KKT residual.
+    kkt: Option<f64>,
+}
+
+/// What one iteration's trial step was.
+#[derive(Debug, Clone, Copy)]
+struct Step {
+    norm: f64,
+    radius: f64,
+    ratio: Option<f64>,
+    accepted: bool,
+}
+
+impl Step {
+    /// No step taken, at radius `radius`.
+    fn none(radius: f64) -> Self {
+        Self { norm: 0.0, radius, ratio: None, accepted: false }
+    }
+}
+
 /// State of one run.
 struct Run<'a, P: ?Sized> {
     problem: &'a P,
     settings: &'a SqpSettings,
     scaling: Scaling,
+    /// Number of inequality constraints (the first `m` of `names`).
+    m: usize,
     names: Vec<String>,
     evaluations: usize,
     failed: usize,
@@ -154,11 +186,13 @@ impl Sqp {
             }
         }
         let mut names = problem.constraint_names();
+        let m = names.len();
         names.extend(problem.cluster_names());
         let mut run = Run {
             problem,
             settings: &self.settings,
             scaling: Scaling::new(lower, upper),
+            m,
             names,
             evaluations: 0,
             failed: 0,
@@ -174,8 +208,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
     /// Evaluates at `x` and scales the derivatives.
     fn evaluate(&mut self, x: Vec<f64>) -> Result<Point, EvalFailure> {
         self.evaluations += 1;
-        let m = self.problem.constraint_names().len();
-        let p = self.names.len() - m;
+        let (m, p) = (self.m, self.names.len() - self.m);
         let result = self.problem.evaluate(&x).and_then(|e| e.check(x.len(), m, p).map(|_| e));
         match result {
             Ok(e) => {
@@ -254,35 +287,30 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
         Ok(Some(qp))
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn record(
         &mut self,
         iteration: usize,
-        cur: &Point,
-        multipliers: &[f64],
-        kkt: Option<f64>,
-        step: (f64, f64, Option<f64>, bool),
-        penalty: f64,
+        st: &State,
+        step: Step,
         message: String,
         observer: &mut dyn FnMut(&IterationRecord),
     ) {
-        let (step_norm, radius, ratio, accepted) = step;
         let rec = IterationRecord {
             iteration,
-            objective: -cur.lin.f,
-            constraints: Self::constraint_values(&cur.values),
-            worst_violation: cur.values.worst_violation(),
-            multipliers: multipliers.to_vec(),
-            kkt_residual: kkt,
-            step_norm,
-            radius,
-            ratio,
-            accepted,
-            penalty,
+            objective: -st.cur.lin.f,
+            constraints: Self::constraint_values(&st.cur.values),
+            worst_violation: st.cur.values.worst_violation(),
+            multipliers: st.multipliers.clone(),
+            kkt_residual: st.kkt,
+            step_norm: step.norm,
+            radius: step.radius,
+            ratio: step.ratio,
+            accepted: step.accepted,
+            penalty: st.rho,
             evaluations: self.evaluations,
             solves: self.solves,
             message,
-            x: cur.x.clone(),
+            x: st.cur.x.clone(),
         };
         observer(&rec);
         self.history.push(rec);
@@ -291,170 +319,156 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
     fn iterate(&mut self, x0: Vec<f64>, observer: &mut dyn FnMut(&IterationRecord)) -> SqpResult {
         let s = self.settings;
         let n = x0.len();
-        let mut cur = match self.evaluate(x0.clone()) {
+        let cur = match self.evaluate(x0.clone()) {
             Ok(p) => p,
             Err(fail) => {
                 let end = Termination::StartFailed { reason: fail.reason };
-                return self.finish(None, x0, &[], None, end, 0);
+                return self.finish_unevaluated(x0, end);
             }
         };
-        let mut radius = s.initial_radius;
-        let mut rho = s.initial_penalty;
+        let mut st = State {
+            cur,
+            radius: s.initial_radius,
+            rho: s.initial_penalty,
+            multipliers: vec![0.0; self.names.len()],
+            kkt: None,
+        };
         let mut bfgs = DampedBfgs::new(n, s.initial_hessian);
-        let mut multipliers = vec![0.0; self.names.len()];
-        let mut kkt = None;
         let mut qp_failures = 0;
         for it in 1..=s.max_iterations {
-            let (lo, hi) = self.scaling.step_box(&cur.x, radius);
-            let qp = match self.steered_step(&cur, bfgs.matrix(), &lo, &hi, &mut rho) {
+            let (lo, hi) = self.scaling.step_box(&st.cur.x, st.radius);
+            let qp = match self.steered_step(&st.cur, bfgs.matrix(), &lo, &hi, &mut st.rho) {
                 Ok(Some(qp)) => qp,
                 Ok(None) => {
                     let msg = "no step reduces the linearized violation".to_string();
-                    self.record(
-                        it,
-                        &cur,
-                        &multipliers,
-                        kkt,
-                        (0.0, radius, None, false),
-                        rho,
-                        msg,
-                        observer,
-                    );
-                    let end = self.infeasible(&cur);
-                    return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+                    self.record(it, &st, Step::none(st.radius), msg, observer);
+                    let end = self.infeasible(&st.cur);
+                    return self.finish(&st, end, it);
                 }
                 Err(e) => {
                     qp_failures += 1;
-                    radius *= s.shrink_factor;
-                    let msg = format!("{e}; radius shrunk");
+                    st.radius *= s.shrink_factor;
                     self.record(
                         it,
-                        &cur,
-                        &multipliers,
-                        kkt,
-                        (0.0, radius, None, false),
-                        rho,
-                        msg,
+                        &st,
+                        Step::none(st.radius),
+                        format!("{e}; radius shrunk"),
                         observer,
                     );
-                    if qp_failures > s.max_qp_failures || radius < s.min_radius {
-                        let end = Termination::QpFailed { reason: e.to_string() };
-                        return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+                    if qp_failures > s.max_qp_failures || st.radius < s.min_radius {
+                        return self.finish(
+                            &st,
+                            Termination::QpFailed { reason: e.to_string() },
+                            it,
+                        );
                     }
                     continue;
                 }
             };
             qp_failures = 0;
-            multipliers = qp.lambda.iter().copied().chain(qp.cluster_multipliers()).collect();
-            let residual = self.scaling.kkt_residual(&cur.x, &cur.lin, &qp);
-            kkt = Some(residual);
-            let step_norm = inf_norm(&qp.d);
-            let v0 = cur.lin.violation_at(&vec![0.0; n]);
-            let pred = -cur.lin.model_objective(bfgs.matrix(), &qp.d)
-                - rho * (cur.lin.violation_at(&qp.d) - v0);
-            let phi = cur.merit(rho);
-            let converged = residual <= s.kkt_tolerance && self.feasible(&cur);
-            let vanished = step_norm <= s.step_tolerance || pred <= 1e-15 * phi.abs().max(1.0);
-            if converged || vanished {
+            st.multipliers = qp.lambda.iter().copied().chain(qp.cluster_multipliers()).collect();
+            let residual = self.scaling.kkt_residual(&st.cur.x, &st.cur.lin, &qp);
+            st.kkt = Some(residual);
+            let mut step = Step { norm: inf_norm(&qp.d), ..Step::none(st.radius) };
+            let lin = &st.cur.lin;
+            let v0 = lin.violation_at(&vec![0.0; n]);
+            let pred = -lin.model_objective(bfgs.matrix(), &qp.d)
+                - st.rho * (lin.violation_at(&qp.d) - v0);
+            let phi = st.cur.merit(st.rho);
+            let converged = residual <= s.kkt_tolerance && self.feasible(&st.cur);
+            if converged || step.norm <= s.step_tolerance || pred <= 1e-15 * phi.abs().max(1.0) {
                 let msg = if converged { "KKT converged" } else { "step vanished" };
-                self.record(
-                    it,
-                    &cur,
-                    &multipliers,
-                    kkt,
-                    (step_norm, radius, None, false),
-                    rho,
-                    msg.to_string(),
-                    observer,
-                );
-                let end =
-                    if converged { Termination::KktConverged } else { self.small_step_end(&cur) };
-                return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+                self.record(it, &st, step, msg.to_string(), observer);
+                let end = if converged {
+                    Termination::KktConverged
+                } else {
+                    self.small_step_end(&st.cur)
+                };
+                return self.finish(&st, end, it);
             }
-            let trial_x = self.scaling.trial(&cur.x, &qp.d);
-            let step_radius = radius;
-            let (ratio, accepted, message) = match self.evaluate(trial_x) {
+            let message = match self.evaluate(self.scaling.trial(&st.cur.x, &qp.d)) {
                 Err(fail) => {
-                    radius = s.shrink_factor * radius.min(step_norm);
-                    (None, false, format!("{fail}; radius shrunk"))
+                    st.radius = s.shrink_factor * st.radius.min(step.norm);
+                    format!("{fail}; radius shrunk")
                 }
                 Ok(trial) => {
-                    let ratio = (phi - trial.merit(rho)) / pred;
+                    let ratio = (phi - trial.merit(st.rho)) / pred;
                     let grad_l = |p: &Point| -> Vec<f64> {
                         let cg = qp.constraint_gradient(&p.lin);
                         p.lin.g.iter().zip(&cg).map(|(g, c)| g - c).collect()
                     };
                     let y: Vec<f64> =
-                        grad_l(&trial).iter().zip(grad_l(&cur)).map(|(a, b)| a - b).collect();
+                        grad_l(&trial).iter().zip(grad_l(&st.cur)).map(|(a, b)| a - b).collect();
                     bfgs.update(&qp.d, &y);
-                    let accepted = ratio >= s.accept_ratio;
                     if ratio < s.shrink_ratio {
-                        radius = s.shrink_factor * radius.min(step_norm);
-                    } else if ratio > s.expand_ratio && step_norm >= 0.99 * radius {
-                        radius = (s.expand_factor * radius).min(s.max_radius);
+                        st.radius = s.shrink_factor * st.radius.min(step.norm);
+                    } else if ratio > s.expand_ratio && step.norm >= 0.99 * st.radius {
+                        st.radius = (s.expand_factor * st.radius).min(s.max_radius);
                     }
-                    if accepted {
-                        cur = trial;
+                    step.ratio = Some(ratio);
+                    step.accepted = ratio >= s.accept_ratio;
+                    if step.accepted {
+                        st.cur = trial;
+                        "accepted".to_string()
+                    } else {
+                        "rejected: ratio below threshold".to_string()
                     }
-                    let msg = if accepted { "accepted" } else { "rejected: ratio below threshold" };
-                    (Some(ratio), accepted, msg.to_string())
                 }
             };
-            self.record(
-                it,
-                &cur,
-                &multipliers,
-                kkt,
-                (step_norm, step_radius, ratio, accepted),
-                rho,
-                message,
-                observer,
-            );
-            if radius < s.min_radius {
-                let end = self.small_step_end(&cur);
-                return self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, it);
+            self.record(it, &st, step, message, observer);
+            if st.radius < s.min_radius {
+                let end = self.small_step_end(&st.cur);
+                return self.finish(&st, end, it);
             }
         }
-        let end = Termination::MaxIterations;
-        self.finish(Some(&cur), cur.x.clone(), &multipliers, kkt, end, s.max_iterations)
+        self.finish(&st, Termination::MaxIterations, s.max_iterations)
     }
 
-    fn finish(
-        &mut self,
-        cur: Option<&Point>,
-        x: Vec<f64>,
-        multipliers: &[f64],
-        kkt: Option<f64>,
-        termination: Termination,
-        iterations: usize,
-    ) -> SqpResult {
-        let m = self.problem.constraint_names().len();
-        let values = cur.map(|c| Self::constraint_values(&c.values)).unwrap_or_default();
-        let constraints = values
-            .iter()
-            .enumerate()
+    /// The result at the current iterate.
+    fn finish(&mut self, st: &State, termination: Termination, iterations: usize) -> SqpResult {
+        let m = self.m;
+        let values = Self::constraint_values(&st.cur.values);
+        let constraints = (values.iter().enumerate())
             .map(|(i, &value)| ConstraintReport {
                 name: self.names[i].clone(),
                 value,
                 active: value <= self.settings.active_tolerance,
-                multiplier: multipliers.get(i).copied().unwrap_or(0.0),
+                multiplier: st.multipliers.get(i).copied().unwrap_or(0.0),
                 cluster: i >= m,
             })
             .collect();
-        let worst = cur.map_or(f64::NAN, |c| c.values.worst_violation());
+        let worst = st.cur.values.worst_violation();
         SqpResult {
-            x,
-            objective: cur.map_or(f64::NAN, |c| -c.lin.f),
+            x: st.cur.x.clone(),
+            objective: -st.cur.lin.f,
             constraints,
             worst_violation: worst,
             feasible: worst <= self.settings.feasibility_tolerance,
-            kkt_residual: kkt,
+            kkt_residual: st.kkt,
             termination,
             iterations,
             evaluations: self.evaluations,
             failed_evaluations: self.failed,
             solves: self.solves,
             history: std::mem::take(&mut self.history),
+        }
+    }
+
+    /// The result when the start could not be evaluated.
+    fn finish_unevaluated(&mut self, x: Vec<f64>, termination: Termination) -> SqpResult {
+        SqpResult {
+            x,
+            objective: f64::NAN,
+            constraints: Vec::new(),
+            worst_violation: f64::NAN,
+            feasible: false,
+            kkt_residual: None,
+            termination,
+            iterations: 0,
+            evaluations: self.evaluations,
+            failed_evaluations: self.failed,
+            solves: self.solves,
+            history: Vec::new(),
         }
     }
 }

@@ -82,3 +82,26 @@ fn infeasible_start_is_brought_to_feasibility() {
     assert!(p.evaluate(&x0).unwrap().constraints.iter().any(|&c| c < -10.0));
     assert_converged(&r, &[0.0, 1.0, 2.0, -1.0], 44.0, 1e-6);
 }
+
+#[test]
+fn maratos_example_converges_on_the_curved_active_constraint() {
+    // Nocedal & Wright (2006), Example 15.4 with the equality as x1^2 + x2^2 >= 1:
+    // min 2 (x1^2 + x2^2 - 1) - x1, x* = (1, 0), f* = -1, lambda* = 3/2. Full SQP steps
+    // from points on the circle increase the l1 merit function (the Maratos effect).
+    let p = super::fixtures::Fun {
+        lower: vec![-2.0; 2],
+        upper: vec![2.0; 2],
+        constraints: vec!["outside_unit_circle"],
+        clusters: vec![],
+        f: |x: &[f64]| {
+            let (a, b) = (x[0], x[1]);
+            let f = 2.0 * (a * a + b * b - 1.0) - a;
+            let c = (a * a + b * b - 1.0, vec![2.0 * a, 2.0 * b]);
+            Ok(super::fixtures::eval(-f, vec![-(4.0 * a - 1.0), -4.0 * b], vec![c]))
+        },
+    };
+    let r = solve(&p, &[0.8f64.cos(), 0.8f64.sin()]);
+    assert_converged(&r, &[1.0, 0.0], 1.0, 1e-6);
+    assert!((r.constraints[0].multiplier - 1.5).abs() < 1e-5, "{:?}", r.constraints[0]);
+    assert!(r.iterations < 40, "{} iterations", r.iterations);
+}
