@@ -154,3 +154,11 @@ fn iteration_limit_is_a_termination_reason() {
     assert_eq!((r.iterations, r.history.len(), r.evaluations), (3, 3, 4));
     assert!(r.feasible && r.kkt_residual.is_some());
 }
+
+#[test]
+fn settings_read_from_toml_with_defaults_and_unknown_fields_rejected() {
+    let s: SqpSettings = toml::from_str("max_iterations = 5\nmin_radius = 1e-6").unwrap();
+    assert_eq!(s, SqpSettings { max_iterations: 5, min_radius: 1e-6, ..SqpSettings::default() });
+    let err = toml::from_str::<SqpSettings>("max_iteration = 5").unwrap_err();
+    assert!(err.to_string().contains("unknown field `max_iteration`"), "{err}");
+}
