@@ -177,10 +177,10 @@ mod tests {
                 // the sparse matrix gives the same form
                 let m = parameter_hessian(&model, &x, p, &dofs).unwrap();
                 let mut sparse = 0.0;
-                for j in 0..24 {
+                for (j, pj) in psi.iter().enumerate() {
                     let col = m.col_range(j);
                     for (i, v) in m.row_idx()[col.clone()].iter().zip(&m.val()[col]) {
-                        sparse += phi[*i] * v * psi[j];
+                        sparse += phi[*i] * v * pj;
                     }
                 }
                 assert!((sparse - exact).abs() <= 1e-12 * exact.abs().max(1.0));
@@ -199,10 +199,8 @@ mod tests {
         let exact = residual_derivative(&model, &x, &direction).unwrap();
         let gradient = |h: f64| {
             let mut m = model.clone();
-            for (e, w) in dw.iter().enumerate() {
-                for k in 0..4 {
-                    m.actuators[0].ends[e].weights[k] += h * w[k];
-                }
+            for (end, w) in m.actuators[0].ends.iter_mut().zip(&dw) {
+                end.weights.iter_mut().zip(w).for_each(|(a, b)| *a += h * b);
             }
             let asm = Assembler::new(&m, DofMap::all_free(24));
             let mut g = vec![0.0; 24];
