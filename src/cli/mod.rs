@@ -2,6 +2,7 @@
 
 mod check_gradients;
 mod modes;
+mod optimize;
 mod output;
 mod run;
 mod solve;
@@ -134,6 +135,36 @@ enum Command {
         #[arg(long, hide = true, value_name = "NAME")]
         flip_sign: Option<String>,
     },
+    /// Optimize SMA attachment points, pre-stretch and load placement ([optimize] section).
+    ///
+    /// Maximizes the step (or another functional) at one payload, or the worst or mean over
+    /// several, over the variables named in the section (face coordinates of the SMA ends
+    /// such as from[0].u, free_length[0], installed_length[0], load_centre[x]) under the
+    /// wire-stress, pre-stretch and end-distance constraints. Methods: multi-start
+    /// trust-region SQP with adjoint gradients and clarabel QPs (default; with holes = true
+    /// the optimum is rounded to holes and polished by a neighbour search), exhaustive
+    /// enumeration of the holes within the bounds, or Nelder-Mead. Prints the start and the
+    /// best design with every constraint, or writes JSON; --log writes one JSON line per SQP
+    /// iteration; --write-problem writes the best design as a problem file that `run`
+    /// reproduces. See docs/optimization.md.
+    Optimize {
+        /// Problem file with an [optimize] section.
+        file: PathBuf,
+        /// Search method (default: the section's, sqp).
+        #[arg(long, value_enum)]
+        method: Option<activeweave::scene::optimize::Method>,
+        /// SQP starts (the file's design and N - 1 Halton points).
+        #[arg(long, value_name = "N")]
+        starts: Option<usize>,
+        #[command(flatten)]
+        json: JsonOutput,
+        /// Write one JSON line per SQP iteration to this file.
+        #[arg(long, value_name = "FILE")]
+        log: Option<PathBuf>,
+        /// Write the optimized design as a problem file.
+        #[arg(long, value_name = "FILE")]
+        write_problem: Option<PathBuf>,
+    },
     /// Solve the equilibrium of a raw bar & hinge model (JSON; schema in docs/model-format.md).
     ///
     /// Loads (and gravity on lumped masses) are ramped from zero over load increments with
@@ -170,6 +201,16 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
         Command::Sweep { files, out } => done(sweep::run(&files, &out)),
         Command::Solve { file, json, vtk } => {
             done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
+        }
+        Command::Optimize { file, method, starts, json, log, write_problem } => {
+            done(optimize::run(optimize::OptimizeArgs {
+                file: Some(&file),
+                method,
+                starts,
+                json: json.json.as_deref(),
+                log: log.as_deref(),
+                write_problem: write_problem.as_deref(),
+            }))
         }
         Command::CheckGradients { file, params, functionals, tolerance, json, flip_sign } => {
             check_gradients::run(check_gradients::CheckArgs {

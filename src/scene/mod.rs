@@ -3,6 +3,7 @@
 //! nothing in `scene` iterates or solves.
 
 pub mod error;
+pub mod optimize;
 pub mod problem;
 pub mod raw;
 

@@ -114,6 +114,9 @@ pub struct Problem {
     /// Solver settings.
     #[serde(default)]
     pub solver: SolverSpec,
+    /// Design optimization (`activeweave optimize`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimize: Option<super::optimize::OptimizeSpec>,
 }
 
 impl Problem {

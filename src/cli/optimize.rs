@@ -1,0 +1,112 @@
+//! `activeweave optimize FILE`: the design study of a problem file's `[optimize]` section.
+
+use super::output::{outln, refuse_overwrite, source_name, write_json};
+use super::run::load_problem;
+use activeweave::design::{optimize, write_design, DesignPoint, RobotDesign};
+use activeweave::scene::optimize::Method;
+use anyhow::Context;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// Options of the subcommand.
+pub struct OptimizeArgs<'a> {
+    /// Problem file with an `[optimize]` section.
+    pub file: Option<&'a Path>,
+    /// Method override.
+    pub method: Option<Method>,
+    /// Starts override.
+    pub starts: Option<usize>,
+    /// JSON report.
+    pub json: Option<&'a Path>,
+    /// One JSON line per SQP iteration.
+    pub log: Option<&'a Path>,
+    /// The optimized design as a problem file.
+    pub write_problem: Option<&'a Path>,
+}
+
+fn print_point(label: &str, p: &DesignPoint) {
+    outln!(
+        "{label}: objective {:.6} ({})",
+        p.objective,
+        if p.feasible { "feasible" } else { "INFEASIBLE" }
+    );
+    for (name, value) in &p.variables {
+        let nearest = value.round();
+        outln!("  {name:<18} {value:>12.6}   (nearest hole {nearest})");
+    }
+    for (k, (ends, rho)) in p.ends.iter().zip(&p.prestretch).enumerate() {
+        outln!("  SMA {k}: {} - {}, pre-stretch {rho:.4}", ends[0], ends[1]);
+    }
+    for c in &p.constraints {
+        let state = if c.active {
+            "active"
+        } else if c.value < 0.0 {
+            "VIOLATED"
+        } else {
+            "satisfied"
+        };
+        outln!("  {:<34} {:>12.4e}  {state}", c.name, c.value);
+    }
+}
+
+/// The `optimize` subcommand.
+pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
+    let inputs: Vec<&Path> = args.file.into_iter().collect();
+    let outputs: Vec<&Path> =
+        args.json.into_iter().chain(args.log).chain(args.write_problem).collect();
+    refuse_overwrite(&inputs, &outputs)?;
+    let mut problem = load_problem(args.file)?;
+    if let (Some(spec), Some(n)) = (problem.optimize.as_mut(), args.starts) {
+        spec.starts = n.max(1);
+    }
+    let design = RobotDesign::new(&problem).with_context(|| source_name(args.file))?;
+    let method = args.method.unwrap_or(design.spec.method);
+    // walks run inside rayon's parallel starts and candidates: faer sequential inside them
+    faer::set_global_parallelism(faer::Par::Seq);
+    let log = match args.log {
+        Some(path) => Some(Mutex::new(
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+        )),
+        None => None,
+    };
+    let bar = super::run::spinner("optimizing");
+    let progress = |start: usize, rec: &activeweave::optimize::IterationRecord| {
+        bar.set_message(format!(
+            "start {start}, iteration {}, objective {:.4}",
+            rec.iteration, rec.objective
+        ));
+        if let Some(file) = &log {
+            if let (Ok(line), Ok(mut f)) = (serde_json::to_string(&(start, rec)), file.lock()) {
+                let _ = writeln!(f, "{line}");
+            }
+        }
+    };
+    let report = optimize(&design, method, &progress).with_context(|| source_name(args.file))?;
+    bar.finish_and_clear();
+    if let Some(path) = args.write_problem {
+        let p = write_design(&design, &report)?;
+        std::fs::write(path, toml::to_string(&p)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("wrote the optimized design to {}", path.display());
+    }
+    match args.json {
+        Some(path) => write_json(path, &report)?,
+        None => {
+            outln!(
+                "method {:?}: {} walks, {} equilibrium states, {:.2} s",
+                report.method,
+                report.evaluations,
+                report.solves,
+                report.seconds
+            );
+            if let Some(t) = &report.termination {
+                outln!("best SQP run: {t}, {} iterations", report.history.len());
+            }
+            print_point("start", &report.start);
+            print_point("best", &report.best);
+            outln!("improvement {:+.6} over the start", report.improvement);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,40 @@
+//! Design optimization of a robot: the `[optimize]` section of a problem file turned into a
+//! smooth problem over the design parameters ([`problem`]) and searched by multi-start SQP,
+//! exhaustive hole enumeration or a derivative-free baseline ([`search`]), with the
+//! optimized design written back as a problem file.
+//!
+//! Above `robot` and `sensitivity` (the walks and their adjoint gradients) and the generic
+//! `optimize` core; below `cli`.
+
+pub mod problem;
+pub mod search;
+
+pub use problem::RobotDesign;
+pub use search::{optimize, write_design, DesignPoint, DesignReport};
+
+use thiserror::Error;
+
+/// Why a design study cannot run.
+#[derive(Debug, Error)]
+pub enum DesignError {
+    /// The problem file has no `[optimize]` section.
+    #[error("the problem file has no [optimize] section (see docs/problem-format.md)")]
+    NoSection,
+    /// A bad entry of the section.
+    #[error("{key}: {reason}")]
+    Invalid {
+        /// The key, e.g. `optimize.variables[0].name`.
+        key: String,
+        /// Why.
+        reason: String,
+    },
+    /// The starting robot cannot be built.
+    #[error(transparent)]
+    Robot(#[from] crate::robot::RobotError),
+    /// A parameter cannot be applied.
+    #[error(transparent)]
+    Sensitivity(#[from] crate::sensitivity::SensitivityError),
+    /// The optimizer refused its input.
+    #[error("{0}")]
+    Optimizer(String),
+}
