@@ -1,0 +1,131 @@
+//! Goal (issue 11): the design optimizer on the paper's corner at 70 x self-weight. The
+//! SQP's rounded-and-polished hole pair is the optimum of the exhaustive enumeration of the
+//! same candidates (step within 1e-6 relative) and honours every constraint; the continuous
+//! optimum walks at least as far as the best hole pair; an infeasible start is brought to
+//! feasibility with the constraint active; the optimized design written as a problem file
+//! reproduces its step; the result is the same on 1 and 2 threads; bad sections are named.
+
+use activeweave::design::{optimize, write_design, DesignReport, RobotDesign};
+use activeweave::robot::walk;
+use activeweave::scene::optimize::Method;
+use activeweave::scene::Problem;
+
+/// The study of `problems/optimize_corner.toml` with the ends within one square of the
+/// paper's holes (3 x 3 x 3 x 3 = 81 hole pairs) and `starts` SQP starts.
+fn study(starts: usize, holes: bool) -> Problem {
+    let text = std::fs::read_to_string("problems/optimize_corner.toml").unwrap();
+    let mut p = Problem::from_toml(&text, std::path::Path::new("optimize_corner.toml")).unwrap();
+    let spec = p.optimize.as_mut().unwrap();
+    spec.starts = starts;
+    spec.holes = holes;
+    for (v, [lo, hi]) in
+        spec.variables.iter_mut().zip([[0.0, 2.0], [2.0, 4.0], [0.0, 2.0], [1.0, 3.0]])
+    {
+        v.lower = Some(lo);
+        v.upper = Some(hi);
+    }
+    p
+}
+
+fn run(problem: &Problem, method: Method) -> (RobotDesign, DesignReport) {
+    let design = RobotDesign::new(problem).unwrap();
+    let report = optimize(&design, method, &|_, _| {}).unwrap();
+    (design, report)
+}
+
+#[test]
+fn rounded_sqp_optimum_is_the_enumeration_optimum() {
+    let (_, enumeration) = run(&study(2, false), Method::Enumerate);
+    let (_, rounded) = run(&study(2, true), Method::Sqp);
+    let (_, continuous) = run(&study(2, false), Method::Sqp);
+    let (e, r) = (&enumeration.best, &rounded.best);
+    assert!(e.feasible && r.feasible);
+    assert!(
+        (r.objective - e.objective).abs() <= 1e-6 * e.objective.abs(),
+        "rounded SQP {} at {:?} vs enumeration {} at {:?}",
+        r.objective,
+        r.variables,
+        e.objective,
+        e.variables
+    );
+    assert!(r.variables.iter().all(|(_, v)| v.fract() == 0.0), "holes: {:?}", r.variables);
+    assert!(continuous.best.feasible);
+    assert!(
+        continuous.best.objective >= e.objective,
+        "{} < {}",
+        continuous.best.objective,
+        e.objective
+    );
+    // every constraint holds at the result and is reported as it is
+    for c in &r.constraints {
+        assert!(c.value >= -1e-8, "{}: {}", c.name, c.value);
+        assert_eq!(c.active, c.value.abs() <= 1e-6);
+    }
+    assert!(enumeration.evaluations == 81 && enumeration.start.objective < e.objective);
+}
+
+#[test]
+fn an_infeasible_start_is_brought_to_feasibility() {
+    // the paper's pair is 35.5 mm apart: ask for 40 mm
+    let mut p = study(1, false);
+    p.optimize.as_mut().unwrap().constraints.min_end_distance = 0.04;
+    let (_, report) = run(&p, Method::Sqp);
+    assert!(!report.start.feasible);
+    let distance = report.start.constraints.iter().find(|c| c.name == "end distance[0]").unwrap();
+    assert!(distance.value < 0.0, "{}", distance.value);
+    assert!(report.best.feasible, "{:?}", report.best.constraints);
+    let after = report.best.constraints.iter().find(|c| c.name == "end distance[0]").unwrap();
+    assert!(after.value >= -1e-8);
+}
+
+#[test]
+fn the_written_problem_reproduces_the_optimized_step() {
+    let (design, report) = run(&study(1, false), Method::Sqp);
+    let written = write_design(&design, &report).unwrap();
+    let text = toml::to_string(&written).unwrap();
+    let back = Problem::from_toml(&text, std::path::Path::new("optimized.toml")).unwrap();
+    let robot = back.assemble_robot().unwrap();
+    let w = walk(&robot, &back.gait, &back.solver.equilibrium).unwrap();
+    let step = 1e3 * w.motion().step;
+    assert!(
+        (step - report.best.objective).abs() <= 1e-9 * step.abs().max(1.0),
+        "{step} vs {}",
+        report.best.objective
+    );
+}
+
+#[test]
+fn the_same_design_on_one_and_two_threads() {
+    let result = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let (_, r) = run(&study(2, false), Method::Sqp);
+            serde_json::to_string(&(r.best, r.history)).unwrap()
+        })
+    };
+    assert_eq!(result(1), result(2));
+}
+
+#[test]
+fn bad_sections_are_named() {
+    let mut p = study(1, false);
+    p.optimize.as_mut().unwrap().variables[0].name = "stiffness".into();
+    let e = RobotDesign::new(&p).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "optimize.variables[0].name: unknown parameter 'stiffness' (parameters: free_length[0], \
+         installed_length[0], from[0].u, from[0].v, to[0].u, to[0].v, load_centre[x], \
+         load_centre[y])"
+    );
+    let mut p = study(1, false);
+    p.optimize.as_mut().unwrap().variables[1].lower = Some(3.5);
+    let e = RobotDesign::new(&p).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "optimize.variables[1]: the problem file's value 3 lies outside the bounds [3.5, 4]"
+    );
+    let mut p = study(1, false);
+    p.optimize = None;
+    let e = RobotDesign::new(&p).unwrap_err().to_string();
+    assert_eq!(e, "the problem file has no [optimize] section (see docs/problem-format.md)");
+}
