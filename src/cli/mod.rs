@@ -164,6 +164,10 @@ enum Command {
         /// Write the optimized design as a problem file.
         #[arg(long, value_name = "FILE")]
         write_problem: Option<PathBuf>,
+        /// Re-evaluate the start and the best design at refinement M (the ranking of
+        /// designs may change with the mesh).
+        #[arg(long, value_name = "M")]
+        verify_refinement: Option<usize>,
     },
     /// Solve the equilibrium of a raw bar & hinge model (JSON; schema in docs/model-format.md).
     ///
@@ -202,7 +206,7 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
         Command::Solve { file, json, vtk } => {
             done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
         }
-        Command::Optimize { file, method, starts, json, log, write_problem } => {
+        Command::Optimize { file, method, starts, json, log, write_problem, verify_refinement } => {
             done(optimize::run(optimize::OptimizeArgs {
                 file: Some(&file),
                 method,
@@ -210,6 +214,7 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
                 json: json.json.as_deref(),
                 log: log.as_deref(),
                 write_problem: write_problem.as_deref(),
+                verify_refinement,
             }))
         }
         Command::CheckGradients { file, params, functionals, tolerance, json, flip_sign } => {

@@ -2,7 +2,7 @@
 
 use super::output::{outln, refuse_overwrite, source_name, write_json};
 use super::run::load_problem;
-use activeweave::design::{optimize, write_design, DesignPoint, RobotDesign};
+use activeweave::design::{optimize, verify_refinement, write_design, DesignPoint, RobotDesign};
 use activeweave::scene::optimize::Method;
 use anyhow::Context;
 use std::io::Write;
@@ -23,6 +23,16 @@ pub struct OptimizeArgs<'a> {
     pub log: Option<&'a Path>,
     /// The optimized design as a problem file.
     pub write_problem: Option<&'a Path>,
+    /// Re-evaluate the start and the best design at this refinement.
+    pub verify_refinement: Option<usize>,
+}
+
+/// The JSON output: the report and the refinement check.
+#[derive(serde::Serialize)]
+struct Output<'a> {
+    #[serde(flatten)]
+    report: &'a activeweave::design::DesignReport,
+    refinement: Option<activeweave::design::Refinement>,
 }
 
 fn print_point(label: &str, p: &DesignPoint) {
@@ -90,8 +100,15 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
             .with_context(|| format!("writing {}", path.display()))?;
         eprintln!("wrote the optimized design to {}", path.display());
     }
+    let refinement = match args.verify_refinement {
+        Some(m) => Some(
+            verify_refinement(&design, &report, m)
+                .with_context(|| format!("re-evaluating at refinement {m}"))?,
+        ),
+        None => None,
+    };
     match args.json {
-        Some(path) => write_json(path, &report)?,
+        Some(path) => write_json(path, &Output { report: &report, refinement })?,
         None => {
             outln!(
                 "method {:?}: {} walks, {} equilibrium states, {:.2} s",
@@ -106,6 +123,19 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
             print_point("start", &report.start);
             print_point("best", &report.best);
             outln!("improvement {:+.6} over the start", report.improvement);
+            if let Some(r) = refinement {
+                outln!(
+                    "at refinement {}: start {:.6}, best {:.6} ({})",
+                    r.refinement,
+                    r.start,
+                    r.best,
+                    if r.order_holds {
+                        "the best design stays better"
+                    } else {
+                        "THE ORDER CHANGES"
+                    }
+                );
+            }
         }
     }
     Ok(())

@@ -10,7 +10,9 @@ pub mod problem;
 pub mod search;
 
 pub use problem::RobotDesign;
-pub use search::{optimize, write_design, DesignPoint, DesignReport};
+pub use search::{
+    optimize, verify_refinement, write_design, DesignPoint, DesignReport, Refinement,
+};
 
 use thiserror::Error;
 

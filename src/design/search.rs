@@ -226,3 +226,35 @@ pub fn write_design(design: &RobotDesign, report: &DesignReport) -> Result<Probl
     problem.title = format!("{} (optimized)", problem.title);
     Ok(problem)
 }
+
+/// The start and the best design re-evaluated at a finer mesh.
+#[derive(Debug, Clone, Serialize)]
+pub struct Refinement {
+    /// The refinement level.
+    pub refinement: usize,
+    /// The start's objective at that level.
+    pub start: f64,
+    /// The best design's objective at that level.
+    pub best: f64,
+    /// Whether the best design is still better than the start.
+    pub order_holds: bool,
+}
+
+/// Re-evaluates the start and the best design of `report` at refinement `m` (face
+/// coordinates address the same physical points at every level).
+pub fn verify_refinement(
+    design: &RobotDesign,
+    report: &DesignReport,
+    m: usize,
+) -> Result<Refinement, DesignError> {
+    let mut problem = design.problem.clone();
+    problem.robot = problem.robot.with_refinement(m);
+    let mut fine = RobotDesign::new(&problem)?;
+    fine.epigraph_variable = false;
+    let value = |p: &DesignPoint| -> Result<f64, DesignError> {
+        let x: Vec<f64> = p.variables.iter().map(|v| v.1).collect();
+        Ok(fine.evaluate_values(&x).map_err(|e| DesignError::Optimizer(e.reason))?.objective)
+    };
+    let (start, best) = (value(&report.start)?, value(&report.best)?);
+    Ok(Refinement { refinement: m, start, best, order_holds: best > start })
+}

@@ -43,6 +43,19 @@ impl RobotSpec {
         }
     }
 
+    /// The same robot at refinement `m` (each grid square split `m x m`).
+    pub fn with_refinement(&self, m: usize) -> Self {
+        let mut spec = self.clone();
+        match &mut spec {
+            RobotSpec::Corner(c) => c.refinement = m,
+            RobotSpec::Cube(c) => c.weave.refinement = m,
+            RobotSpec::Walker(l) | RobotSpec::Crawler(l) | RobotSpec::Dog(l) => {
+                l.weave.refinement = m
+            }
+        }
+        spec
+    }
+
     /// Runs the generator.
     pub fn build(&self) -> Result<Weave, WeaveError> {
         match self {
