@@ -16,6 +16,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod check;
+pub mod contact;
 pub mod gait;
 pub mod io;
 pub mod modal;

@@ -60,7 +60,7 @@ pub(super) struct Newton<'s> {
 
 /// Residual level that round-off in the coordinates alone produces:
 /// `8 eps max|x| max_e k_e`, with `k_e` the bar stiffness or `k_h / L_axis^2` for hinges.
-pub(super) fn roundoff_floor(model: &Model, x: &[f64]) -> f64 {
+pub(crate) fn roundoff_floor(model: &Model, x: &[f64]) -> f64 {
     let xmax = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let bars = model.bars.iter().map(|b| b.stiffness);
     let acts = model.actuators.iter().map(|a| a.rate());
@@ -80,7 +80,7 @@ const STALL_ITERATIONS: usize = 4;
 
 /// Largest residual a converged state may keep: [`LOAD_ACCURACY`] times the largest
 /// external force on a free DOF (no cap without external forces).
-pub(super) fn load_cap(model: &Model, free: &[usize]) -> f64 {
+pub(crate) fn load_cap(model: &Model, free: &[usize]) -> f64 {
     let load = free.iter().map(|&d| model.forces[d].abs()).fold(0.0_f64, f64::max);
     if load > 0.0 {
         LOAD_ACCURACY * load

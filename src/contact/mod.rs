@@ -1,0 +1,30 @@
+//! Unilateral contact and Coulomb friction in the equilibrium solver.
+//!
+//! Obstacles are planes `n . x_i >= h` (the ground `z >= 0`, a rigid plate `z <= h` at a
+//! prescribed, possibly ramped, height). Each Newton step minimizes the quadratic model of
+//! the potential energy plus the friction dissipation of the slip since the start of the
+//! load increment, subject to the (exact, linear) gaps: a convex QP without friction, a
+//! second-order cone program with it, both solved by Clarabel. Normal forces of the
+//! friction term are lagged and iterated to a fixed point. Reactions are the conic
+//! program's dual variables, reported per node with the node's state (separated, sticking,
+//! sliding). Theory: `docs/theory.md`, "Contact and friction".
+
+mod constrained;
+mod error;
+mod newton;
+mod obstacle;
+mod pairs;
+mod polish;
+mod program;
+mod settings;
+mod solve;
+
+pub use error::{ContactDiagnostics, ContactError};
+pub use obstacle::{FrictionLaw, Obstacle};
+pub use settings::ContactSettings;
+pub use solve::{
+    solve_contact, ContactEquilibrium, ContactProblem, ContactStats, ContactStatus, NodeContact,
+};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,405 @@
+//! Newton iterations with contact at fixed parameters, fixed lagged normal forces and a
+//! fixed slip reference (the start of the load increment).
+//!
+//! Each iteration: assemble `r` and `K`; pick a positive-definite tangent (the exact one,
+//! else tension-only, else convex, each with a relative regularization of `1e-12 max|K_ii|`
+//! that admits the rigid motions the contacts hold; else the convex one shifted by
+//! `tau I`, as [`crate::solve::newton`] does); solve the conic step ([`super::program`]);
+//! backtrack (Armijo) on the merit `Phi(x) = Pi(x) + sum_j N_j D_j(slip_j(x))` with the
+//! predicted decrease `r^T d + sum_j N_j (D_j(s_j + T d_j) - D_j(s_j))` (which is
+//! `<= -d^T K d`: proximal Newton, Lee, Sun & Saunders 2014, SIAM J. Optim. 24); project
+//! the iterate onto the obstacles (removes the conic solver's feasibility error).
+//!
+//! **Stopping test** at an iterate `x` with the contact forces `f_c` of the step that led to
+//! it (zero at the first iterate): every one of
+//! * `max|r_free(x) - f_c| <= rtol F + atol + floor` and `<= LOAD_ACCURACY max|f_ext|`;
+//! * penetration `max_j(-g_j) <= penetration_tolerance L`;
+//! * complementarity: every pair with `g_j > contact_distance L` has `N_j <= ` the force
+//!   tolerance;
+//! * with friction, the step that led to `x` was taken in full (its friction forces belong to
+//!   the slips of `x`: maximal dissipation holds at `x`).
+//!
+//! The active set is never carried between iterations: each conic step decides it from
+//! scratch, so there is no active-set cycling to stall on.
+
+use super::obstacle::Obstacle;
+use super::pairs::{project, Mode, Pair};
+use super::polish::{node_block_slots, polish, PolishInput};
+use super::program::{Program, StepError, StepInput};
+use super::settings::ContactSettings;
+use crate::model::element::ElementError;
+use crate::model::{Assembler, Model, TangentKind};
+use crate::solve::linear::{Factorization, TangentSolver};
+use crate::solve::newton::load_cap;
+use nalgebra::Vector3;
+
+/// Why an attempt failed.
+#[derive(Debug, Clone)]
+pub(super) enum FailKind {
+    /// No convergence (or no descent): retry with a smaller increment.
+    Stalled,
+    Unbounded {
+        node: usize,
+        displacement: f64,
+    },
+    Infeasible(String),
+    Element(ElementError),
+}
+
+/// A failed attempt.
+#[derive(Debug, Clone)]
+pub(super) struct Failure {
+    pub kind: FailKind,
+    pub reason: String,
+    pub iteration: usize,
+    pub residuals: Vec<f64>,
+    pub penetration: f64,
+    pub worst_node: usize,
+}
+
+/// A converged attempt.
+#[derive(Debug, Clone)]
+pub(super) struct Converged {
+    pub iterations: usize,
+    pub normal: Vec<f64>,
+    pub tangential: Vec<Vector3<f64>>,
+    pub residual: f64,
+    pub force_scale: f64,
+    pub penetration: f64,
+    pub program_iterations: usize,
+    pub modified: usize,
+    /// Steps whose interior-point solution was polished on its active set.
+    pub polished: usize,
+}
+
+/// The fixed data of one attempt.
+pub(super) struct Attempt<'a> {
+    pub model: &'a Model,
+    pub obstacles: &'a [Obstacle],
+    pub lambda: f64,
+    pub x_ref: &'a [f64],
+    pub lagged: &'a [f64],
+    pub modes: &'a [Mode],
+}
+
+/// Workspaces of the Newton iterations with contact.
+pub(super) struct ContactNewton<'s> {
+    pub asm: Assembler,
+    lin: TangentSolver,
+    values: Vec<f64>,
+    pub grad: Vec<f64>,
+    force: Vec<f64>,
+    pub pairs: Vec<Pair>,
+    /// Value slots of each pair's node block (for the dissipation Hessian of the polish).
+    slots: Vec<[[Option<usize>; 3]; 3]>,
+    pub settings: &'s ContactSettings,
+    pub length_scale: f64,
+    pub roundoff_floor: f64,
+}
+
+impl<'s> ContactNewton<'s> {
+    pub fn new(
+        asm: Assembler,
+        pairs: Vec<Pair>,
+        settings: &'s ContactSettings,
+        length_scale: f64,
+        roundoff_floor: f64,
+    ) -> Result<Self, crate::solve::linear::FactorizationError> {
+        Ok(Self {
+            lin: TangentSolver::new(&asm)?,
+            values: asm.new_values(),
+            grad: vec![0.0; asm.dofs().dof_count()],
+            force: vec![0.0; asm.dofs().dof_count()],
+            slots: pairs.iter().map(|p| node_block_slots(&asm, &p.free)).collect(),
+            asm,
+            pairs,
+            settings,
+            length_scale,
+            roundoff_floor,
+        })
+    }
+
+    /// Merit `Pi(x) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode.
+    fn merit(&self, at: &Attempt, x: &[f64]) -> Option<f64> {
+        let e = self.asm.energy(at.model, x).ok()?.total();
+        let d: f64 = self
+            .pairs
+            .iter()
+            .zip(at.modes)
+            .zip(at.lagged)
+            .filter(|((_, m), _)| **m == Mode::Friction)
+            .map(|((p, _), n)| n * p.dissipation(p.slip(x, at.x_ref)))
+            .sum();
+        Some(e + d).filter(|v| v.is_finite())
+    }
+
+    /// Leaves a positive-definite tangent in `values`; returns the diagonal shift to add and
+    /// whether the tangent is a modified one.
+    fn descent_tangent(&mut self, model: &Model, x: &[f64]) -> Result<(f64, bool), String> {
+        let dmax = TangentSolver::max_diagonal(&self.asm, &self.values).max(f64::MIN_POSITIVE);
+        let reg = 1e-12 * dmax;
+        for kind in [TangentKind::Exact, TangentKind::TensionOnly, TangentKind::Convex] {
+            if kind != TangentKind::Exact {
+                self.asm
+                    .modified_hessian(model, x, kind, &mut self.values)
+                    .map_err(|e| e.to_string())?;
+            }
+            if self.positive(reg)? {
+                return Ok((reg, kind != TangentKind::Exact));
+            }
+        }
+        let mut rel = 1e-10;
+        while rel <= 1e4 {
+            if self.positive(rel * dmax)? {
+                return Ok((rel * dmax, true));
+            }
+            rel *= 10.0;
+        }
+        Err("no positive-definite shift of the tangent found".into())
+    }
+
+    fn positive(&mut self, shift: f64) -> Result<bool, String> {
+        match self.lin.factorize(&self.asm, &self.values, shift) {
+            Ok(Factorization::PositiveDefinite) => Ok(true),
+            Ok(Factorization::NotPositiveDefinite { .. }) => Ok(false),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    /// Newton iterations from `x` (feasible or projected) to the stopping test.
+    pub fn solve(&mut self, at: &Attempt, x: &mut [f64]) -> Result<Converged, Box<Failure>> {
+        let s = self.settings;
+        let l = self.length_scale;
+        let program = Program::new(&self.asm, &self.pairs, at.modes);
+        let friction = at.modes.contains(&Mode::Friction);
+        let np = self.pairs.len();
+        let mut normal = vec![0.0; np];
+        let mut tangential = vec![Vector3::zeros(); np];
+        let mut gaps = vec![0.0; np];
+        let mut residuals = Vec::new();
+        let free = self.asm.dofs().free_dofs().to_vec();
+        let cap = load_cap(at.model, &free);
+        let mut trial = x.to_vec();
+        let (mut full_step, mut modified, mut program_iterations) = (true, 0, 0);
+        let mut polished_steps = 0;
+        let mut pen = project(&self.pairs, at.obstacles, x, at.lambda);
+        let mut worst = 0;
+        let fail = |kind, reason: String, it, res: &Vec<f64>, pen, worst| {
+            Box::new(Failure {
+                kind,
+                reason,
+                iteration: it,
+                residuals: res.clone(),
+                penetration: pen,
+                worst_node: worst,
+            })
+        };
+        for it in 0..=s.max_iterations {
+            let scale = match self.asm.tangent(at.model, x, &mut self.values, &mut self.grad) {
+                Ok(v) => v,
+                Err(e) => {
+                    let r = e.to_string();
+                    return Err(fail(FailKind::Element(e), r, it, &residuals, pen, worst));
+                }
+            };
+            self.contact_force(&normal, &tangential);
+            let (mut res, mut node) = (0.0_f64, 0);
+            for &d in &free {
+                let v = (self.grad[d] - self.force[d]).abs();
+                if !(v <= res) {
+                    (res, node) = (v, d / 3);
+                }
+            }
+            worst = node;
+            residuals.push(res);
+            let ftol = s.relative_tolerance * scale + s.absolute_tolerance + self.roundoff_floor;
+            for (g, p) in gaps.iter_mut().zip(&self.pairs) {
+                *g = p.gap(at.obstacles, x, at.lambda);
+            }
+            let separated_force = gaps
+                .iter()
+                .zip(&normal)
+                .filter(|(g, _)| **g > s.contact_distance * l)
+                .fold(0.0_f64, |m, (_, n)| m.max(n.abs()));
+            if !res.is_finite() {
+                let r = "the residual is not finite".to_string();
+                return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
+            }
+            if res <= ftol
+                && res <= cap
+                && pen <= s.penetration_tolerance * l
+                && separated_force <= ftol
+                && (full_step || !friction)
+            {
+                return Ok(Converged {
+                    iterations: it,
+                    normal,
+                    tangential,
+                    residual: res,
+                    force_scale: scale,
+                    penetration: pen,
+                    program_iterations,
+                    modified,
+                    polished: polished_steps,
+                });
+            }
+            if it == s.max_iterations {
+                break;
+            }
+            let (shift, was_modified) = match self.descent_tangent(at.model, x) {
+                Ok(v) => v,
+                Err(r) => return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst)),
+            };
+            modified += usize::from(was_modified);
+            let force_scale = scale.max(at.lagged.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
+            let inp = StepInput {
+                values: &self.values,
+                shift,
+                grad: &self.grad,
+                x,
+                x_ref: at.x_ref,
+                gaps: &gaps,
+                lagged: at.lagged,
+                force_scale: if force_scale > 0.0 { force_scale } else { 1.0 },
+                length_scale: l,
+                tolerance: s.program_tolerance,
+                max_iterations: s.program_max_iterations,
+            };
+            let step = match program.solve(&self.pairs, &inp) {
+                Ok(v) => v,
+                Err(StepError::Infeasible(w)) => {
+                    let r = w.clone();
+                    return Err(fail(FailKind::Infeasible(w), r, it, &residuals, pen, worst));
+                }
+                Err(StepError::Unbounded) => {
+                    let k = FailKind::Unbounded { node: worst, displacement: f64::INFINITY };
+                    let r = "the step program is unbounded".to_string();
+                    return Err(fail(k, r, it, &residuals, pen, worst));
+                }
+                Err(StepError::Other(w)) => {
+                    return Err(fail(FailKind::Stalled, w, it, &residuals, pen, worst))
+                }
+            };
+            program_iterations += step.iterations as usize;
+            let slips: Vec<[f64; 2]> = self.pairs.iter().map(|p| p.slip(x, at.x_ref)).collect();
+            let pin = PolishInput {
+                pairs: &self.pairs,
+                slots: &self.slots,
+                modes: at.modes,
+                lagged: at.lagged,
+                grad: &self.grad,
+                free: &free,
+                gaps: &gaps,
+                slips: &slips,
+                d: &step.d,
+                normal: &step.normal,
+                force_scale: inp.force_scale,
+                length_scale: l,
+                stick_slip: s.contact_distance * l,
+                gap_tolerance: s.penetration_tolerance * l,
+            };
+            let polished = polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin);
+            let (step_d, step_normal, step_tangential) = match polished {
+                Some(p) => {
+                    polished_steps += 1;
+                    p
+                }
+                None => (step.d, step.normal, step.tangential),
+            };
+            let (dmax, dnode) = step_d.iter().zip(&free).fold((0.0_f64, 0), |b, (v, &d)| {
+                if v.abs() > b.0 {
+                    (v.abs(), d / 3)
+                } else {
+                    b
+                }
+            });
+            if !(dmax <= s.max_displacement * l) {
+                let k = FailKind::Unbounded { node: dnode, displacement: dmax };
+                let r = "the step runs away".to_string();
+                return Err(fail(k, r, it, &residuals, pen, dnode));
+            }
+            // predicted decrease of the merit (first order plus the exact dissipation change)
+            let mut pred: f64 = free.iter().zip(&step_d).map(|(&d, u)| self.grad[d] * u).sum();
+            let mut pred_scale: f64 =
+                free.iter().zip(&step_d).map(|(&d, u)| (self.grad[d] * u).abs()).sum();
+            trial.copy_from_slice(x);
+            for (&d, u) in free.iter().zip(&step_d) {
+                trial[d] += u;
+            }
+            for ((p, m), n) in self.pairs.iter().zip(at.modes).zip(at.lagged) {
+                if *m == Mode::Friction {
+                    let (after, before) = (
+                        p.dissipation(p.slip(&trial, at.x_ref)),
+                        p.dissipation(p.slip(x, at.x_ref)),
+                    );
+                    pred += n * (after - before);
+                    pred_scale += n.abs() * (after + before);
+                }
+            }
+            let phi0 = match self.merit(at, x) {
+                Some(v) => v,
+                None => {
+                    let r = "the merit is not finite".to_string();
+                    return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
+                }
+            };
+            let allowance = 1e-12 * phi0.abs().max(scale * l);
+            if pred > 1e-3 * pred_scale + allowance {
+                // a convex model decreases along its minimizer; an inaccurate conic solution
+                // that does not is no step
+                let r = format!(
+                    "the conic step is not a descent direction (inaccurate solution): predicted \
+                     change {pred:.3e} J of terms {pred_scale:.3e} J"
+                );
+                return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
+            }
+            let (mut alpha, mut accepted) = (1.0, false);
+            for _ in 0..=s.max_backtracks {
+                trial.copy_from_slice(x);
+                for (&d, u) in free.iter().zip(&step_d) {
+                    trial[d] += alpha * u;
+                }
+                if let Some(phi) = self.merit(at, &trial) {
+                    if phi <= phi0 + 1e-4 * alpha * pred.min(0.0) + allowance {
+                        accepted = true;
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                let r = "the line search found no decrease of the merit".to_string();
+                return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
+            }
+            full_step = alpha == 1.0;
+            x.copy_from_slice(&trial);
+            pen = project(&self.pairs, at.obstacles, x, at.lambda);
+            normal = step_normal;
+            tangential = step_tangential;
+        }
+        Err(fail(
+            FailKind::Stalled,
+            format!("no convergence in {} iterations", s.max_iterations),
+            s.max_iterations,
+            &residuals,
+            pen,
+            worst,
+        ))
+    }
+
+    /// Fills `self.force` with the contact forces on the nodes (full DOF vector).
+    fn contact_force(&mut self, normal: &[f64], tangential: &[Vector3<f64>]) {
+        self.force.iter_mut().for_each(|v| *v = 0.0);
+        for ((p, n), t) in self.pairs.iter().zip(normal).zip(tangential) {
+            for c in 0..3 {
+                self.force[3 * p.node + c] += n * p.normal[c] + t[c];
+            }
+        }
+    }
+
+    /// The contact force vector of the last call to [`Self::solve`]'s result.
+    pub fn contact_forces(&mut self, normal: &[f64], tangential: &[Vector3<f64>]) -> Vec<f64> {
+        self.contact_force(normal, tangential);
+        self.force.clone()
+    }
+}

@@ -1,0 +1,256 @@
+//! Active-set polish of a conic step: the exact Newton step of the smooth problem on the
+//! active set the interior-point solution identifies.
+//!
+//! An interior-point method stops at a relative accuracy (Clarabel reaches about 1e-7 in the
+//! dual residual when the bar/hinge stiffness ratio is large), and a full step from a nearly
+//! converged iterate then spoils the force balance by that much. As OSQP and Clarabel's own
+//! users do (Stellato et al. 2020, Math. Prog. Comp. 12, "solution polishing"), the step is
+//! recomputed from the identified active set with the sparse Cholesky factorization:
+//! * normal contact active where the dual exceeds the slack (`N_j / F > (g_j + n . d_j) / L`);
+//! * a frictional pair sticks where its predicted slip `|s_j + T d_j| <= contact_distance L`
+//!   (the rows `T d_j = -s_j`), else it slides: its dissipation `N D(s)` is smooth there and
+//!   enters with its gradient and Hessian at the predicted slip
+//!   (`D = N |M s|`, `grad = N M^T M s / |M s|`, `Hess = N (M^T M / |M s| - (M^T M s)(M^T M s)^T / |M s|^3)`,
+//!   `M = diag(mu_f or mu_b, mu_l)`, PSD).
+//!
+//! With `Mt = K + sum T^T Hess T` and the equality rows `C d = e` (active normals, sticking
+//! slips), the step is solved by [`super::constrained`]; its multipliers are the normal
+//! forces and the sticking friction forces. The polish is kept only if it is consistent (normal forces `>= 0`,
+//! sticking forces admissible, sliding nodes keep their side, inactive gaps open); otherwise
+//! the interior-point step is used.
+
+use super::constrained::{solve_constrained, NodeConstraints};
+use super::pairs::{Mode, Pair};
+use crate::model::Assembler;
+use crate::solve::linear::TangentSolver;
+use nalgebra::{Matrix2, Vector2, Vector3};
+
+/// Value slots of the node block `(row comp a, col comp b)` of a node with these free
+/// indices, in the assembler's pattern.
+pub(super) fn node_block_slots(
+    asm: &Assembler,
+    free: &[Option<usize>; 3],
+) -> [[Option<usize>; 3]; 3] {
+    let s = asm.symbolic();
+    let mut out = [[None; 3]; 3];
+    for (b, fb) in free.iter().enumerate() {
+        let Some(col) = *fb else { continue };
+        let range = s.col_ptr()[col]..s.col_ptr()[col + 1];
+        for (a, fa) in free.iter().enumerate() {
+            if let Some(row) = *fa {
+                out[a][b] = range.clone().find(|&k| s.row_idx()[k] == row);
+            }
+        }
+    }
+    out
+}
+
+/// Dissipation gradient and Hessian in the slip coordinates at `s` (per unit `N`), or
+/// `None` where `D` is not smooth (`M s = 0`).
+pub(super) fn dissipation_derivatives(
+    mu: [f64; 3],
+    s: [f64; 2],
+) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+    let m0 = if s[0] >= 0.0 { mu[0] } else { mu[1] };
+    let mm = Vector2::new(m0 * m0, mu[2] * mu[2]);
+    let ms = Vector2::new(m0 * s[0], mu[2] * s[1]).norm();
+    if !(ms > 0.0) {
+        return None;
+    }
+    let g = Vector2::new(mm[0] * s[0], mm[1] * s[1]) / ms;
+    let h = Matrix2::from_diagonal(&mm) / ms - g * g.transpose() / ms;
+    Some((g, h))
+}
+
+/// Everything the polish needs about the conic step.
+pub(super) struct PolishInput<'a> {
+    pub pairs: &'a [Pair],
+    pub slots: &'a [[[Option<usize>; 3]; 3]],
+    pub modes: &'a [Mode],
+    pub lagged: &'a [f64],
+    pub grad: &'a [f64],
+    pub free: &'a [usize],
+    /// Gaps and slips at the iterate.
+    pub gaps: &'a [f64],
+    pub slips: &'a [[f64; 2]],
+    /// The interior-point step and its normal forces.
+    pub d: &'a [f64],
+    pub normal: &'a [f64],
+    pub force_scale: f64,
+    pub length_scale: f64,
+    pub stick_slip: f64,
+    pub gap_tolerance: f64,
+}
+
+/// A constraint row: pair, kind (0 normal, 1 and 2 sticking along `e_f`, `e_l`), its
+/// entries over the free DOFs and its right-hand side.
+type Row = (usize, u8, Vec<(usize, f64)>, f64);
+
+/// The polished step: `(d, normal forces, friction forces)`.
+pub(super) type Polished = (Vec<f64>, Vec<f64>, Vec<Vector3<f64>>);
+
+fn slip_of(p: &Pair, d: &[f64], s: [f64; 2]) -> [f64; 2] {
+    let mut out = s;
+    for (c, f) in p.free.iter().enumerate() {
+        if let Some(k) = *f {
+            out[0] += p.basis[0][c] * d[k];
+            out[1] += p.basis[1][c] * d[k];
+        }
+    }
+    out
+}
+
+fn row(p: &Pair, w: &Vector3<f64>) -> Vec<(usize, f64)> {
+    p.free
+        .iter()
+        .enumerate()
+        .filter_map(|(c, f)| f.map(|k| (k, w[c])))
+        .filter(|e| e.1 != 0.0)
+        .collect()
+}
+
+/// Polishes the step; `values` hold the (modified) tangent, `shift` its diagonal shift.
+/// Returns `None` when the polish is not consistent.
+pub(super) fn polish(
+    asm: &Assembler,
+    lin: &mut TangentSolver,
+    values: &mut [f64],
+    shift: f64,
+    inp: &PolishInput,
+) -> Option<Polished> {
+    let (f, l) = (inp.force_scale, inp.length_scale);
+    let mut rho: Vec<f64> = inp.free.iter().map(|&d| inp.grad[d]).collect();
+    // constraint rows: (pair, kind) with kind 0 normal, 1/2 stick along e_f/e_l
+    let mut rows: Vec<Row> = Vec::new();
+    let mut sliding = vec![false; inp.pairs.len()];
+    let mut stuck = vec![false; inp.pairs.len()];
+    for (j, p) in inp.pairs.iter().enumerate() {
+        let slack: f64 =
+            inp.gaps[j] + row(p, &p.normal).iter().map(|(k, w)| w * inp.d[*k]).sum::<f64>();
+        if inp.normal[j] / f > slack / l {
+            rows.push((j, 0, row(p, &p.normal), -inp.gaps[j]));
+        }
+        let tangential = match inp.modes[j] {
+            Mode::Frictionless => false,
+            Mode::Stuck => true,
+            Mode::Friction => inp.lagged[j] > 0.0,
+        };
+        if !tangential {
+            continue;
+        }
+        let s_qp = slip_of(p, inp.d, inp.slips[j]);
+        let stick = inp.modes[j] == Mode::Stuck || Vector2::from(s_qp).norm() <= inp.stick_slip;
+        if stick {
+            stuck[j] = true;
+            rows.push((j, 1, row(p, &p.basis[0]), -inp.slips[j][0]));
+            rows.push((j, 2, row(p, &p.basis[1]), -inp.slips[j][1]));
+            continue;
+        }
+        let (g, h) = dissipation_derivatives(p.mu?, s_qp)?;
+        let n = inp.lagged[j];
+        sliding[j] = true;
+        // gradient of the smooth model at d = 0: T^T N (g + h s)  (h s_qp = 0)
+        let s0 = Vector2::from(inp.slips[j]);
+        let gx = n * (g + h * s0);
+        let t = [p.basis[0], p.basis[1]];
+        for (c, fc) in p.free.iter().enumerate() {
+            let Some(k) = *fc else { continue };
+            rho[k] += t[0][c] * gx[0] + t[1][c] * gx[1];
+            for b in 0..3 {
+                if let Some(slot) = inp.slots[j][c][b] {
+                    let mut v = 0.0;
+                    for a1 in 0..2 {
+                        for b1 in 0..2 {
+                            v += t[a1][c] * h[(a1, b1)] * t[b1][b];
+                        }
+                    }
+                    values[slot] += n * v;
+                }
+            }
+        }
+    }
+    // group the rows by node
+    let mut groups: Vec<(usize, NodeConstraints, Vec<usize>)> = Vec::new();
+    for (ri, r) in rows.iter().enumerate() {
+        let p = &inp.pairs[r.0];
+        let w = match r.1 {
+            0 => p.normal,
+            1 => p.basis[0],
+            _ => p.basis[1],
+        };
+        let comps: Vec<usize> = (0..3).filter(|&c| p.free[c].is_some()).collect();
+        if comps.is_empty() {
+            continue;
+        }
+        let vec: Vec<f64> = comps.iter().map(|&c| w[c]).collect();
+        let g = match groups.iter().position(|g| g.0 == p.node) {
+            Some(g) => g,
+            None => {
+                let free = comps.iter().filter_map(|&c| p.free[c]).collect();
+                groups.push((p.node, NodeConstraints { free, rows: Vec::new() }, Vec::new()));
+                groups.len() - 1
+            }
+        };
+        groups[g].1.rows.push((vec, r.3));
+        groups[g].2.push(ri);
+    }
+    let (mut ncs, mut owners) = (Vec::with_capacity(groups.len()), Vec::new());
+    for (_, nc, o) in groups {
+        ncs.push(nc);
+        owners.push(o);
+    }
+    let (d, nus) = solve_constrained(asm, lin, values, shift, &rho, &ncs)?;
+    let mut nu = vec![0.0; rows.len()];
+    for (o, n) in owners.iter().zip(&nus) {
+        for (&ri, v) in o.iter().zip(n) {
+            nu[ri] = *v;
+        }
+    }
+    let np = inp.pairs.len();
+    let (mut normal, mut tangential) = (vec![0.0; np], vec![Vector3::zeros(); np]);
+    for (r, n) in rows.iter().zip(&nu) {
+        let p = &inp.pairs[r.0];
+        match r.1 {
+            0 => normal[r.0] = *n,
+            1 => tangential[r.0] += p.basis[0] * *n,
+            _ => tangential[r.0] += p.basis[1] * *n,
+        }
+    }
+    let force_tol = 1e-9 * f;
+    for (j, p) in inp.pairs.iter().enumerate() {
+        if normal[j] < -force_tol {
+            return None;
+        }
+        let gap: f64 = inp.gaps[j] + row(p, &p.normal).iter().map(|(k, w)| w * d[*k]).sum::<f64>();
+        if gap < -inp.gap_tolerance {
+            return None;
+        }
+        if sliding[j] {
+            let s_new = slip_of(p, &d, inp.slips[j]);
+            let s_qp = slip_of(p, inp.d, inp.slips[j]);
+            if s_new[0] * s_qp[0] < 0.0 {
+                return None;
+            }
+            let (g, _) = dissipation_derivatives(p.mu?, s_new)?;
+            tangential[j] = -(p.basis[0] * g[0] + p.basis[1] * g[1]) * inp.lagged[j];
+        } else if stuck[j] && inp.modes[j] == Mode::Friction {
+            // admissible: the resistance -f lies in the half-ellipses of radius N
+            let mu = p.mu?;
+            let (rf, rl) = (-p.basis[0].dot(&tangential[j]), -p.basis[1].dot(&tangential[j]));
+            let mf = if rf >= 0.0 { mu[0] } else { mu[1] };
+            let q = |r: f64, m: f64| {
+                if r == 0.0 {
+                    0.0
+                } else if m > 0.0 {
+                    r / m
+                } else {
+                    f64::INFINITY
+                }
+            };
+            if q(rf, mf).hypot(q(rl, mu[2])) > inp.lagged[j] * (1.0 + 1e-9) + force_tol {
+                return None;
+            }
+        }
+    }
+    Some((d, normal, tangential))
+}

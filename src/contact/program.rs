@@ -1,0 +1,306 @@
+//! The conic program of one Newton step with contact and friction, solved by Clarabel.
+//!
+//! At the iterate `x` (gradient `r`, positive-definite tangent `K`, possibly modified or
+//! shifted), the step `d` on the free DOFs solves
+//!
+//! ```text
+//! min_d  1/2 d^T K d + r^T d + sum_j N_j D_j(s_j + T_j d_j)
+//! s.t.   g_j + n_j . d_j >= 0                     (every pair j: node on a plane)
+//!        T_j (x_j + d_j - x_ref_j) = 0            (pairs in the stuck phase)
+//! ```
+//!
+//! with `s_j = T_j (x_j - x_ref_j)` the tangential slip since the start of the load increment
+//! and `D_j` the dissipation of [`super::FrictionLaw`]. The gaps are exact (planes are linear
+//! in `x`), so the linearized gaps are the true ones. `D_j` is written as a second-order
+//! cone with the forward slip split into its positive and negative parts
+//! (`e_f . slip = p - q`, `p, q >= 0`; at the optimum one of them is zero):
+//!
+//! ```text
+//! min  ... + N_j t_j    s.t.  (t_j, mu_f p_j, mu_b q_j, mu_l e_l . slip_j) in SOC(4)
+//! ```
+//!
+//! Clarabel's standard form is `min 1/2 z^T P z + c^T z`, `A z + s = b`, `s in K`; its dual
+//! variables are the contact forces: the normal reaction `N_j = F y_gap >= 0` and the
+//! friction force `f_t = F (-e_f y_eq + mu_l e_l y_lat)`, which lies in the set of admissible
+//! forces by dual-cone membership (for a stuck pair `f_t = -F (e_f y_1 + e_l y_2)`). The data
+//! are scaled by the model size `L` (unknowns `d / L`) and the force scale `F` (objective
+//! `/ (F L)`) so Clarabel's tolerances are relative. P is the upper triangle of `K L / F`.
+//! (Goulart & Chen 2024, *Clarabel: An interior-point solver for conic programs with
+//! quadratic objectives*, arXiv:2405.12762.)
+
+use super::pairs::{Mode, Pair};
+use crate::model::{node_position, Assembler};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::Vector3;
+
+/// Rows and variables of one pair's tangential part.
+#[derive(Debug, Clone, Copy)]
+enum Tangential {
+    None,
+    Stuck { rows: [usize; 2] },
+    Friction { var: usize, eq: usize, soc: usize },
+}
+
+/// A conic step that failed.
+#[derive(Debug, Clone)]
+pub(super) enum StepError {
+    Infeasible(String),
+    Unbounded,
+    Other(String),
+}
+
+/// The data of one step besides the tangent.
+pub(super) struct StepInput<'a> {
+    /// Tangent values on the assembler's pattern, and the diagonal shift to add.
+    pub values: &'a [f64],
+    pub shift: f64,
+    /// Full gradient of `Pi`.
+    pub grad: &'a [f64],
+    pub x: &'a [f64],
+    pub x_ref: &'a [f64],
+    /// Gaps of the pairs at `x`.
+    pub gaps: &'a [f64],
+    /// Lagged normal forces per pair (used by pairs in friction mode).
+    pub lagged: &'a [f64],
+    pub force_scale: f64,
+    pub length_scale: f64,
+    pub tolerance: f64,
+    pub max_iterations: u32,
+}
+
+/// The solution of one step.
+pub(super) struct StepOutput {
+    /// Step on the free DOFs, m.
+    pub d: Vec<f64>,
+    /// Normal reaction per pair, N.
+    pub normal: Vec<f64>,
+    /// Friction force per pair (on the node), N.
+    pub tangential: Vec<Vector3<f64>>,
+    /// Interior-point iterations.
+    pub iterations: u32,
+}
+
+/// The pattern of the program for fixed pairs and modes; values are filled per step.
+pub(super) struct Program {
+    nf: usize,
+    /// Full DOF index of every free DOF.
+    free: Vec<usize>,
+    nvar: usize,
+    p_colptr: Vec<usize>,
+    p_rowval: Vec<usize>,
+    /// For each stored entry of P, its slot in the assembler's value array.
+    p_src: Vec<usize>,
+    /// Positions in P's value array of the diagonal of the free-DOF block.
+    p_diag: Vec<usize>,
+    a: CscMatrix<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+    gap_rows: Vec<usize>,
+    tangential: Vec<Tangential>,
+    m: usize,
+}
+
+impl Program {
+    /// The pattern for `pairs` in the given `modes` on the assembler's free DOFs.
+    pub fn new(asm: &Assembler, pairs: &[Pair], modes: &[Mode]) -> Self {
+        let nf = asm.dofs().free_count();
+        let friction = modes.iter().filter(|m| **m == Mode::Friction).count();
+        let stuck = modes.iter().filter(|m| **m == Mode::Stuck).count();
+        let nvar = nf + 3 * friction;
+        let (n_zero, n_nonneg) = (friction + 2 * stuck, pairs.len() + 2 * friction);
+        let m = n_zero + n_nonneg + 4 * friction;
+        // P: upper triangle of the free-DOF block, empty columns for t, p, q
+        let s = asm.symbolic();
+        let (mut p_colptr, mut p_rowval, mut p_src, mut p_diag) =
+            (vec![0], Vec::new(), Vec::new(), Vec::new());
+        for c in 0..nf {
+            for k in s.col_ptr()[c]..s.col_ptr()[c + 1] {
+                let r = s.row_idx()[k];
+                if r <= c {
+                    if r == c {
+                        p_diag.push(p_rowval.len());
+                    }
+                    p_rowval.push(r);
+                    p_src.push(k);
+                }
+            }
+            p_colptr.push(p_rowval.len());
+        }
+        p_colptr.resize(nvar + 1, p_rowval.len());
+        // A by triplets
+        let (mut ri, mut cj, mut v) = (Vec::new(), Vec::new(), Vec::new());
+        let mut push_vec = |row: usize, p: &Pair, w: Vector3<f64>| {
+            for (c, f) in p.free.iter().enumerate() {
+                if let Some(col) = *f {
+                    if w[c] != 0.0 {
+                        ri.push(row);
+                        cj.push(col);
+                        v.push(w[c]);
+                    }
+                }
+            }
+        };
+        let mut scalars: Vec<(usize, usize, f64)> = Vec::new();
+        let (mut zero_row, mut nonneg_row, mut soc_row) = (0, n_zero, n_zero + n_nonneg);
+        let mut var = nf;
+        let mut gap_rows = Vec::with_capacity(pairs.len());
+        let mut tangential = Vec::with_capacity(pairs.len());
+        for (p, mode) in pairs.iter().zip(modes) {
+            gap_rows.push(nonneg_row);
+            push_vec(nonneg_row, p, -p.normal);
+            nonneg_row += 1;
+            let [e1, e2] = p.basis;
+            tangential.push(match mode {
+                Mode::Frictionless => Tangential::None,
+                Mode::Stuck => {
+                    push_vec(zero_row, p, e1);
+                    push_vec(zero_row + 1, p, e2);
+                    zero_row += 2;
+                    Tangential::Stuck { rows: [zero_row - 2, zero_row - 1] }
+                }
+                Mode::Friction => {
+                    let [mf, mb, ml] = p.mu.unwrap_or([0.0; 3]);
+                    let (t, pp, qq) = (var, var + 1, var + 2);
+                    // e_f . d - p + q = -e_f . (x - x_ref)
+                    push_vec(zero_row, p, e1);
+                    scalars.extend([(zero_row, pp, -1.0), (zero_row, qq, 1.0)]);
+                    // p >= 0, q >= 0
+                    scalars.extend([(nonneg_row, pp, -1.0), (nonneg_row + 1, qq, -1.0)]);
+                    // (t, mu_f p, mu_b q, mu_l e_l . slip) in SOC(4)
+                    scalars.extend([
+                        (soc_row, t, -1.0),
+                        (soc_row + 1, pp, -mf),
+                        (soc_row + 2, qq, -mb),
+                    ]);
+                    push_vec(soc_row + 3, p, -ml * e2);
+                    let out = Tangential::Friction { var, eq: zero_row, soc: soc_row };
+                    zero_row += 1;
+                    nonneg_row += 2;
+                    soc_row += 4;
+                    var += 3;
+                    out
+                }
+            });
+        }
+        for (r, c, w) in scalars {
+            if w != 0.0 {
+                ri.push(r);
+                cj.push(c);
+                v.push(w);
+            }
+        }
+        let a = CscMatrix::new_from_triplets(m, nvar, ri, cj, v);
+        let mut cones = Vec::new();
+        if n_zero > 0 {
+            cones.push(SupportedConeT::ZeroConeT(n_zero));
+        }
+        if n_nonneg > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
+        }
+        cones.extend((0..friction).map(|_| SupportedConeT::SecondOrderConeT(4)));
+        Self {
+            nf,
+            free: asm.dofs().free_dofs().to_vec(),
+            nvar,
+            p_colptr,
+            p_rowval,
+            p_src,
+            p_diag,
+            a,
+            cones,
+            gap_rows,
+            tangential,
+            m,
+        }
+    }
+
+    /// Solves the step program at the data `inp`.
+    pub fn solve(&self, pairs: &[Pair], inp: &StepInput) -> Result<StepOutput, StepError> {
+        let (f, l) = (inp.force_scale, inp.length_scale);
+        let mut pv: Vec<f64> = self.p_src.iter().map(|&k| inp.values[k] * l / f).collect();
+        for &k in &self.p_diag {
+            pv[k] += inp.shift * l / f;
+        }
+        let p =
+            CscMatrix::new(self.nvar, self.nvar, self.p_colptr.clone(), self.p_rowval.clone(), pv);
+        let mut q = vec![0.0; self.nvar];
+        let mut b = vec![0.0; self.m];
+        for (qk, &dof) in q.iter_mut().zip(&self.free) {
+            *qk = inp.grad[dof] / f;
+        }
+        for (j, p) in pairs.iter().enumerate() {
+            b[self.gap_rows[j]] = inp.gaps[j] / l;
+            let u = node_position(inp.x, p.node) - node_position(inp.x_ref, p.node);
+            let [e1, e2] = p.basis;
+            match self.tangential[j] {
+                Tangential::None => {}
+                Tangential::Stuck { rows } => {
+                    b[rows[0]] = -e1.dot(&u) / l;
+                    b[rows[1]] = -e2.dot(&u) / l;
+                }
+                Tangential::Friction { var, eq, soc } => {
+                    let ml = p.mu.map_or(0.0, |m| m[2]);
+                    b[eq] = -e1.dot(&u) / l;
+                    b[soc + 3] = ml * e2.dot(&u) / l;
+                    q[var] = inp.lagged[j] / f;
+                }
+            }
+        }
+        let tol = inp.tolerance;
+        let settings = DefaultSettings {
+            verbose: false,
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
+            max_iter: inp.max_iterations,
+            presolve_enable: false,
+            // the tangent spans the bar/hinge stiffness ratio (1e4 to 1e8): regularize the
+            // KKT system less and refine more than the defaults
+            static_regularization_constant: 1e-12,
+            iterative_refinement_max_iter: 50,
+            iterative_refinement_reltol: 1e-15,
+            iterative_refinement_abstol: 1e-15,
+            equilibrate_max_iter: 50,
+            ..DefaultSettings::default()
+        };
+        let mut solver = DefaultSolver::new(&p, &q, &self.a, &b, &self.cones, settings)
+            .map_err(|e| StepError::Other(e.to_string()))?;
+        solver.solve();
+        let sol = &solver.solution;
+        match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            // an interior point that stalled is still a usable (approximate) step: the
+            // polish and the line search decide whether it helps
+            SolverStatus::InsufficientProgress | SolverStatus::MaxIterations
+                if sol.x.iter().chain(&sol.z).all(|v| v.is_finite()) => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Err(StepError::Infeasible(
+                    "the obstacles leave no admissible position for the step".into(),
+                ))
+            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                return Err(StepError::Unbounded)
+            }
+            s => return Err(StepError::Other(format!("status {s:?}"))),
+        }
+        let (z, y) = (&sol.x, &sol.z);
+        let d = z[..self.nf].iter().map(|v| v * l).collect();
+        let normal = self.gap_rows.iter().map(|&r| f * y[r]).collect();
+        let tangential = pairs
+            .iter()
+            .zip(&self.tangential)
+            .map(|(p, t)| {
+                let [e1, e2] = p.basis;
+                match *t {
+                    Tangential::None => Vector3::zeros(),
+                    Tangential::Stuck { rows } => -(e1 * y[rows[0]] + e2 * y[rows[1]]) * f,
+                    Tangential::Friction { eq, soc, .. } => {
+                        let ml = p.mu.map_or(0.0, |m| m[2]);
+                        (-e1 * y[eq] + e2 * (ml * y[soc + 3])) * f
+                    }
+                }
+            })
+            .collect();
+        Ok(StepOutput { d, normal, tangential, iterations: sol.iterations })
+    }
+}

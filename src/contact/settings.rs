@@ -1,0 +1,104 @@
+//! Settings of the equilibrium solver with contact and friction, with their defaults and
+//! accepted ranges.
+
+use crate::check::{count_in, Range};
+use serde::{Deserialize, Serialize};
+
+/// Settings of [`super::solve_contact`]. Lengths are relative to the model size `L` (the
+/// diagonal of the bounding box of the start configuration), forces to the force scale `F`
+/// (the largest external force or element force component, as in
+/// [`crate::solve::NewtonSettings`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactSettings {
+    /// Converged when `max|r_free - f_contact| <= relative_tolerance F + absolute_tolerance`
+    /// (plus the round-off floor `8 eps max|x| max_e k_e`). The conic step is solved to
+    /// [`Self::program_tolerance`], so this cannot be much tighter than it.
+    pub relative_tolerance: f64,
+    /// Absolute residual floor, N.
+    pub absolute_tolerance: f64,
+    /// Largest accepted penetration `max(-g)`, relative to `L` (`1e-9`: a nanometre on a
+    /// metre-sized model). Iterates are projected onto the obstacles, so only the conic
+    /// solver's feasibility error enters.
+    pub penetration_tolerance: f64,
+    /// A node farther than this (relative to `L`) from an obstacle is separated and must
+    /// carry no reaction beyond the force tolerance (complementarity); a node in contact
+    /// is sliding when its tangential slip over the solve exceeds this, sticking otherwise.
+    pub contact_distance: f64,
+    /// Newton iterations allowed per solve at fixed parameters and fixed lagged normals.
+    pub max_iterations: usize,
+    /// Backtracking (Armijo) halvings of a Newton step on the merit
+    /// `Pi + sum N_lagged D(slip)`.
+    pub max_backtracks: usize,
+    /// Equal increments of the ramp from the start parameters to the model's (halved on a
+    /// failure, down to `min_step`). Friction is path dependent: each increment dissipates
+    /// relative to its own start.
+    pub increments: usize,
+    /// Smallest ramp increment before giving up.
+    pub min_step: f64,
+    /// Lagged normal forces are converged when `max_j |N_j - N_lagged_j| <=
+    /// fixed_point_tolerance max(max_j N_j, force tolerance)`.
+    pub fixed_point_tolerance: f64,
+    /// Fixed-point iterations on the lagged normal forces per increment.
+    pub max_fixed_point_iterations: usize,
+    /// A Newton step longer than this (relative to `L`, infinity norm) means the loads
+    /// push the structure off to infinity (nothing holds it: e.g. a block on an incline
+    /// steeper than its friction angle): [`super::ContactError::Unbounded`].
+    pub max_displacement: f64,
+    /// Tolerance of the conic step (Clarabel's `tol_gap_abs`, `tol_gap_rel`, `tol_feas`),
+    /// on data scaled by `L` and `F`.
+    pub program_tolerance: f64,
+    /// Interior-point iterations allowed per conic step.
+    pub program_max_iterations: u32,
+}
+
+impl Default for ContactSettings {
+    fn default() -> Self {
+        Self {
+            relative_tolerance: 1e-8,
+            absolute_tolerance: 1e-12,
+            penetration_tolerance: 1e-9,
+            contact_distance: 1e-7,
+            max_iterations: 60,
+            max_backtracks: 40,
+            increments: 1,
+            min_step: 1e-3,
+            fixed_point_tolerance: 1e-8,
+            max_fixed_point_iterations: 30,
+            max_displacement: 10.0,
+            program_tolerance: 1e-10,
+            program_max_iterations: 200,
+        }
+    }
+}
+
+impl ContactSettings {
+    /// Checks every field against its range; the message names the field
+    /// (`contact.<field>`), its value and the range.
+    pub fn validate(&self) -> Result<(), String> {
+        let reals = [
+            ("relative_tolerance", self.relative_tolerance, Range::positive_up_to(1e-3)),
+            ("absolute_tolerance", self.absolute_tolerance, Range::closed(0.0, 1e-3)),
+            ("penetration_tolerance", self.penetration_tolerance, Range::positive_up_to(1e-3)),
+            ("contact_distance", self.contact_distance, Range::positive_up_to(1e-2)),
+            ("min_step", self.min_step, Range::closed(1e-12, 1.0)),
+            ("fixed_point_tolerance", self.fixed_point_tolerance, Range::positive_up_to(1e-2)),
+            ("max_displacement", self.max_displacement, Range::closed(1e-3, 1e6)),
+            ("program_tolerance", self.program_tolerance, Range::closed(1e-14, 1e-4)),
+        ];
+        for (name, value, range) in reals {
+            range.check(&format!("contact.{name}"), value)?;
+        }
+        let counts = [
+            ("max_iterations", self.max_iterations, 1, 1000),
+            ("max_backtracks", self.max_backtracks, 0, 60),
+            ("increments", self.increments, 1, 100_000),
+            ("max_fixed_point_iterations", self.max_fixed_point_iterations, 1, 1000),
+            ("program_max_iterations", self.program_max_iterations as usize, 10, 10_000),
+        ];
+        for (name, value, lo, hi) in counts {
+            count_in(&format!("contact.{name}"), value, lo, hi)?;
+        }
+        Ok(())
+    }
+}

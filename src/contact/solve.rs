@@ -1,0 +1,354 @@
+//! The load path with contact and friction: increments of the ramp, and per increment the
+//! fixed point on the lagged normal forces.
+//!
+//! Quasi-static incremental friction (Wriggers 2006, *Computational Contact Mechanics*, 2nd
+//! ed., ch. 5; Kanno, Martins & Pinto da Costa 2006, IJNME 65): the increment from the
+//! converged state `x_ref` to the parameters at `lambda` minimizes
+//!
+//! ```text
+//! Pi_lambda(x) + sum_j N_j D_j(T_j (x_j - x_ref_j))   s.t.  n_j . x_j >= h_j(lambda)
+//! ```
+//!
+//! with the normal forces `N_j` lagged: the first guess is the previous increment's (or, with
+//! none, that of a predictor solve in which the frictional nodes cannot slip), then
+//! `N <- N(x)` until `max|N - N_lagged| <= fixed_point_tolerance max N`. At the fixed point
+//! the minimizer satisfies Coulomb's law with maximal dissipation exactly (its optimality
+//! conditions are `r = f_c`, `N >= 0`, `N g = 0`, `f_t` in the admissible set, `-f_t . slip
+//! = D(slip)`). Friction is path dependent: each increment dissipates from its own start.
+
+use super::error::{ContactDiagnostics, ContactError};
+use super::newton::{Attempt, ContactNewton, Converged, FailKind, Failure};
+use super::obstacle::Obstacle;
+use super::pairs::{build_pairs, Mode};
+use super::settings::ContactSettings;
+use crate::model::assembly::EnergyParts;
+use crate::model::{node_position, Assembler, Model, ModelParameters};
+use crate::solve::newton::roundoff_floor;
+use crate::solve::StaticProblem;
+use nalgebra::Vector3;
+use serde::Serialize;
+
+/// A static problem with obstacles.
+#[derive(Debug, Clone)]
+pub struct ContactProblem<'a> {
+    /// Model, supports (may be empty when the contacts hold the structure), ramp start and
+    /// start configuration.
+    pub statics: StaticProblem<'a>,
+    /// The obstacles.
+    pub obstacles: &'a [Obstacle],
+    /// Contacts of a previous solve (matched by obstacle and node): their normal forces are
+    /// the first lagged normals (e.g. the previous half of a gait cycle).
+    pub previous: Option<&'a [NodeContact]>,
+}
+
+/// The state of one contact at the equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum ContactStatus {
+    /// Farther than `contact_distance L` from the obstacle.
+    Separated,
+    /// In contact and slipped at most `contact_distance L` over the solve.
+    Sticking,
+    /// In contact and slipped more than that.
+    Sliding,
+}
+
+/// One node on one obstacle at the equilibrium.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NodeContact {
+    /// Index of the obstacle.
+    pub obstacle: usize,
+    /// The node.
+    pub node: usize,
+    /// Unit normal of the obstacle.
+    pub normal: [f64; 3],
+    /// Gap `n . x - h`, m (negative: penetration).
+    pub gap: f64,
+    /// Normal reaction `N >= 0` on the node along the obstacle's normal, N.
+    pub normal_force: f64,
+    /// Friction force on the node (in the obstacle's plane), N.
+    pub friction_force: [f64; 3],
+    /// Tangential displacement of the node over the solve (from the start configuration), m.
+    pub slip: [f64; 3],
+    /// Separated, sticking or sliding.
+    pub status: ContactStatus,
+}
+
+/// Counters of a contact solve.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ContactStats {
+    /// Converged increments.
+    pub increments: usize,
+    /// Newton iterations over all attempts.
+    pub iterations: usize,
+    /// Interior-point iterations of the conic steps.
+    pub program_iterations: usize,
+    /// Fixed-point iterations on the lagged normals (solves with friction).
+    pub fixed_point_iterations: usize,
+    /// Increments halved after a failure.
+    pub step_cuts: usize,
+    /// Steps taken with a modified or shifted tangent.
+    pub modified_tangent_steps: usize,
+    /// Steps polished on the active set of the conic solution ([`super`]'s `polish`).
+    pub polished_steps: usize,
+    /// Final `max|r_free - f_contact|`, N.
+    pub residual: f64,
+    /// Force scale of the tolerance, N.
+    pub force_scale: f64,
+    /// Final penetration `max(-g)`, m.
+    pub penetration: f64,
+    /// Model size `L` the length tolerances are relative to, m.
+    pub length_scale: f64,
+}
+
+/// An equilibrium with contact.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactEquilibrium {
+    /// Node positions, flattened, m.
+    pub positions: Vec<f64>,
+    /// Support reactions at the prescribed DOFs (zero elsewhere), N.
+    pub reactions: Vec<f64>,
+    /// Contact forces (normal plus friction) on the nodes, flattened, N.
+    pub contact_forces: Vec<f64>,
+    /// Every node-obstacle pair.
+    pub contacts: Vec<NodeContact>,
+    /// Energy split, J.
+    pub energy: EnergyParts,
+    /// How the solve went.
+    pub stats: ContactStats,
+}
+
+impl ContactEquilibrium {
+    /// Sum of the contact forces (normal plus friction) on the nodes from obstacle
+    /// `obstacle`, N.
+    pub fn total_force(&self, obstacle: usize) -> Vector3<f64> {
+        let cs = self.contacts.iter().filter(|c| c.obstacle == obstacle);
+        cs.map(|c| Vector3::from(c.friction_force) + Vector3::from(c.normal) * c.normal_force).sum()
+    }
+
+    /// The contact of `node` on `obstacle`, if it is a pair.
+    pub fn contact(&self, obstacle: usize, node: usize) -> Option<&NodeContact> {
+        self.contacts.iter().find(|c| c.obstacle == obstacle && c.node == node)
+    }
+}
+
+fn model_size(x: &[f64]) -> f64 {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in x.chunks_exact(3) {
+        let v = Vector3::new(p[0], p[1], p[2]);
+        lo = lo.inf(&v);
+        hi = hi.sup(&v);
+    }
+    let d = (hi - lo).norm();
+    if d.is_finite() && d > 0.0 {
+        d
+    } else {
+        1.0
+    }
+}
+
+/// Solves a static problem with contact and friction by incremental Newton.
+pub fn solve_contact(
+    problem: &ContactProblem,
+    settings: &ContactSettings,
+) -> Result<ContactEquilibrium, ContactError> {
+    let st = &problem.statics;
+    let model = st.model;
+    model.validate()?;
+    st.supports.validate(model)?;
+    settings.validate().map_err(ContactError::Settings)?;
+    if st.x0.len() != model.dof_count() {
+        return Err(ContactError::StartLength { found: st.x0.len(), expected: model.dof_count() });
+    }
+    for (index, ob) in problem.obstacles.iter().enumerate() {
+        ob.validate(model.node_count()).map_err(|what| ContactError::Obstacle { index, what })?;
+    }
+    let dofs = st.supports.dof_map(model);
+    let pairs = build_pairs(problem.obstacles, &dofs, model.node_count());
+    let length_scale = model_size(&st.x0);
+    let asm = Assembler::new(model, dofs);
+    let floor = roundoff_floor(model, &st.x0);
+    let mut nw = ContactNewton::new(asm, pairs, settings, length_scale, floor)?;
+    let mut lagged: Option<Vec<f64>> = problem.previous.map(|prev| {
+        nw.pairs
+            .iter()
+            .map(|p| {
+                let same = |c: &&NodeContact| c.obstacle == p.obstacle && c.node == p.node;
+                prev.iter().find(same).map_or(0.0, |c| c.normal_force)
+            })
+            .collect()
+    });
+    let target = model.parameters();
+    let mut work = model.clone();
+    let mut x = st.x0.clone();
+    let mut stats = ContactStats { length_scale, ..Default::default() };
+    let (mut lambda, mut step) = (0.0_f64, 1.0 / settings.increments as f64);
+    let mut last: Option<Converged> = None;
+    while lambda < 1.0 {
+        let next = if lambda + step > 1.0 - 1e-12 { 1.0 } else { lambda + step };
+        work.set_parameters(&ModelParameters::lerp(&st.start, &target, next));
+        let mut trial = x.clone();
+        match increment(
+            &mut nw,
+            &work,
+            problem.obstacles,
+            next,
+            &x,
+            &mut trial,
+            &lagged,
+            &mut stats,
+        ) {
+            Ok(conv) => {
+                x = trial;
+                lambda = next;
+                stats.increments += 1;
+                lagged = Some(conv.normal.clone());
+                last = Some(conv);
+            }
+            Err(IncrementError::Hard(e)) => return Err(e),
+            Err(IncrementError::Soft(f)) => {
+                stats.step_cuts += 1;
+                step *= 0.5;
+                if step < settings.min_step {
+                    return Err(ContactError::NotConverged(Box::new(ContactDiagnostics {
+                        lambda,
+                        step,
+                        iteration: f.iteration,
+                        reason: f.reason,
+                        residuals: f.residuals,
+                        penetration: f.penetration,
+                        worst_node: f.worst_node,
+                    })));
+                }
+            }
+        }
+    }
+    let Some(conv) = last else {
+        return Err(ContactError::Settings("the ramp made no increment".into()));
+    };
+    finish(&mut nw, model, problem, x, conv, stats)
+}
+
+enum IncrementError {
+    Hard(ContactError),
+    Soft(Box<Failure>),
+}
+
+fn classify(f: Box<Failure>, lambda: f64, limit: f64) -> IncrementError {
+    match f.kind.clone() {
+        FailKind::Stalled => IncrementError::Soft(f),
+        FailKind::Unbounded { node, displacement } => {
+            IncrementError::Hard(ContactError::Unbounded { lambda, node, displacement, limit })
+        }
+        FailKind::Infeasible(what) => {
+            IncrementError::Hard(ContactError::Infeasible { lambda, what })
+        }
+        FailKind::Element(e) => IncrementError::Hard(ContactError::Element(e)),
+    }
+}
+
+/// One increment of the ramp: a frictionless solve, or the fixed point on the lagged
+/// normals (after a stuck predictor when there are no normals yet).
+#[allow(clippy::too_many_arguments)]
+fn increment(
+    nw: &mut ContactNewton,
+    model: &Model,
+    obstacles: &[Obstacle],
+    lambda: f64,
+    x_ref: &[f64],
+    x: &mut [f64],
+    lagged: &Option<Vec<f64>>,
+    stats: &mut ContactStats,
+) -> Result<Converged, IncrementError> {
+    let s = nw.settings;
+    let limit = s.max_displacement * nw.length_scale;
+    let friction = nw.pairs.iter().any(|p| p.mu.is_some());
+    let mut run = |nw: &mut ContactNewton, stuck: bool, lag: &[f64], x: &mut [f64]| {
+        let modes: Vec<Mode> = nw.pairs.iter().map(|p| p.mode(stuck)).collect();
+        let at = Attempt { model, obstacles, lambda, x_ref, lagged: lag, modes: &modes };
+        let out = nw.solve(&at, x);
+        if let Ok(c) = &out {
+            stats.iterations += c.iterations;
+            stats.program_iterations += c.program_iterations;
+            stats.modified_tangent_steps += c.modified;
+            stats.polished_steps += c.polished;
+        }
+        out.map_err(|f| classify(f, lambda, limit))
+    };
+    let np = nw.pairs.len();
+    if !friction {
+        return run(nw, false, &vec![0.0; np], x);
+    }
+    let mut lag = match lagged {
+        Some(l) => l.clone(),
+        None => run(nw, true, &vec![0.0; np], x)?.normal,
+    };
+    let mut change = f64::INFINITY;
+    for _ in 0..s.max_fixed_point_iterations {
+        stats.fixed_point_iterations += 1;
+        let conv = run(nw, false, &lag, x)?;
+        let nmax = conv.normal.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        change = conv.normal.iter().zip(&lag).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        let ftol = s.relative_tolerance * conv.force_scale + s.absolute_tolerance;
+        lag.iter_mut().zip(&conv.normal).for_each(|(l, n)| *l = n.max(0.0));
+        if change <= s.fixed_point_tolerance * nmax.max(ftol) {
+            return Ok(conv);
+        }
+    }
+    Err(IncrementError::Hard(ContactError::FixedPoint {
+        lambda,
+        iterations: s.max_fixed_point_iterations,
+        change,
+    }))
+}
+
+fn finish(
+    nw: &mut ContactNewton,
+    model: &Model,
+    problem: &ContactProblem,
+    x: Vec<f64>,
+    conv: Converged,
+    mut stats: ContactStats,
+) -> Result<ContactEquilibrium, ContactError> {
+    let s = nw.settings;
+    let contact_forces = nw.contact_forces(&conv.normal, &conv.tangential);
+    let mut grad = vec![0.0; model.dof_count()];
+    nw.asm.gradient(model, &x, &mut grad)?;
+    let reactions = (0..model.dof_count())
+        .map(|d| if nw.asm.dofs().is_fixed(d) { grad[d] - contact_forces[d] } else { 0.0 })
+        .collect();
+    let energy = nw.asm.energy(model, &x)?;
+    let tol = s.contact_distance * nw.length_scale;
+    let x0 = &problem.statics.x0;
+    let contacts = nw
+        .pairs
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            let gap = p.gap(problem.obstacles, &x, 1.0);
+            let u = node_position(&x, p.node) - node_position(x0, p.node);
+            let slip = u - p.normal * p.normal.dot(&u);
+            let status = if gap > tol {
+                ContactStatus::Separated
+            } else if slip.norm() > tol {
+                ContactStatus::Sliding
+            } else {
+                ContactStatus::Sticking
+            };
+            NodeContact {
+                obstacle: p.obstacle,
+                node: p.node,
+                normal: p.normal.into(),
+                gap,
+                normal_force: conv.normal[j],
+                friction_force: conv.tangential[j].into(),
+                slip: slip.into(),
+                status,
+            }
+        })
+        .collect();
+    stats.residual = conv.residual;
+    stats.force_scale = conv.force_scale;
+    stats.penetration = conv.penetration;
+    Ok(ContactEquilibrium { positions: x, reactions, contact_forces, contacts, energy, stats })
+}
