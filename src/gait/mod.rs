@@ -2,12 +2,14 @@
 //! stick-slip rule, its step size and steering parameters (L1, theta1, theta2).
 
 pub mod cycle;
+pub mod friction;
 pub mod motion;
 pub mod supports;
 
 pub use cycle::{
     actuation_cycle, relax_on_ground, CycleResult, GaitError, GaitSettings, StickSlipRule,
 };
+pub use friction::{friction_step, frictional_ground, FootState, FrictionFoot, FrictionStep};
 pub use motion::{FootFrame, PlanarMotion};
 pub use supports::{ground_supports, minimum_slip, Foot, Slip};
 

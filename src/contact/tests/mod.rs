@@ -1,6 +1,7 @@
 //! Tests of contact and friction against closed forms.
 
 mod incline;
+mod input;
 mod plain;
 mod plate;
 mod ratchet;
