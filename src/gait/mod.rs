@@ -3,6 +3,8 @@
 
 pub mod cycle;
 pub mod friction;
+#[cfg(test)]
+mod friction_corner;
 pub mod motion;
 pub mod supports;
 
