@@ -80,6 +80,10 @@ pub(super) struct Attempt<'a> {
     pub x_ref: &'a [f64],
     pub lagged: &'a [f64],
     pub modes: &'a [Mode],
+    /// Update the lagged normals after every step (the fixed point and Newton converge
+    /// together; the stopping test then also asks `max|N - N_lagged| <= fixed_point_tolerance
+    /// max N`).
+    pub update_lagged: bool,
 }
 
 /// Workspaces of the Newton iterations with contact.
@@ -120,13 +124,13 @@ impl<'s> ContactNewton<'s> {
     }
 
     /// Merit `Pi(x) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode.
-    fn merit(&self, at: &Attempt, x: &[f64]) -> Option<f64> {
+    fn merit(&self, at: &Attempt, lagged: &[f64], x: &[f64]) -> Option<f64> {
         let e = self.asm.energy(at.model, x).ok()?.total();
         let d: f64 = self
             .pairs
             .iter()
             .zip(at.modes)
-            .zip(at.lagged)
+            .zip(lagged)
             .filter(|((_, m), _)| **m == Mode::Friction)
             .map(|((p, _), n)| n * p.dissipation(p.slip(x, at.x_ref)))
             .sum();
@@ -182,6 +186,8 @@ impl<'s> ContactNewton<'s> {
         let mut trial = x.to_vec();
         let (mut full_step, mut modified, mut program_iterations) = (true, 0, 0);
         let mut polished_steps = 0;
+        let mut lagged = at.lagged.to_vec();
+        let mut lag_change = 0.0_f64;
         let mut pen = project(&self.pairs, at.obstacles, x, at.lambda);
         let mut worst = 0;
         let fail = |kind, reason: String, it, res: &Vec<f64>, pen, worst| {
@@ -221,6 +227,7 @@ impl<'s> ContactNewton<'s> {
                 .zip(&normal)
                 .filter(|(g, _)| **g > s.contact_distance * l)
                 .fold(0.0_f64, |m, (_, n)| m.max(n.abs()));
+            let nmax = normal.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             if !res.is_finite() {
                 let r = "the residual is not finite".to_string();
                 return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
@@ -230,6 +237,7 @@ impl<'s> ContactNewton<'s> {
                 && pen <= s.penetration_tolerance * l
                 && separated_force <= ftol
                 && (full_step || !friction)
+                && lag_change <= s.fixed_point_tolerance * nmax.max(ftol)
             {
                 return Ok(Converged {
                     iterations: it,
@@ -251,7 +259,7 @@ impl<'s> ContactNewton<'s> {
                 Err(r) => return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst)),
             };
             modified += usize::from(was_modified);
-            let force_scale = scale.max(at.lagged.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
+            let force_scale = scale.max(lagged.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
             let inp = StepInput {
                 values: &self.values,
                 shift,
@@ -259,7 +267,7 @@ impl<'s> ContactNewton<'s> {
                 x,
                 x_ref: at.x_ref,
                 gaps: &gaps,
-                lagged: at.lagged,
+                lagged: &lagged,
                 force_scale: if force_scale > 0.0 { force_scale } else { 1.0 },
                 length_scale: l,
                 tolerance: s.program_tolerance,
@@ -286,7 +294,7 @@ impl<'s> ContactNewton<'s> {
                 pairs: &self.pairs,
                 slots: &self.slots,
                 modes: at.modes,
-                lagged: at.lagged,
+                lagged: &lagged,
                 grad: &self.grad,
                 free: &free,
                 gaps: &gaps,
@@ -326,7 +334,7 @@ impl<'s> ContactNewton<'s> {
             for (&d, u) in free.iter().zip(&step_d) {
                 trial[d] += u;
             }
-            for ((p, m), n) in self.pairs.iter().zip(at.modes).zip(at.lagged) {
+            for ((p, m), n) in self.pairs.iter().zip(at.modes).zip(&lagged) {
                 if *m == Mode::Friction {
                     let (after, before) = (
                         p.dissipation(p.slip(&trial, at.x_ref)),
@@ -336,7 +344,7 @@ impl<'s> ContactNewton<'s> {
                     pred_scale += n.abs() * (after + before);
                 }
             }
-            let phi0 = match self.merit(at, x) {
+            let phi0 = match self.merit(at, &lagged, x) {
                 Some(v) => v,
                 None => {
                     let r = "the merit is not finite".to_string();
@@ -359,7 +367,7 @@ impl<'s> ContactNewton<'s> {
                 for (&d, u) in free.iter().zip(&step_d) {
                     trial[d] += alpha * u;
                 }
-                if let Some(phi) = self.merit(at, &trial) {
+                if let Some(phi) = self.merit(at, &lagged, &trial) {
                     if phi <= phi0 + 1e-4 * alpha * pred.min(0.0) + allowance {
                         accepted = true;
                         break;
@@ -376,6 +384,13 @@ impl<'s> ContactNewton<'s> {
             pen = project(&self.pairs, at.obstacles, x, at.lambda);
             normal = step_normal;
             tangential = step_tangential;
+            if at.update_lagged {
+                lag_change = 0.0;
+                for (l, n) in lagged.iter_mut().zip(&normal) {
+                    lag_change = lag_change.max((n - *l).abs());
+                    *l = n.max(0.0);
+                }
+            }
         }
         Err(fail(
             FailKind::Stalled,

@@ -11,7 +11,10 @@
 //!
 //! with the normal forces `N_j` lagged: the first guess is the previous increment's (or, with
 //! none, that of a predictor solve in which the frictional nodes cannot slip), then
-//! `N <- N(x)` until `max|N - N_lagged| <= fixed_point_tolerance max N`. At the fixed point
+//! `N <- N(x)` until `max|N - N_lagged| <= fixed_point_tolerance max N`. The update is made
+//! after every Newton step first (fixed point and Newton converge together: 3.0 s instead of
+//! 4.4 s for a heating half cycle of the woven corner); if that fails, the plain fixed point
+//! of full solves from the increment's start is run. At the fixed point
 //! the minimizer satisfies Coulomb's law with maximal dissipation exactly (its optimality
 //! conditions are `r = f_c`, `N >= 0`, `N g = 0`, `f_t` in the admissible set, `-f_t . slip
 //! = D(slip)`). Friction is path dependent: each increment dissipates from its own start.
@@ -263,9 +266,17 @@ fn increment(
     let s = nw.settings;
     let limit = s.max_displacement * nw.length_scale;
     let friction = nw.pairs.iter().any(|p| p.mu.is_some());
-    let mut run = |nw: &mut ContactNewton, stuck: bool, lag: &[f64], x: &mut [f64]| {
+    let mut run = |nw: &mut ContactNewton, stuck: bool, lag: &[f64], x: &mut [f64], joint: bool| {
         let modes: Vec<Mode> = nw.pairs.iter().map(|p| p.mode(stuck)).collect();
-        let at = Attempt { model, obstacles, lambda, x_ref, lagged: lag, modes: &modes };
+        let at = Attempt {
+            model,
+            obstacles,
+            lambda,
+            x_ref,
+            lagged: lag,
+            modes: &modes,
+            update_lagged: joint,
+        };
         let out = nw.solve(&at, x);
         if let Ok(c) = &out {
             stats.iterations += c.iterations;
@@ -277,16 +288,27 @@ fn increment(
     };
     let np = nw.pairs.len();
     if !friction {
-        return run(nw, false, &vec![0.0; np], x);
+        return run(nw, false, &vec![0.0; np], x, false);
     }
     let mut lag = match lagged {
         Some(l) => l.clone(),
-        None => run(nw, true, &vec![0.0; np], x)?.normal,
+        None => run(nw, true, &vec![0.0; np], x, false)?.normal,
     };
+    // first the joint iteration (normals updated after every Newton step); if it fails, the
+    // plain fixed point of full solves from the increment's start
+    let start = x.to_vec();
+    match run(nw, false, &lag, x, true) {
+        Ok(conv) => {
+            stats.fixed_point_iterations += 1;
+            return Ok(conv);
+        }
+        Err(IncrementError::Soft(_)) => x.copy_from_slice(&start),
+        Err(hard) => return Err(hard),
+    }
     let mut change = f64::INFINITY;
     for _ in 0..s.max_fixed_point_iterations {
         stats.fixed_point_iterations += 1;
-        let conv = run(nw, false, &lag, x)?;
+        let conv = run(nw, false, &lag, x, false)?;
         let nmax = conv.normal.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         change = conv.normal.iter().zip(&lag).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
         let ftol = s.relative_tolerance * conv.force_scale + s.absolute_tolerance;
