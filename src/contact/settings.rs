@@ -12,8 +12,9 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields, default)]
 pub struct ContactSettings {
     /// Converged when `max|r_free - f_contact| <= relative_tolerance F + absolute_tolerance`
-    /// (plus the round-off floor `8 eps max|x| max_e k_e`). The conic step is solved to
-    /// [`Self::program_tolerance`], so this cannot be much tighter than it.
+    /// (plus the round-off floor `8 eps max|x| max_e k_e`). Reachable below the conic
+    /// solver's accuracy because every step is polished on its active set (`1e-9`, as the
+    /// plain solver).
     pub relative_tolerance: f64,
     /// Absolute residual floor, N.
     pub absolute_tolerance: f64,
@@ -55,7 +56,7 @@ pub struct ContactSettings {
 impl Default for ContactSettings {
     fn default() -> Self {
         Self {
-            relative_tolerance: 1e-8,
+            relative_tolerance: 1e-9,
             absolute_tolerance: 1e-12,
             penetration_tolerance: 1e-9,
             contact_distance: 1e-7,
