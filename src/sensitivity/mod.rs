@@ -29,11 +29,14 @@
 //! - [`eigen`]: eigenvalue sensitivities on top of them: `dlambda = phi^T K' phi` for a
 //!   simple eigenvalue, the cluster matrix `Phi^T K' Phi` of a repeated one, the stability
 //!   margin under load (lowest eigenvalue of the supported tangent), mode tracking by MAC,
-//!   with `K' = dK/dp + dK[du/dp]`.
+//!   with `K' = dK/dp + dK[du/dp]`;
+//! - [`eigen_gap`]: the quantities of the eigenvalue-gap constraint: the stiff eigenvalue
+//!   tracked by MAC and the flexible cluster with its cluster matrices `dM/dp = Phi^T K' Phi`.
 
 pub mod check;
 pub mod design;
 pub mod eigen;
+pub mod eigen_gap;
 pub mod equilibrium;
 pub mod functional;
 pub mod gait;
@@ -43,6 +46,7 @@ pub mod slip;
 pub mod tangent_derivative;
 
 pub use design::{Parameter, ParameterKind};
+pub use eigen_gap::{eigen_gap, eigen_gap_with, EigenGap, EigenGapSettings};
 pub use functional::Functional;
 pub use gait::{gait_gradient, GaitGradient};
 
@@ -70,6 +74,32 @@ pub enum SensitivityError {
     /// A tangent derivative or eigen solve failed.
     #[error(transparent)]
     Derivative(#[from] tangent_derivative::DerivativeError),
+    /// The modal classification (stiff mode identification) failed.
+    #[error(transparent)]
+    Modal(#[from] crate::modal::ModalError),
+    /// The stiff mode tracked by MAC is no longer recognizable: it crossed or mixed with
+    /// another mode.
+    #[error(
+        "stiff mode lost: the best MAC with the reference mode is {mac:.3} (next {runner_up:.3}), below {min}"
+    )]
+    StiffModeLost {
+        /// Best MAC found.
+        mac: f64,
+        /// Second best.
+        runner_up: f64,
+        /// Smallest accepted.
+        min: f64,
+    },
+    /// A reference mode of the wrong length or without direction.
+    #[error("reference mode: {found} entries of norm {norm:e}, expected {expected} with a non-zero finite norm")]
+    Reference {
+        /// Its length.
+        found: usize,
+        /// The model's DOF count.
+        expected: usize,
+        /// Its norm.
+        norm: f64,
+    },
     /// A parameter that does not apply to this robot.
     #[error("parameter {name}: {reason}")]
     Parameter {
