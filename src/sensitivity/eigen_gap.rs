@@ -7,7 +7,7 @@
 //!
 //! * **The flexible cluster**: the lowest elastic eigenvalues, the six rigid motions deflated by
 //!   a penalty (as for [`Functional::FlexibleEigenvalue`](super::Functional::FlexibleEigenvalue)),
-//!   neighbours within [`EigenGapSettings::flexible_tolerance`] grouped; double by the corner's
+//!   the lowest [`EigenGapSettings::flexible_count`] of them (default 2); double by the corner's
 //!   three-fold symmetry, which the SMAs break slightly. With its orthonormal basis `Phi` (`3 n x r`) the cluster matrix is
 //!   `M(p) = Phi^T K(p) Phi`, at the nominal design `M = diag(lambda_1, ..., lambda_r)`, and
 //!   `dM/dp_k = Phi^T K'_k Phi` (`r x r`, symmetric). The eigenvalues of the cluster are not
@@ -43,7 +43,7 @@
 
 use super::design::{ModelDirection, Parameter};
 use super::eigen::{cluster_matrix, supported_eigenpairs, TangentChange};
-use super::functional::flexible_cluster;
+use super::functional::{flexible_cluster, Grouping};
 use super::tangent_derivative::Parameter as Element;
 use super::SensitivityError;
 use crate::modal::{clusters, stiff_mode, StiffModeRule};
@@ -51,9 +51,6 @@ use crate::model::DofMap;
 use crate::robot::modes::{payload_direction, StiffRule};
 use crate::robot::Robot;
 use faer::{Mat, MatRef};
-
-/// Default [`EigenGapSettings::flexible_tolerance`].
-pub const FLEXIBLE_TOLERANCE: f64 = 0.05;
 
 /// Settings of [`eigen_gap_with`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,10 +62,14 @@ pub struct EigenGapSettings {
     /// Relative tolerance under which neighbouring eigenvalues of the spectrum form one
     /// cluster when the stiff mode is tracked (`crate::modal::same_cluster`).
     pub cluster_tolerance: f64,
-    /// Relative gap under which the lowest elastic eigenvalues form the flexible cluster.
-    /// Loose by design: the SMAs break the corner's three-fold symmetry, so its double
-    /// eigenvalue splits slightly, and the pair belongs in one cluster matrix, which stays
-    /// exact to first order whether or not the pair is split.
+    /// How many of the lowest elastic eigenvalues form the flexible cluster; `None`: the
+    /// neighbours within `flexible_tolerance` (relative) of each other. Default 2: the
+    /// corner's double mode (three-fold symmetry of the bare weave), which the SMAs split
+    /// slightly (0.5 % at the paper's holes, 4 % at `from [0.4, 3.3]`, `to [1.3, 2.4]`). A
+    /// fixed count keeps the constraint's dimension fixed across designs, and the cluster
+    /// matrix is exact to first order whether or not the pair is split.
+    pub flexible_count: Option<usize>,
+    /// Relative gap of the flexible cluster when `flexible_count` is `None`.
     pub flexible_tolerance: f64,
 }
 
@@ -78,7 +79,8 @@ impl Default for EigenGapSettings {
             rule: StiffRule::WorkConjugate,
             min_mac: 0.8,
             cluster_tolerance: 1e-6,
-            flexible_tolerance: FLEXIBLE_TOLERANCE,
+            flexible_count: Some(2),
+            flexible_tolerance: 1e-6,
         }
     }
 }
@@ -153,12 +155,16 @@ impl EigenGap {
         if self.flexible.len() != 2 {
             return Err(SensitivityError::Parameter {
                 name: "flexible cluster".to_string(),
-                reason: format!("is {}-fold, the cone form needs a double one", self.flexible.len()),
+                reason: format!(
+                    "is {}-fold, the cone form needs a double one",
+                    self.flexible.len()
+                ),
             });
         }
         let m = self.cluster_matrix_at(dp)?;
         let s = self.stiff + self.stiff_gradient.iter().zip(dp).map(|(g, d)| g * d).sum::<f64>();
-        let (a, b, c) = (s - ratio * m[(0, 0)], -ratio * 0.5 * (m[(0, 1)] + m[(1, 0)]), s - ratio * m[(1, 1)]);
+        let (a, b, c) =
+            (s - ratio * m[(0, 0)], -ratio * 0.5 * (m[(0, 1)] + m[(1, 0)]), s - ratio * m[(1, 1)]);
         Ok(a + c - (a - c).hypot(2.0 * b))
     }
 
@@ -191,7 +197,8 @@ pub fn explicit_change(d: &ModelDirection) -> TangentChange {
         }
     }
     let bars = d.bar_stiffness.iter().enumerate().map(|(i, &c)| (Element::BarStiffness(i), c));
-    let hinges = d.hinge_stiffness.iter().enumerate().map(|(i, &c)| (Element::HingeStiffness(i), c));
+    let hinges =
+        d.hinge_stiffness.iter().enumerate().map(|(i, &c)| (Element::HingeStiffness(i), c));
     explicit.extend(bars.chain(hinges));
     explicit.retain(|(_, c)| *c != 0.0);
     TangentChange::explicit(explicit)
@@ -223,12 +230,17 @@ pub fn eigen_gap_with(
     if !(settings.min_mac > 0.0 && settings.min_mac <= 1.0)
         || !(settings.cluster_tolerance >= 0.0 && settings.cluster_tolerance < 1.0)
         || !(settings.flexible_tolerance >= 0.0 && settings.flexible_tolerance < 1.0)
+        || settings.flexible_count == Some(0)
     {
         return Err(SensitivityError::Parameter {
             name: "eigen gap settings".to_string(),
             reason: format!(
-                "min_mac {} must lie in (0, 1], cluster_tolerance {} and flexible_tolerance {} in [0, 1)",
-                settings.min_mac, settings.cluster_tolerance, settings.flexible_tolerance
+                "min_mac {} must lie in (0, 1], cluster_tolerance {} and flexible_tolerance {} \
+                 in [0, 1), flexible_count {:?} be positive",
+                settings.min_mac,
+                settings.cluster_tolerance,
+                settings.flexible_tolerance,
+                settings.flexible_count
             ),
         });
     }
@@ -265,7 +277,11 @@ pub fn eigen_gap_with(
     }
     let c = tracked.cluster;
     let stiff_modes = vectors.subcols(c.first_mode - 1, c.multiplicity);
-    let flex = flexible_cluster(model, x, settings.flexible_tolerance)?;
+    let grouping = match settings.flexible_count {
+        Some(c) => Grouping::Count(c),
+        None => Grouping::Tolerance(settings.flexible_tolerance),
+    };
+    let flex = flexible_cluster(model, x, grouping)?;
     let r = flex.values.len();
     let mut stiff_gradient = Vec::with_capacity(parameters.len());
     let mut flexible_matrices = Vec::with_capacity(parameters.len());

@@ -209,23 +209,39 @@ pub(crate) fn margin(
     for f in feet {
         fixed[3 * f.node + 2] = true;
     }
-    lowest_elastic(model, u, &fixed, &[[1, 0, 0], [0, 1, 0]], &[2], MARGIN_CLUSTER)
+    lowest_elastic(
+        model,
+        u,
+        &fixed,
+        &[[1, 0, 0], [0, 1, 0]],
+        &[2],
+        Grouping::Tolerance(MARGIN_CLUSTER),
+    )
 }
 
 /// The flexible cluster of a free-free model at `x`: its lowest elastic eigenvalues, the six
 /// rigid motions deflated.
 pub(crate) fn flexible(model: &Model, x: &[f64]) -> Result<StabilityMargin, DerivativeError> {
-    flexible_cluster(model, x, MARGIN_CLUSTER)
+    flexible_cluster(model, x, Grouping::Tolerance(MARGIN_CLUSTER))
 }
 
-/// [`flexible`] with neighbouring eigenvalues within `tolerance` (relative) in one cluster.
+/// Which of the lowest elastic eigenvalues form the cluster.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Grouping {
+    /// Neighbours within this relative gap of each other.
+    Tolerance(f64),
+    /// This many (at least one, at most all).
+    Count(usize),
+}
+
+/// [`flexible`] with the cluster grouped by `grouping`.
 pub(crate) fn flexible_cluster(
     model: &Model,
     x: &[f64],
-    tolerance: f64,
+    grouping: Grouping,
 ) -> Result<StabilityMargin, DerivativeError> {
     let fixed = vec![false; model.dof_count()];
-    lowest_elastic(model, x, &fixed, &[[1, 0, 0], [0, 1, 0], [0, 0, 1]], &[0, 1, 2], tolerance)
+    lowest_elastic(model, x, &fixed, &[[1, 0, 0], [0, 1, 0], [0, 0, 1]], &[0, 1, 2], grouping)
 }
 
 /// The lowest eigenvalue cluster of the tangent on the free DOFs with the rigid motions
@@ -233,15 +249,15 @@ pub(crate) fn flexible_cluster(
 /// axes `rotations` (through the centroid), orthonormalized into `R`, are shifted by a
 /// penalty `s R R^T` (`s` = the largest diagonal entry). They are exact null vectors of the
 /// tangent where loads and supports are invariant under them, so the elastic eigenpairs are
-/// unchanged and orthogonal to `R`, and no gauge enters. Neighbours within `tolerance`
-/// (relative) form the cluster. Dense: for models up to a few thousand DOFs.
+/// unchanged and orthogonal to `R`, and no gauge enters. `grouping` says which form the
+/// cluster. Dense: for models up to a few thousand DOFs.
 fn lowest_elastic(
     model: &Model,
     u: &[f64],
     fixed: &[bool],
     translations: &[[usize; 3]],
     rotations: &[usize],
-    tolerance: f64,
+    grouping: Grouping,
 ) -> Result<StabilityMargin, DerivativeError> {
     let n = model.dof_count();
     let dofs = DofMap::from_fixed(fixed);
@@ -291,10 +307,15 @@ fn lowest_elastic(
     }
     let (lambda, vectors) = super::eigen::symmetric_eigen(k.as_ref())?;
     let floor = 1e-12 * lambda.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let cluster = 1 + lambda
-        .windows(2)
-        .take_while(|w| (w[1] - w[0]).abs() <= tolerance * w[0].abs().max(floor))
-        .count();
+    let cluster = match grouping {
+        Grouping::Tolerance(tolerance) => {
+            1 + lambda
+                .windows(2)
+                .take_while(|w| (w[1] - w[0]).abs() <= tolerance * w[0].abs().max(floor))
+                .count()
+        }
+        Grouping::Count(c) => c.clamp(1, lambda.len().max(1)),
+    };
     let mut full = faer::Mat::zeros(n, cluster);
     for (i, &d) in dofs.free_dofs().iter().enumerate() {
         for j in 0..cluster {

@@ -4,8 +4,8 @@
 //! `Functional::FlexibleEigenvalue`, and the MAC of the tracked mode.
 
 use super::*;
-use crate::sensitivity::{gait_gradient, Functional, ParameterKind};
 use crate::scene::Problem;
+use crate::sensitivity::{gait_gradient, Functional, ParameterKind};
 
 fn corner(fractional: bool) -> (Problem, Robot) {
     let mut problem = Problem::default_corner();
@@ -118,7 +118,8 @@ fn eigen_gap_flexible_cluster_matrix_predicts_the_split_cluster() {
             for t in [1e-2, 5e-3, 2.5e-3] {
                 let predicted = sorted(&(gap.cluster_matrix() + t * &dm));
                 let found = recomputed(d, t);
-                let e = predicted.iter().zip(&found).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+                let e =
+                    predicted.iter().zip(&found).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
                 errors.push(e / (t * size));
             }
             eprintln!("flexible {:?} along {d:?}: M(d) eigenvalues {slope:?}, relative first-order errors {errors:?}", gap.flexible);
@@ -142,7 +143,8 @@ fn eigen_gap_flexible_mean_matches_the_flexible_eigenvalue_functional() {
     let f = [Functional::FlexibleEigenvalue];
     let g = gait_gradient(&robot, gait, newton, &list, &f).unwrap();
     // the functional's cluster (tolerance 1e-6) is the leading block of this one
-    let own = crate::sensitivity::functional::flexible(&robot.model, &robot.rest.positions).unwrap();
+    let own =
+        crate::sensitivity::functional::flexible(&robot.model, &robot.rest.positions).unwrap();
     let r = own.values.len();
     assert!(r <= gap.flexible.len());
     assert!((g.functional_values[0] - own.values.iter().sum::<f64>() / r as f64).abs() < 1e-12);
@@ -150,12 +152,55 @@ fn eigen_gap_flexible_mean_matches_the_flexible_eigenvalue_functional() {
         let m = &gap.flexible_matrices[k];
         let block = (0..r).map(|i| m[(i, i)]).sum::<f64>() / r as f64;
         let expected = g.gradient[0][k];
-        eprintln!("{}: leading block mean {block:.12e}, FlexibleEigenvalue {expected:.12e}", p.name);
+        eprintln!(
+            "{}: leading block mean {block:.12e}, FlexibleEigenvalue {expected:.12e}",
+            p.name
+        );
         assert!((block - expected).abs() <= 1e-9 * expected.abs().max(1e-12), "{}", p.name);
-        if r == gap.flexible.len() {
-            assert!((gap.flexible_mean_gradient()[k] - expected).abs() <= 1e-9 * expected.abs());
-        }
     }
+    // grouped by the functional's own tolerance, the clusters are the same and so are the means
+    let grouped = EigenGapSettings { flexible_count: None, ..Default::default() };
+    let same = eigen_gap_with(&robot, &list, None, &grouped).unwrap();
+    assert_eq!(same.flexible.len(), r);
+    for (mine, theirs) in same.flexible_mean_gradient().iter().zip(&g.gradient[0]) {
+        assert!((mine - theirs).abs() <= 1e-9 * theirs.abs(), "{mine} vs {theirs}");
+    }
+}
+
+#[test]
+fn eigen_gap_soc_margin_is_twice_the_lowest_eigenvalue_of_the_gap_matrix() {
+    let dm = |a: f64, b: f64, c: f64| Mat::from_fn(2, 2, |i, j| [[a, b], [b, c]][i][j]);
+    let gap = EigenGap {
+        parameters: vec!["p".into(), "q".into()],
+        stiff: 300.0,
+        stiff_gradient: vec![-4.0, 1.5],
+        stiff_mode: vec![],
+        stiff_mode_number: 20,
+        stiff_multiplicity: 1,
+        stiff_mac: 1.0,
+        stiff_runner_up: 0.0,
+        flexible: vec![2.0, 2.1],
+        flexible_modes: Mat::zeros(0, 2),
+        flexible_matrices: vec![dm(0.3, 0.2, -0.1), dm(-0.05, 0.4, 0.25)],
+        flexible_next: None,
+        ratio: 300.0 / 2.1,
+    };
+    for (ratio, dp) in [(100.0, [0.0, 0.0]), (120.0, [0.5, -0.3]), (140.0, [1.0, 2.0])] {
+        let m = gap.cluster_matrix_at(&dp).unwrap();
+        let s = 300.0 - 4.0 * dp[0] + 1.5 * dp[1];
+        let g = Mat::from_fn(2, 2, |i, j| if i == j { s } else { 0.0 }) - ratio * &m;
+        let lowest = sorted(&g)[0];
+        let soc = gap.soc_margin(ratio, &dp).unwrap();
+        assert!((soc - 2.0 * lowest).abs() < 1e-9 * s, "{soc} vs 2 x {lowest}");
+    }
+    assert!(gap.soc_margin(150.0, &[0.0, 0.0]).unwrap() < 0.0, "300 < 150 x 2.1");
+    assert!(matches!(gap.cluster_matrix_at(&[1.0]), Err(SensitivityError::Parameter { .. })));
+    assert!(matches!(
+        gap.soc_margin(1.0, &[f64::NAN, 0.0]),
+        Err(SensitivityError::Parameter { .. })
+    ));
+    let mean = gap.flexible_mean_gradient();
+    assert!((mean[0] - 0.1).abs() < 1e-15 && (mean[1] - 0.1).abs() < 1e-15, "{mean:?}");
 }
 
 #[test]
@@ -193,5 +238,8 @@ fn eigen_gap_tracked_mac_stays_near_one_and_bad_references_are_typed_errors() {
         "{e}"
     );
     let bad = EigenGapSettings { min_mac: 0.0, ..Default::default() };
-    assert!(matches!(eigen_gap_with(&robot, &[], None, &bad), Err(SensitivityError::Parameter { .. })));
+    assert!(matches!(
+        eigen_gap_with(&robot, &[], None, &bad),
+        Err(SensitivityError::Parameter { .. })
+    ));
 }
