@@ -227,11 +227,13 @@ pub fn eigen_gap_with(
     let model = &robot.model;
     let x = &robot.rest.positions;
     let n = model.dof_count();
-    if !(settings.min_mac > 0.0 && settings.min_mac <= 1.0)
-        || !(settings.cluster_tolerance >= 0.0 && settings.cluster_tolerance < 1.0)
-        || !(settings.flexible_tolerance >= 0.0 && settings.flexible_tolerance < 1.0)
-        || settings.flexible_count == Some(0)
-    {
+    let unit = |v: f64| (0.0..1.0).contains(&v);
+    let valid = settings.min_mac > 0.0
+        && settings.min_mac <= 1.0
+        && unit(settings.cluster_tolerance)
+        && unit(settings.flexible_tolerance)
+        && settings.flexible_count != Some(0);
+    if !valid {
         return Err(SensitivityError::Parameter {
             name: "eigen gap settings".to_string(),
             reason: format!(
