@@ -129,3 +129,39 @@ fn bad_sections_are_named() {
     let e = RobotDesign::new(&p).unwrap_err().to_string();
     assert_eq!(e, "the problem file has no [optimize] section (see docs/problem-format.md)");
 }
+
+/// The eigenvalue-gap constraint as reported at the result is the gap computed afresh:
+/// `(lambda_s - r max lambda_flex) / lambda_s0`, and it is flagged active exactly when it is
+/// within the active tolerance; a ratio no design in the bounds reaches is reported
+/// infeasible by name.
+#[test]
+fn the_eigen_gap_constraint_is_reported_as_it_is() {
+    use activeweave::sensitivity::eigen_gap;
+    let mut p = study(1, false);
+    p.optimize.as_mut().unwrap().constraints.eigen_gap = 24000.0;
+    let (design, report) = run(&p, Method::Sqp);
+    assert!(report.best.feasible);
+    let name = "eigen gap (stiff >= 24000 x flexible)";
+    let reported = report.best.constraints.iter().find(|c| c.name == name).unwrap();
+    let x: Vec<f64> = report.best.variables.iter().map(|v| v.1).collect();
+    let (reference, scale) = design.stiff_reference.clone().unwrap();
+    let gap = eigen_gap(&design.robot_at(&x).unwrap(), &[], Some(&reference)).unwrap();
+    let largest = gap.flexible.iter().fold(f64::MIN, |m, v| m.max(*v));
+    let margin = (gap.stiff - 24000.0 * largest) / scale;
+    assert!((reported.value - margin).abs() <= 1e-9, "{} vs {margin}", reported.value);
+    assert!(reported.value >= -1e-8);
+    assert_eq!(reported.active, reported.value.abs() <= 1e-6);
+    // 1e6 x: the start is infeasible and so is every design the search finds
+    let mut p = study(1, false);
+    p.optimize.as_mut().unwrap().constraints.eigen_gap = 1e6;
+    let (_, report) = run(&p, Method::Sqp);
+    assert!(!report.best.feasible);
+    let violated: Vec<&str> = report
+        .best
+        .constraints
+        .iter()
+        .filter(|c| c.value < -1e-8)
+        .map(|c| c.name.as_str())
+        .collect();
+    assert_eq!(violated, ["eigen gap (stiff >= 1000000 x flexible)"]);
+}

@@ -15,12 +15,13 @@
 //! distance where the installed length follows it).
 
 use super::DesignError;
+use crate::optimize::{ClusterConstraint, Sym2};
 use crate::optimize::{EvalFailure, Evaluation, SmoothProblem, Values};
 use crate::robot::Robot;
 use crate::scene::optimize::{Aggregate, OptimizeSpec};
 use crate::scene::Problem;
 use crate::sensitivity::design::end_motion_along_axis;
-use crate::sensitivity::{gait_gradient, Functional, Parameter, ParameterKind};
+use crate::sensitivity::{eigen_gap, gait_gradient, Functional, Parameter, ParameterKind};
 
 /// Objective scale: the functional in millimetres (steps are a few mm) or as is (angles).
 fn objective_scale(f: Functional) -> f64 {
@@ -49,6 +50,10 @@ pub struct RobotDesign {
     pub spec: OptimizeSpec,
     /// Equilibrium states per walk (loaded, then actuated and relaxed per cycle).
     pub solves_per_walk: usize,
+    /// The stiff mode of the starting design (tracked by MAC across designs) and the
+    /// stiff eigenvalue there (the scale of the eigenvalue-gap constraint), when the
+    /// constraint is on.
+    pub stiff_reference: Option<(Vec<f64>, f64)>,
     /// Model the worst case over several payloads by an epigraph variable (SQP); without
     /// it the objective is the plain minimum (for enumeration and derivative-free search).
     pub epigraph_variable: bool,
@@ -149,7 +154,15 @@ impl RobotDesign {
             payloads,
             spec,
             solves_per_walk,
+            stiff_reference: None,
             epigraph_variable: true,
+        })
+        .and_then(|mut d: Self| {
+            if d.spec.constraints.eigen_gap > 0.0 {
+                let gap = eigen_gap(&d.base, &[], None)?;
+                d.stiff_reference = Some((gap.stiff_mode, gap.stiff));
+            }
+            Ok(d)
         })
     }
 
@@ -318,7 +331,33 @@ impl RobotDesign {
             constraints.push(distance / c.min_end_distance - 1.0);
             jacobian.push(pad(d_dist.iter().map(|v| v / c.min_end_distance).collect()));
         }
-        Ok(Evaluation { objective, gradient, constraints, jacobian, clusters: Vec::new(), solves })
+        let clusters =
+            self.cluster(&robot, width).map_err(|e| fail(&e, solves))?.into_iter().collect();
+        Ok(Evaluation { objective, gradient, constraints, jacobian, clusters, solves })
+    }
+
+    /// The eigenvalue-gap constraint `lambda_s I - r M_flex ⪰ 0`, divided by the starting
+    /// design's `lambda_s` (so that it is of order 1), with its derivatives.
+    fn cluster(
+        &self,
+        robot: &Robot,
+        width: usize,
+    ) -> Result<Option<ClusterConstraint>, crate::sensitivity::SensitivityError> {
+        let Some((reference, scale)) = &self.stiff_reference else { return Ok(None) };
+        let gap = eigen_gap(robot, &self.parameters, Some(reference))?;
+        let r = self.spec.constraints.eigen_gap / scale;
+        let sym =
+            |m: &faer::Mat<f64>| Sym2 { a: r * m[(0, 0)], b: r * m[(0, 1)], c: r * m[(1, 1)] };
+        let mut shift_gradient: Vec<f64> = gap.stiff_gradient.iter().map(|g| g / scale).collect();
+        shift_gradient.resize(width, 0.0);
+        let mut matrix_derivatives: Vec<Sym2> = gap.flexible_matrices.iter().map(sym).collect();
+        matrix_derivatives.resize(width, Sym2 { a: 0.0, b: 0.0, c: 0.0 });
+        Ok(Some(ClusterConstraint {
+            shift: gap.stiff / scale,
+            shift_gradient,
+            matrix: sym(&gap.cluster_matrix()),
+            matrix_derivatives,
+        }))
     }
 }
 
@@ -402,6 +441,22 @@ impl SmoothProblem for RobotDesign {
                 objectives.iter().map(|o| o.0).sum::<f64>() / objectives.len() as f64
             }
         };
-        Ok(Values { objective, constraints, cluster_margins: Vec::new(), solves })
+        let cluster_margins = self
+            .cluster(&robot, 0)
+            .map_err(|e| fail(&e, solves))?
+            .map(|c| c.margin())
+            .into_iter()
+            .collect();
+        Ok(Values { objective, constraints, cluster_margins, solves })
+    }
+
+    fn cluster_names(&self) -> Vec<String> {
+        match self.stiff_reference {
+            Some(_) => vec![format!(
+                "eigen gap (stiff >= {} x flexible)",
+                crate::check::short(self.spec.constraints.eigen_gap)
+            )],
+            None => Vec::new(),
+        }
     }
 }

@@ -79,7 +79,8 @@ fn point(design: &RobotDesign, x: &[f64]) -> Result<DesignPoint, DesignError> {
     let constraints: Vec<ConstraintValue> = design
         .constraint_names()
         .into_iter()
-        .zip(&values.constraints)
+        .chain(design.cluster_names())
+        .zip(values.constraints.iter().chain(&values.cluster_margins))
         .map(|(name, &value)| ConstraintValue { name, value, active: value.abs() <= tolerance })
         .collect();
     Ok(DesignPoint {

@@ -60,6 +60,10 @@ pub struct ConstraintSpec {
     pub edge_distance: f64,
     /// Smallest distance between the two ends of an SMA in the rest shape, m (default 5 mm).
     pub min_end_distance: f64,
+    /// Smallest ratio of the stiff eigenvalue to the flexible pair with the cold SMAs,
+    /// `lambda_stiff I - r M_flex ⪰ 0` on the 2 x 2 cluster matrix (a second-order cone in
+    /// the QP); default 100. `0` leaves the constraint (and its eigen solves) out.
+    pub eigen_gap: f64,
 }
 
 impl Default for ConstraintSpec {
@@ -70,6 +74,7 @@ impl Default for ConstraintSpec {
             max_prestretch: 2.5,
             edge_distance: 0.0,
             min_end_distance: 5e-3,
+            eigen_gap: 100.0,
         }
     }
 }
