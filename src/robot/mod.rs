@@ -7,6 +7,8 @@ pub mod attachment;
 pub mod form_finding;
 pub mod loading;
 pub mod modes;
+pub mod path;
+pub mod schedule;
 pub mod sweep;
 pub mod walk;
 
@@ -14,8 +16,10 @@ pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActua
 pub use form_finding::{form_find, placement, rest_shape, support_feet, RestShape};
 pub use loading::{apply_loads, LoadSpec, LoadSummary};
 pub use modes::{payload_direction, rest_modes, RobotModes, StiffRule};
+pub use path::{integrate, steering_pair, Path, PathError, PathRecord, Pose};
+pub use schedule::{PathSpec, Schedule, ScheduleError, ScheduleItem, Which};
 pub use sweep::{step_vs_payload, SweepPoint};
-pub use walk::{walk, GaitSpec, Walk};
+pub use walk::{walk, GaitSpec, Stepper, Walk};
 
 use crate::gait::{Foot, FootFrame};
 use crate::model::Model;

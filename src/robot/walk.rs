@@ -136,29 +136,62 @@ impl Walk {
     }
 }
 
+/// A robot's gait ready to run cycles one at a time: the stick-slip rule and the settings of
+/// a [`GaitSpec`]. [`walk`] and [`crate::robot::path::integrate`] chain its cycles.
+#[derive(Debug, Clone)]
+pub struct Stepper<'r> {
+    robot: &'r Robot,
+    rule: StickSlipRule,
+    settings: GaitSettings,
+    newton: NewtonSettings,
+}
+
+impl<'r> Stepper<'r> {
+    /// The gait `gait` of `robot` with the Newton settings `newton` (checked: see
+    /// [`GaitSpec::validate`]).
+    pub fn new(
+        robot: &'r Robot,
+        gait: &GaitSpec,
+        newton: &NewtonSettings,
+    ) -> Result<Self, RobotError> {
+        gait.validate().map_err(RobotError::OutOfRange)?;
+        Ok(Self {
+            robot,
+            rule: StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() },
+            settings: GaitSettings {
+                newton: newton.clone(),
+                actuation_increments: gait.actuation_increments,
+            },
+            newton: newton.clone(),
+        })
+    }
+
+    /// The relaxed equilibrium under load on frictionless ground, from the rest shape, and its
+    /// minimum-slip placement: where the first cycle starts.
+    pub fn loaded(&self) -> Result<(Equilibrium, crate::gait::Slip), RobotError> {
+        let r = self.robot;
+        relax_on_ground(&r.model, &r.rest.positions, &r.feet, &self.newton)
+            .map_err(|source| RobotError::Solve { stage: "relaxed shape under load", source })
+    }
+
+    /// One actuation cycle from the relaxed positions `start`, heating the actuators
+    /// `heated` (indices into the robot's actuators).
+    pub fn cycle(&self, start: &[f64], heated: &[usize]) -> Result<CycleResult, RobotError> {
+        let r = self.robot;
+        Ok(actuation_cycle(&r.model, start, &r.feet, &r.frame, &self.rule, heated, &self.settings)?)
+    }
+}
+
 /// Relaxes `robot` under its load and runs the gait.
 pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<Walk, RobotError> {
-    gait.validate().map_err(RobotError::OutOfRange)?;
+    let stepper = Stepper::new(robot, gait, newton)?;
     let heated =
         gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;
-    let (loaded, loaded_slip) =
-        relax_on_ground(&robot.model, &robot.rest.positions, &robot.feet, newton)
-            .map_err(|source| RobotError::Solve { stage: "relaxed shape under load", source })?;
-    let rule = StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() };
-    let settings =
-        GaitSettings { newton: newton.clone(), actuation_increments: gait.actuation_increments };
+    let (loaded, loaded_slip) = stepper.loaded()?;
     let mut cycles: Vec<CycleResult> = Vec::new();
     for _ in 0..gait.cycles {
         let start = cycles.last().map_or(&loaded.positions, |c| &c.relaxed.positions);
-        let c = actuation_cycle(
-            &robot.model,
-            start,
-            &robot.feet,
-            &robot.frame,
-            &rule,
-            &heated,
-            &settings,
-        )?;
+        let c = stepper.cycle(start, &heated)?;
         cycles.push(c);
     }
     Ok(Walk { loaded, loaded_slip, cycles })

@@ -3,7 +3,7 @@
 //! The paper's woven corner is embedded as the default problem (`problems/woven_corner.toml`).
 
 use super::SceneError;
-use crate::robot::{ActuatorSpec, GaitSpec, LoadSpec};
+use crate::robot::{ActuatorSpec, GaitSpec, LoadSpec, PathSpec};
 use crate::solve::NewtonSettings;
 use crate::weave::{
     build_corner, build_crawler, build_cube, build_dog, build_walker, CornerSpec, CubeSpec,
@@ -124,6 +124,9 @@ pub struct Problem {
     /// Step-vs-payload sweep.
     #[serde(default)]
     pub sweep: SweepSpec,
+    /// Path from a control schedule (`activeweave path`).
+    #[serde(default, skip_serializing_if = "PathSpec::is_default")]
+    pub path: PathSpec,
     /// Solver settings.
     #[serde(default)]
     pub solver: SolverSpec,
@@ -192,6 +195,7 @@ impl Problem {
         }
         PAYLOAD_RANGE.check("load.payload", self.load.payload).map_err(SceneError::OutOfRange)?;
         self.gait.validate().map_err(SceneError::OutOfRange)?;
+        self.path.validate().map_err(SceneError::OutOfRange)?;
         Ok(())
     }
 }
