@@ -4,6 +4,7 @@ mod check_gradients;
 mod modes;
 mod optimize;
 mod output;
+mod path;
 mod run;
 mod solve;
 mod sweep;
@@ -23,6 +24,7 @@ const EXAMPLES: &str = "Examples:
   activeweave run problems/woven_corner.toml --json=out.json --vtk out/
   activeweave sweep problems/woven_*.toml --out out/   five robots, one plot
   activeweave modes problems/woven_dog.toml --plots out/
+  activeweave path --schedule \"both*10,left*5,both*10\" --out out/   a steered path
   activeweave solve problems/von_mises_truss.json --json   full result to stdout
   activeweave check-gradients --params payload          adjoint vs finite differences
   activeweave <command> --help                 options of one command";
@@ -101,6 +103,39 @@ enum Command {
         /// Output folder for step_vs_payload.csv, .png and .svg.
         #[arg(long, default_value = "out", value_name = "DIR")]
         out: PathBuf,
+    },
+    /// The planar path a control schedule produces: cycle by cycle, which SMAs are heated.
+    ///
+    /// Relaxes the robot under its load, then runs one actuation cycle (stick-slip rule, as
+    /// `run`) per scheduled cycle, each from the previous cycle's relaxed state, and composes
+    /// the cycles' motions into the pose of the feet centre: x (forward), y (left) in m and
+    /// the heading in rad (counterclockwise), in the frame of the loaded robot before the
+    /// first cycle (x along its centreline, from the back feet to the front feet). Per
+    /// cycle: L1 (m, translation of the centre), theta1 (rad, its direction counterclockwise
+    /// from the centreline), theta2 (rad, clockwise rotation of the centreline) and the step
+    /// (m, along the centreline). Prints a table (x, y, L1, step in mm), or JSON with
+    /// --json; --out writes path.csv, path.json, path.png and path.svg (the centre path in
+    /// mm with equal axes and the foot triangle every [path] outline_every cycles).
+    ///
+    /// Schedule grammar: comma-separated items WHICH*COUNT (*COUNT optional, default 1),
+    /// run in order, at most 10000 cycles in all. WHICH: both (the SMAs a walk heats, [gait]
+    /// heated, all by default), left (the SMA of the first [[actuators]] pair on the +y
+    /// side: the robot's left when looking down with x forward), right (its mirror image,
+    /// -y side), none or rest (nothing heated; the robot does not move). On the paper's
+    /// corner, left turns the robot left (counterclockwise) and right turns it right.
+    Path {
+        /// Problem file (default: the embedded woven corner); its [path] section gives the
+        /// default schedule and outline_every (docs/problem-format.md).
+        file: Option<PathBuf>,
+        /// Control schedule, e.g. "both*10,left*5,both*10" (default: the file's [path]
+        /// schedule, else that one).
+        #[arg(long, value_name = "S", value_parser = parse_schedule)]
+        schedule: Option<activeweave::robot::Schedule>,
+        #[command(flatten)]
+        json: JsonOutput,
+        /// Write path.csv, path.json, path.png and path.svg into this folder.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// Check the adjoint gradients of the walk against central finite differences.
     ///
@@ -185,6 +220,11 @@ enum Command {
     },
 }
 
+/// `--schedule` values: the schedule parser's exact message on error.
+fn parse_schedule(s: &str) -> Result<activeweave::robot::Schedule, String> {
+    s.parse().map_err(|e: activeweave::robot::ScheduleError| e.to_string())
+}
+
 /// Runs the parsed command; `Ok(false)` when a check (check-gradients) failed.
 pub fn run(cli: Cli) -> anyhow::Result<bool> {
     let done = |r: anyhow::Result<()>| r.map(|()| true);
@@ -203,6 +243,12 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
             }))
         }
         Command::Sweep { files, out } => done(sweep::run(&files, &out)),
+        Command::Path { file, schedule, json, out } => done(path::run(path::PathArgs {
+            file: file.as_deref(),
+            schedule,
+            json: json.json.as_deref(),
+            out: out.as_deref(),
+        })),
         Command::Solve { file, json, vtk } => {
             done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
         }
