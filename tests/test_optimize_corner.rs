@@ -165,3 +165,26 @@ fn the_eigen_gap_constraint_is_reported_as_it_is() {
         .collect();
     assert_eq!(violated, ["eigen gap (stiff >= 1000000 x flexible)"]);
 }
+
+/// The stability constraint at the heaviest payload is the loaded margin of the result over
+/// the start's margin without payload, less the fraction asked for.
+#[test]
+fn the_stability_constraint_is_reported_as_it_is() {
+    use activeweave::sensitivity::Functional;
+    let mut p = study(1, false);
+    p.optimize.as_mut().unwrap().constraints.min_stability = 0.5;
+    let (design, report) = run(&p, Method::Sqp);
+    let reference = design.unloaded_margin.unwrap();
+    let x: Vec<f64> = report.best.variables.iter().map(|v| v.1).collect();
+    let robot = design.robot_at(&x).unwrap().with_payload(70.0).unwrap();
+    let w = walk(&robot, &p.gait, &p.solver.equilibrium).unwrap();
+    let margin = Functional::StabilityMargin.of(&robot, &p.gait, &w);
+    let reported =
+        report.best.constraints.iter().find(|c| c.name == "stability margin at 70 x").unwrap();
+    assert!(
+        (reported.value - (margin / reference - 0.5)).abs() <= 1e-9,
+        "{} vs {margin}",
+        reported.value
+    );
+    assert!(report.best.feasible);
+}

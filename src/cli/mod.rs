@@ -139,8 +139,10 @@ enum Command {
     },
     /// Check the adjoint gradients of the walk against central finite differences.
     ///
-    /// For every design parameter (SMA free length with coupled coils, installed length,
-    /// payload in multiples of the self-weight, and under a payload its centre on the tray,
+    /// For every design parameter (SMA free length with coupled coils, installed length, the
+    /// face coordinates of both SMA ends from[0].u, from[0].v, to[0].u, to[0].v in grid
+    /// squares, one-sided on a sub-grid line where the interpolation has a kink, payload in
+    /// multiples of the self-weight, and under a payload its centre on the tray,
     /// load_centre[x] and load_centre[y] in m) and every functional (step, L1, theta1,
     /// theta2 of the last cycle; apex height under load; the first SMA's pull and wire
     /// stress when actuated; the stability margin under load and the flexible eigenvalue

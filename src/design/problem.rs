@@ -54,6 +54,9 @@ pub struct RobotDesign {
     /// stiff eigenvalue there (the scale of the eigenvalue-gap constraint), when the
     /// constraint is on.
     pub stiff_reference: Option<(Vec<f64>, f64)>,
+    /// The starting design's stability margin without payload, N/m, when the stability
+    /// constraint is on.
+    pub unloaded_margin: Option<f64>,
     /// Model the worst case over several payloads by an epigraph variable (SQP); without
     /// it the objective is the plain minimum (for enumeration and derivative-free search).
     pub epigraph_variable: bool,
@@ -155,12 +158,19 @@ impl RobotDesign {
             spec,
             solves_per_walk,
             stiff_reference: None,
+            unloaded_margin: None,
             epigraph_variable: true,
         })
         .and_then(|mut d: Self| {
             if d.spec.constraints.eigen_gap > 0.0 {
                 let gap = eigen_gap(&d.base, &[], None)?;
                 d.stiff_reference = Some((gap.stiff_mode, gap.stiff));
+            }
+            if d.spec.constraints.min_stability > 0.0 {
+                let unloaded = d.base.with_payload(0.0)?;
+                let (gait, newton) = (&d.problem.gait, &d.problem.solver.equilibrium);
+                let w = crate::robot::walk(&unloaded, gait, newton)?;
+                d.unloaded_margin = Some(Functional::StabilityMargin.of(&unloaded, gait, &w));
             }
             Ok(d)
         })
@@ -211,6 +221,17 @@ impl RobotDesign {
         Ok(r)
     }
 
+    /// The heaviest payload.
+    fn heaviest(&self) -> Option<f64> {
+        self.payloads.iter().copied().reduce(f64::max)
+    }
+
+    /// The reference margin when the stability constraint applies at `payload` (the
+    /// heaviest), else `None`.
+    fn stability_at(&self, payload: f64) -> Option<f64> {
+        self.unloaded_margin.filter(|_| Some(payload) == self.heaviest())
+    }
+
     /// Pre-stretch and end distance of every actuator spec, with their gradients.
     fn geometry(&self, robot: &Robot) -> Vec<(f64, Vec<f64>, f64, Vec<f64>)> {
         let specs = robot.actuators.iter().map(|a| a.spec + 1).max().unwrap_or(0);
@@ -255,6 +276,9 @@ impl RobotDesign {
         out.extend(
             self.payloads.iter().map(|p| format!("wire stress at {} x", crate::check::short(*p))),
         );
+        if let Some(p) = self.heaviest().filter(|_| self.unloaded_margin.is_some()) {
+            out.push(format!("stability margin at {} x", crate::check::short(p)));
+        }
         let specs = self.base.actuators.iter().map(|a| a.spec + 1).max().unwrap_or(0);
         for s in 0..specs {
             out.push(format!("pre-stretch[{s}] >= min"));
@@ -275,16 +299,23 @@ impl RobotDesign {
         let mut solves = 0;
         let mut objectives = Vec::new();
         let mut stresses = Vec::new();
+        let mut margins = Vec::new();
         for &payload in &self.payloads {
             let r = robot.with_payload(payload).map_err(|e| fail(&e, solves))?;
-            let g = gait_gradient(
-                &r,
-                gait,
-                newton,
-                &self.parameters,
-                &[self.objective, Functional::SmaStress],
-            )
-            .map_err(|e| fail(&e, solves))?;
+            let stability = self.stability_at(payload);
+            let functionals: &[Functional] = if stability.is_some() {
+                &[self.objective, Functional::SmaStress, Functional::StabilityMargin]
+            } else {
+                &[self.objective, Functional::SmaStress]
+            };
+            let g = gait_gradient(&r, gait, newton, &self.parameters, functionals)
+                .map_err(|e| fail(&e, solves))?;
+            if let Some(reference) = stability {
+                margins.push((
+                    g.functional_values[2] / reference - self.spec.constraints.min_stability,
+                    g.gradient[2].iter().map(|v| v / reference).collect::<Vec<_>>(),
+                ));
+            }
             solves += self.solves_per_walk;
             objectives.push((
                 scale * g.functional_values[0],
@@ -319,7 +350,7 @@ impl RobotDesign {
                 jacobian.push(row);
             }
         }
-        for (v, g) in stresses {
+        for (v, g) in stresses.into_iter().chain(margins) {
             constraints.push(v);
             jacobian.push(pad(g));
         }
@@ -418,6 +449,7 @@ impl SmoothProblem for RobotDesign {
         let mut solves = 0;
         let mut objectives = Vec::new();
         let mut constraints = Vec::new();
+        let mut margins = Vec::new();
         for &payload in &self.payloads {
             let r = robot.with_payload(payload).map_err(|e| fail(&e, solves))?;
             let w = crate::robot::walk(&r, gait, newton).map_err(|e| fail(&e, solves))?;
@@ -427,7 +459,13 @@ impl SmoothProblem for RobotDesign {
                 Vec::<f64>::new(),
             ));
             constraints.push(1.0 - Functional::SmaStress.of(&r, gait, &w) / c.max_wire_stress);
+            if let Some(reference) = self.stability_at(payload) {
+                margins.push(
+                    Functional::StabilityMargin.of(&r, gait, &w) / reference - c.min_stability,
+                );
+            }
         }
+        constraints.extend(margins);
         for (rho, _, distance, _) in self.geometry(&robot) {
             constraints.extend([
                 rho - c.min_prestretch,

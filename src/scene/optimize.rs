@@ -64,6 +64,10 @@ pub struct ConstraintSpec {
     /// `lambda_stiff I - r M_flex ⪰ 0` on the 2 x 2 cluster matrix (a second-order cone in
     /// the QP); default 100. `0` leaves the constraint (and its eigen solves) out.
     pub eigen_gap: f64,
+    /// Smallest stability margin under the heaviest payload (the lowest eigenvalue of the
+    /// supported tangent at the loaded state) as a fraction of the starting design's margin
+    /// without payload; default 0 (off: it costs an eigen solve per evaluation).
+    pub min_stability: f64,
 }
 
 impl Default for ConstraintSpec {
@@ -75,6 +79,7 @@ impl Default for ConstraintSpec {
             edge_distance: 0.0,
             min_end_distance: 5e-3,
             eigen_gap: 100.0,
+            min_stability: 0.0,
         }
     }
 }
