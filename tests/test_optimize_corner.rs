@@ -5,6 +5,8 @@
 //! feasibility with the constraint active; the optimized design written as a problem file
 //! reproduces its step; the result is the same on 1 and 2 threads; bad sections are named.
 
+mod common;
+
 use activeweave::design::{optimize, write_design, DesignReport, RobotDesign};
 use activeweave::robot::walk;
 use activeweave::scene::optimize::Method;
@@ -187,4 +189,46 @@ fn the_stability_constraint_is_reported_as_it_is() {
         reported.value
     );
     assert!(report.best.feasible);
+}
+
+/// The CLI writes the report, the plots, the shapes and the optimized problem file, which
+/// `run` accepts; it refuses to write over its input.
+#[test]
+fn the_cli_writes_every_output() {
+    use common::cli::{activeweave, scratch};
+    let dir = scratch("optimize_cli");
+    let (json, problem) = (dir.join("report.json"), dir.join("optimized.toml"));
+    let out = dir.join("out");
+    let (code, _, err) = activeweave(&[
+        "optimize",
+        "problems/optimize_corner.toml",
+        "--starts",
+        "1",
+        &format!("--json={}", json.display()),
+        "--write-problem",
+        problem.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(
+        report["best"]["objective"].as_f64().unwrap()
+            > report["start"]["objective"].as_f64().unwrap()
+    );
+    for f in ["convergence.png", "convergence.svg", "violation.svg", "start.vtk", "best.vtk"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let (code, text, err) = activeweave(&["run", problem.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("SMA 0"), "{text}");
+    let (code, _, err) = activeweave(&[
+        "optimize",
+        "problems/optimize_corner.toml",
+        "--write-problem",
+        "problems/optimize_corner.toml",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("refusing to write"), "{err}");
 }

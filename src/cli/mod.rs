@@ -205,6 +205,10 @@ enum Command {
         /// designs may change with the mesh).
         #[arg(long, value_name = "M")]
         verify_refinement: Option<usize>,
+        /// Write convergence plots (PNG, SVG) and the start and best shapes with their SMAs
+        /// (VTK, for ParaView) into this folder.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// Solve the equilibrium of a raw bar & hinge model (JSON; schema in docs/model-format.md).
     ///
@@ -254,17 +258,25 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
         Command::Solve { file, json, vtk } => {
             done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
         }
-        Command::Optimize { file, method, starts, json, log, write_problem, verify_refinement } => {
-            done(optimize::run(optimize::OptimizeArgs {
-                file: Some(&file),
-                method,
-                starts,
-                json: json.json.as_deref(),
-                log: log.as_deref(),
-                write_problem: write_problem.as_deref(),
-                verify_refinement,
-            }))
-        }
+        Command::Optimize {
+            file,
+            method,
+            starts,
+            json,
+            log,
+            write_problem,
+            verify_refinement,
+            out,
+        } => done(optimize::run(optimize::OptimizeArgs {
+            file: Some(&file),
+            method,
+            starts,
+            json: json.json.as_deref(),
+            log: log.as_deref(),
+            write_problem: write_problem.as_deref(),
+            verify_refinement,
+            out: out.as_deref(),
+        })),
         Command::CheckGradients { file, params, functionals, tolerance, json, flip_sign } => {
             check_gradients::run(check_gradients::CheckArgs {
                 file: file.as_deref(),

@@ -25,6 +25,8 @@ pub struct OptimizeArgs<'a> {
     pub write_problem: Option<&'a Path>,
     /// Re-evaluate the start and the best design at this refinement.
     pub verify_refinement: Option<usize>,
+    /// Folder for the convergence plot and the VTK shapes of the start and the best design.
+    pub out: Option<&'a Path>,
 }
 
 /// The JSON output: the report and the refinement check.
@@ -100,6 +102,9 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
             .with_context(|| format!("writing {}", path.display()))?;
         eprintln!("wrote the optimized design to {}", path.display());
     }
+    if let Some(dir) = args.out {
+        write_outputs(dir, &design, &report)?;
+    }
     let refinement = match args.verify_refinement {
         Some(m) => Some(
             verify_refinement(&design, &report, m)
@@ -138,5 +143,77 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+/// `convergence.png`/`.svg` (the best SQP run's objective and worst violation per
+/// iteration) and `start.vtk`, `best.vtk`: the rest shapes with the SMAs as lines between
+/// their (interpolated) end points, a cell scalar `sma` (1 on the SMAs).
+fn write_outputs(
+    dir: &Path,
+    design: &RobotDesign,
+    report: &activeweave::design::DesignReport,
+) -> anyhow::Result<()> {
+    use activeweave::io::plot::{line_plot, PlotSpec, Series};
+    use activeweave::io::vtk::{write_vtk, VtkData, VtkMesh};
+    super::output::ensure_dir(dir)?;
+    if !report.history.is_empty() {
+        let objective: Vec<(f64, f64)> =
+            report.history.iter().map(|r| (r.iteration as f64, r.objective)).collect();
+        let violation: Vec<(f64, f64)> = report
+            .history
+            .iter()
+            .map(|r| (r.iteration as f64, r.worst_violation.max(1e-16)))
+            .collect();
+        for ext in ["png", "svg"] {
+            let spec = PlotSpec::new("SQP convergence (best start)", "iteration", "objective");
+            line_plot(
+                &dir.join(format!("convergence.{ext}")),
+                &spec,
+                &[Series::new("objective", objective.clone())],
+            )?;
+            let spec = PlotSpec {
+                log_y: true,
+                ..PlotSpec::new(
+                    "SQP convergence (best start)",
+                    "iteration",
+                    "worst constraint violation",
+                )
+            };
+            line_plot(
+                &dir.join(format!("violation.{ext}")),
+                &spec,
+                &[Series::new("violation", violation.clone())],
+            )?;
+        }
+    }
+    for (name, point) in [("start", &report.start), ("best", &report.best)] {
+        let x: Vec<f64> = point.variables.iter().map(|v| v.1).collect();
+        let robot = design.robot_at(&x)?;
+        let rest = &robot.rest.positions;
+        let mut points: Vec<[f64; 3]> = rest.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
+        let mut lines: Vec<[usize; 2]> = robot.model.bars.iter().map(|b| b.nodes).collect();
+        let bars = lines.len();
+        for a in &robot.model.actuators {
+            for p in a.end_positions(rest) {
+                points.push([p.x, p.y, p.z]);
+            }
+            lines.push([points.len() - 2, points.len() - 1]);
+        }
+        let sma: Vec<f64> = (0..lines.len() + robot.weave.triangles.len())
+            .map(|c| if c >= bars && c < lines.len() { 1.0 } else { 0.0 })
+            .collect();
+        let mesh = VtkMesh { points: &points, lines: &lines, triangles: &robot.weave.triangles };
+        write_vtk(
+            &dir.join(format!("{name}.vtk")),
+            name,
+            &mesh,
+            &VtkData::new().with_cell_scalars("sma", sma),
+        )?;
+    }
+    eprintln!(
+        "wrote convergence.png/.svg, violation.png/.svg, start.vtk and best.vtk to {}",
+        dir.display()
+    );
     Ok(())
 }
