@@ -107,7 +107,7 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
     let (code, out, err) = activeweave(&["check-gradients", "--params", "payload", "--json"]);
     assert_eq!(code, 0, "{err}");
     let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
-    assert_eq!(rows.len(), 9);
+    assert_eq!(rows.len(), 10);
     let step = rows.iter().find(|r| r["functional"] == "step").unwrap();
     assert_eq!(step["parameter"], "payload");
     assert_eq!(step["value"], 20.0, "payload in multiples of the self-weight");
@@ -152,6 +152,6 @@ fn check_gradients_takes_a_list_of_functionals() {
     assert_eq!(
         err.trim(),
         "error: unknown functional 'speed' (functionals: step, l1, theta1, theta2, apex_height, \
-         sma_pull, sma_stress, stability_margin, flexible_eigenvalue)"
+         sma_pull, sma_stress, energy, stability_margin, flexible_eigenvalue)"
     );
 }

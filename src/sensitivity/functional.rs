@@ -38,6 +38,9 @@ pub enum Functional {
     /// Wahl-corrected wire shear stress of the first SMA there,
     /// `tau = K_W 8 F D / (pi d^3)`, Pa.
     SmaStress,
+    /// Strain energy stored at the actuated state of the last cycle (bars, hinges and
+    /// SMAs, the heated ones hot), J: the work the SMAs have put into the weave.
+    Energy,
     /// Stability margin under load: the lowest elastic eigenvalue of the tangent at the
     /// loaded state on frictionless ground (feet held in z, in-plane rigid motions deflated;
     /// the mean of its cluster where repeated, which is differentiable), N/m. It vanishes
@@ -51,7 +54,7 @@ pub enum Functional {
 
 impl Functional {
     /// All of them.
-    pub const ALL: [Functional; 9] = [
+    pub const ALL: [Functional; 10] = [
         Functional::Step,
         Functional::L1,
         Functional::Theta1,
@@ -59,12 +62,13 @@ impl Functional {
         Functional::ApexHeight,
         Functional::SmaPull,
         Functional::SmaStress,
+        Functional::Energy,
         Functional::StabilityMargin,
         Functional::FlexibleEigenvalue,
     ];
 
     /// All but the eigenvalue functionals (no eigen solve per evaluation).
-    pub const STATES: [Functional; 7] = [
+    pub const STATES: [Functional; 8] = [
         Functional::Step,
         Functional::L1,
         Functional::Theta1,
@@ -72,6 +76,7 @@ impl Functional {
         Functional::ApexHeight,
         Functional::SmaPull,
         Functional::SmaStress,
+        Functional::Energy,
     ];
 
     /// The four of the planar motion.
@@ -88,6 +93,7 @@ impl Functional {
             Functional::ApexHeight => "apex_height",
             Functional::SmaPull => "sma_pull",
             Functional::SmaStress => "sma_stress",
+            Functional::Energy => "energy",
             Functional::StabilityMargin => "stability_margin",
             Functional::FlexibleEigenvalue => "flexible_eigenvalue",
         }
@@ -119,6 +125,17 @@ impl Functional {
             Functional::FlexibleEigenvalue => {
                 flexible(&robot.model, &robot.rest.positions).map_or(f64::NAN, |m| mean(&m.values))
             }
+            Functional::Energy => match (hot(), gait.heated_actuators(robot.model.actuators.len()))
+            {
+                (Some(x), Ok(heated)) => {
+                    let mut model = robot.model.clone();
+                    for &i in &heated {
+                        model.actuators[i].set_state(ActuatorState::Hot);
+                    }
+                    strain_energy(&model, x)
+                }
+                _ => f64::NAN,
+            },
             Functional::SmaPull | Functional::SmaStress => {
                 match (hot(), robot.model.actuators.first()) {
                     (Some(x), Some(cold)) => {
@@ -334,6 +351,22 @@ pub(crate) fn mean(v: &[f64]) -> f64 {
 }
 
 /// The hot copy of an installed (cold) actuator.
+/// Strain energy of `model` at `x` (bars, hinges, SMAs), J; NaN at a collapsed hinge.
+pub(crate) fn strain_energy(model: &Model, x: &[f64]) -> f64 {
+    let bars: f64 = model.bars.iter().map(|b| b.energy(x)).sum();
+    let actuators: f64 = model
+        .actuators
+        .iter()
+        .map(|a| 0.5 * a.rate() * (a.length(x) - a.rest_length).powi(2))
+        .sum();
+    let hinges: f64 = model
+        .hinges
+        .iter()
+        .map(|h| h.angle(x).map_or(f64::NAN, |t| 0.5 * h.stiffness * (t - h.rest_angle).powi(2)))
+        .sum();
+    bars + actuators + hinges
+}
+
 pub(crate) fn hot_actuator(cold: &ActiveBar) -> ActiveBar {
     let mut a = cold.clone();
     a.set_state(ActuatorState::Hot);

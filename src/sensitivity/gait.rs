@@ -24,7 +24,7 @@ use super::slip::{placement_transpose, unplace};
 use super::SensitivityError;
 use crate::gait::cycle::resolve;
 use crate::gait::{ground_supports, Slip};
-use crate::model::{ActuatorState, Model};
+use crate::model::{ActuatorState, Assembler, DofMap, Model};
 use crate::robot::{walk, GaitSpec, Robot, Walk};
 use crate::solve::NewtonSettings;
 use serde::Serialize;
@@ -194,6 +194,20 @@ fn seeds(
                 xbar[0][3 * apex + 2] = 1.0;
             }
         }
+        Functional::Energy => {
+            // E(x_s) at the last heating state: dE/dx is the internal force; at fixed x,
+            // dE = 1/2 (L - L0)^2 dk for bars, 1/2 (theta - theta0)^2 dk for hinges, and
+            // K (L - L0) (dL - dL0) + 1/2 (L - L0)^2 dK for the SMAs (dL: ends moving)
+            let s = last - 1;
+            let (model, x) = (&states[s].model, placed[s]);
+            let asm = Assembler::new(model, DofMap::all_free(model.dof_count()));
+            // a collapsed element fails the walk before it gets here
+            let _ = asm.internal_force(model, x, &mut xbar[s]);
+            for (g, p) in explicit.iter_mut().zip(parameters) {
+                let d = p.direction(robot, model);
+                *g += energy_change(model, x, &d);
+            }
+        }
         Functional::SmaPull | Functional::SmaStress => {
             // F = K (L - L0) of actuator 0 at the last heating state; tau = c F with
             // c = K_W 8 D / (pi d^3), which no parameter here changes
@@ -281,4 +295,25 @@ fn eigen_gradient(
             Ok(super::functional::mean(&derivative.values))
         })
         .collect()
+}
+
+/// `dE/dp` at fixed `x` of the strain energy of `model` along `d` (see [`seeds`]).
+fn energy_change(model: &Model, x: &[f64], d: &super::design::ModelDirection) -> f64 {
+    let mut out = 0.0;
+    for (b, &dk) in model.bars.iter().zip(&d.bar_stiffness) {
+        out += 0.5 * (b.length(x) - b.rest_length).powi(2) * dk;
+    }
+    for (h, &dk) in model.hinges.iter().zip(&d.hinge_stiffness) {
+        out += h.angle(x).map_or(0.0, |t| 0.5 * (t - h.rest_angle).powi(2) * dk);
+    }
+    for (i, a) in model.actuators.iter().enumerate() {
+        let stretch = a.length(x) - a.rest_length;
+        let dl: f64 = d.actuator_ends.get(i).map_or(0.0, |dw| {
+            (0..2).map(|end| super::design::end_motion_along_axis(a, end, &dw[end], x)).sum()
+        });
+        let dl0 = d.actuator_rest.get(i).copied().unwrap_or(0.0);
+        let dk = d.actuator_rate.get(i).copied().unwrap_or(0.0);
+        out += a.rate() * stretch * (dl - dl0) + 0.5 * stretch * stretch * dk;
+    }
+    out
 }
