@@ -217,7 +217,14 @@ fn the_cli_writes_every_output() {
         report["best"]["objective"].as_f64().unwrap()
             > report["start"]["objective"].as_f64().unwrap()
     );
-    for f in ["convergence.png", "convergence.svg", "violation.svg", "start.vtk", "best.vtk"] {
+    for f in [
+        "convergence.png",
+        "convergence.svg",
+        "violation.svg",
+        "start.vtk",
+        "best.vtk",
+        "design.png",
+    ] {
         assert!(out.join(f).exists(), "{f}");
     }
     let (code, text, err) = activeweave(&["run", problem.to_str().unwrap()]);

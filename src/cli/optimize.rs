@@ -187,6 +187,7 @@ fn write_outputs(
             )?;
         }
     }
+    let mut pictures = Vec::new();
     for (name, point) in [("start", &report.start), ("best", &report.best)] {
         let x: Vec<f64> = point.variables.iter().map(|v| v.1).collect();
         let robot = design.robot_at(&x)?;
@@ -210,10 +211,54 @@ fn write_outputs(
             &mesh,
             &VtkData::new().with_cell_scalars("sma", sma),
         )?;
+        let ends: Vec<[[f64; 3]; 2]> = robot
+            .model
+            .actuators
+            .iter()
+            .map(|a| a.end_positions(rest).map(|p| [p.x, p.y, p.z]))
+            .collect();
+        let lines: Vec<[usize; 2]> = robot.model.bars.iter().map(|b| b.nodes).collect();
+        pictures.push((robot.rest.positions.clone(), ends, lines));
     }
+    design_picture(&dir.join("design.png"), report, &pictures)?;
     eprintln!(
-        "wrote convergence.png/.svg, violation.png/.svg, start.vtk and best.vtk to {}",
+        "wrote convergence.png/.svg, violation.png/.svg, start.vtk, best.vtk and design.png to {}",
         dir.display()
     );
+    Ok(())
+}
+
+/// The rest shapes of the start (grey) and the best design (blue) in three views with their
+/// SMAs (orange: start, magenta: best).
+fn design_picture(
+    path: &Path,
+    report: &activeweave::design::DesignReport,
+    pictures: &[(Vec<f64>, Vec<[[f64; 3]; 2]>, Vec<[usize; 2]>)],
+) -> anyhow::Result<()> {
+    use activeweave::io::plot::{robot_views, ViewSegments, ViewShape};
+    use plotters::style::{RGBColor, MAGENTA};
+    let [(x0, e0, lines), (x1, e1, _)] = pictures else { anyhow::bail!("two designs expected") };
+    let shapes = [
+        ViewShape { name: "start (rest)".into(), x: x0, color: RGBColor(185, 185, 185), width: 1 },
+        ViewShape {
+            name: "optimized (rest)".into(),
+            x: x1,
+            color: RGBColor(31, 119, 180),
+            width: 1,
+        },
+    ];
+    let segments = [
+        ViewSegments {
+            name: "start SMAs".into(),
+            segments: e0.clone(),
+            color: RGBColor(255, 127, 14),
+        },
+        ViewSegments { name: "optimized SMAs".into(), segments: e1.clone(), color: MAGENTA },
+    ];
+    let title = format!(
+        "objective {:.4} -> {:.4} ({:?})",
+        report.start.objective, report.best.objective, report.method
+    );
+    robot_views(path, &title, lines, &shapes, &segments)?;
     Ok(())
 }

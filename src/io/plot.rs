@@ -7,13 +7,15 @@
 //!
 //! - [`line_plot`]: markers and lines per [`Series`], legend, optional log y axis;
 //! - [`bar_chart`]: one stacked bar per category from [`BarStack`] layers;
-//! - [`path_plot`]: trajectories in a plane with equal scales on both axes.
+//! - [`path_plot`]: trajectories in a plane with equal scales on both axes;
+//! - [`robot_views`]: three orthographic views of shapes with their SMAs (PNG).
 
 mod axis;
 mod bars;
 mod canvas;
 #[cfg(test)]
 mod tests;
+mod views;
 mod xy;
 
 use plotters::style::RGBColor;
@@ -22,6 +24,7 @@ use super::error::IoError;
 
 pub use bars::bar_chart;
 pub use canvas::ensure_plot_fonts;
+pub use views::{robot_views, ViewSegments, ViewShape};
 pub use xy::{line_plot, path_plot};
 
 /// Smallest accepted figure size (px): below it, labels no longer fit.
