@@ -228,12 +228,15 @@ fn write_outputs(
     Ok(())
 }
 
+/// A design to draw: rest positions, SMA end points, bar node pairs.
+type Picture = (Vec<f64>, Vec<[[f64; 3]; 2]>, Vec<[usize; 2]>);
+
 /// The rest shapes of the start (grey) and the best design (blue) in three views with their
 /// SMAs (orange: start, magenta: best).
 fn design_picture(
     path: &Path,
     report: &activeweave::design::DesignReport,
-    pictures: &[(Vec<f64>, Vec<[[f64; 3]; 2]>, Vec<[usize; 2]>)],
+    pictures: &[Picture],
 ) -> anyhow::Result<()> {
     use activeweave::io::plot::{robot_views, ViewSegments, ViewShape};
     use plotters::style::{RGBColor, MAGENTA};
