@@ -2,16 +2,18 @@
 //! for the corner at m = 1, 2, 4 (rest shape assembled once, as an optimizer would):
 //! * `walk`: one evaluation of the step (loading and two cycles);
 //! * `walk_and_gradient`: the same walk plus the adjoint gradient of the seven state
-//!   functionals (step, L1, theta1, theta2, apex height, SMA pull and stress; the two
+//!   functionals (step, L1, theta1, theta2, apex height, SMA pull and stress, energy; the two
 //!   eigenvalue functionals need eigen solves of their own) with respect to every parameter
-//!   (free length, installed length, payload, load centre x and y);
+//!   (free length, installed length, the four face coordinates of the SMA ends, payload,
+//!   load centre x and y);
 //! * `central_differences`: the step's gradient by central differences (two walks per
-//!   parameter).
+//!   parameter; one-sided, with one extra walk, at a bound or a kink).
 //!
 //! Run: `cargo bench --bench sensitivity` (ratios in docs/performance.md).
 
 use activeweave::robot::walk;
 use activeweave::scene::{Problem, RobotSpec};
+use activeweave::sensitivity::design::Side;
 use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
@@ -46,7 +48,13 @@ fn bench(c: &mut Criterion) {
                             let r = p.apply(&robot, x).expect("apply");
                             walk(&r, gait, newton).expect("walk").motion().step
                         };
-                        (step(v + h) - step(v - h)) / (2.0 * h)
+                        // one-sided at a bound or a kink (an SMA end on a grid line)
+                        match p.side(&robot) {
+                            Side::Forward => (step(v + h) - step(v)) / h,
+                            Side::Backward => (step(v) - step(v - h)) / h,
+                            Side::Central if v - h < p.lower_bound() => (step(v + h) - step(v)) / h,
+                            Side::Central => (step(v + h) - step(v - h)) / (2.0 * h),
+                        }
                     })
                     .collect::<Vec<_>>()
             })

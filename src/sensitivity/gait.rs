@@ -256,8 +256,6 @@ fn eigen_gradient(
     linear: &mut Linearization,
     residuals: &[Vec<f64>],
 ) -> Result<Vec<f64>, SensitivityError> {
-    use super::eigen::TangentChange;
-    use super::tangent_derivative::Parameter as Element;
     let model = &loaded.model;
     let (x, cluster) = match f {
         Functional::StabilityMargin => {
@@ -270,24 +268,7 @@ fn eigen_gradient(
         .zip(residuals)
         .map(|(p, dr)| {
             let d = p.direction(robot, model);
-            let mut explicit = Vec::new();
-            for (i, (&dl0, &dk)) in d.actuator_rest.iter().zip(&d.actuator_rate).enumerate() {
-                explicit.push((Element::ActuatorRestLength(i), dl0));
-                explicit.push((Element::ActuatorRate(i), dk));
-            }
-            for (actuator, dw) in d.actuator_ends.iter().enumerate() {
-                for (end, node) in (0..2).flat_map(|e| (0..4).map(move |k| (e, k))) {
-                    explicit
-                        .push((Element::ActuatorEndWeight { actuator, end, node }, dw[end][node]));
-                }
-            }
-            let bars =
-                d.bar_stiffness.iter().enumerate().map(|(i, &c)| (Element::BarStiffness(i), c));
-            let hinges =
-                d.hinge_stiffness.iter().enumerate().map(|(i, &c)| (Element::HingeStiffness(i), c));
-            explicit.extend(bars.chain(hinges));
-            explicit.retain(|(_, c)| *c != 0.0);
-            let mut change = TangentChange::explicit(explicit);
+            let mut change = super::eigen_gap::explicit_change(&d);
             if f == Functional::StabilityMargin {
                 change = change.with_state(linear.solve(dr).iter().map(|v| -v).collect());
             }
