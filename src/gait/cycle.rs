@@ -70,6 +70,14 @@ pub enum GaitError {
         /// Count.
         count: usize,
     },
+    /// A half cycle of the friction model did not solve.
+    #[error("{half} half of the friction cycle: {source}")]
+    Contact {
+        /// "heating" or "cooling".
+        half: &'static str,
+        /// Contact solver error.
+        source: crate::contact::ContactError,
+    },
     /// A half cycle did not solve.
     #[error("{half} half of the cycle: {source}")]
     Solve {
@@ -96,8 +104,13 @@ pub struct CycleResult {
     /// Largest |reaction| of the gauge components that remove the spin about the vertical
     /// (should be round-off: the closure exerts no force), N.
     pub gauge_reaction: f64,
-    /// Minimum-slip placement of the actuated and of the relaxed state.
+    /// Minimum-slip placement of the actuated and of the relaxed state (none in the
+    /// friction model).
     pub slips: [Slip; 2],
+    /// Gait model `friction`: the feet's states in each half (which stuck); `None` under the
+    /// rule, whose feet stick by name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<super::friction_cycle::FrictionHalves>,
 }
 
 /// Indices into `feet` of the feet named in `names` (a rule's `half`).
@@ -198,6 +211,7 @@ pub fn actuation_cycle(
         cooling_foot_motion: foot_motion(feet, &actuated.positions, &relaxed.positions),
         gauge_reaction: g1.max(g2),
         slips: [s1, s2],
+        friction: None,
         actuated,
         relaxed,
     })

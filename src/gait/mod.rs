@@ -5,6 +5,7 @@ pub mod cycle;
 pub mod friction;
 #[cfg(test)]
 mod friction_corner;
+pub mod friction_cycle;
 pub mod motion;
 pub mod supports;
 
@@ -12,6 +13,7 @@ pub use cycle::{
     actuation_cycle, relax_on_ground, CycleResult, GaitError, GaitSettings, StickSlipRule,
 };
 pub use friction::{friction_step, frictional_ground, FootState, FrictionFoot, FrictionStep};
+pub use friction_cycle::{as_equilibrium, friction_cycle, FrictionHalves};
 pub use motion::{FootFrame, PlanarMotion};
 pub use supports::{ground_supports, minimum_slip, Foot, Slip};
 

@@ -5,6 +5,7 @@
 pub mod actuators;
 pub mod attachment;
 pub mod form_finding;
+pub mod friction;
 pub mod loading;
 pub mod modes;
 pub mod path;
@@ -19,7 +20,10 @@ pub use modes::{payload_direction, rest_modes, RobotModes, StiffRule};
 pub use path::{integrate, steering_pair, Path, PathError, PathRecord, Pose};
 pub use schedule::{PathSpec, Schedule, ScheduleError, ScheduleItem, Which};
 pub use sweep::{step_vs_payload, SweepPoint};
-pub use walk::{walk, GaitSpec, Stepper, Walk};
+pub use walk::{
+    friction_settings, walk, FootFriction, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec,
+    Stepper, Walk,
+};
 
 use crate::gait::{Foot, FootFrame};
 use crate::model::Model;
@@ -44,6 +48,9 @@ pub enum RobotError {
     /// A gait that cannot run on this robot (unknown foot, a half cycle that failed).
     #[error(transparent)]
     Gait(#[from] crate::gait::GaitError),
+    /// Bad friction input of the gait model `friction`.
+    #[error(transparent)]
+    Friction(#[from] FrictionSpecError),
     /// A value out of its range; the message names the key, the value and the range.
     #[error("{0}")]
     OutOfRange(String),

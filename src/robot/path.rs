@@ -1,4 +1,4 @@
-//! Paths from control schedules: actuation cycles of the stick-slip rule chained like
+//! Paths from control schedules: actuation cycles of either gait model chained like
 //! [`super::walk`] (each cycle starts from the previous cycle's relaxed state), heating the
 //! SMAs a [`Schedule`] names, and their planar motions composed into a pose in the ground
 //! plane.
@@ -213,6 +213,7 @@ pub fn integrate(
         .collect();
     let mut state = loaded.positions;
     let mut pose = Pose::default();
+    let mut previous = None;
     let mut records = Vec::with_capacity(schedule.cycles());
     for (k, which) in schedule.expand().enumerate() {
         let heated: Vec<usize> = match (which, pair) {
@@ -224,13 +225,13 @@ pub fn integrate(
         let motion = if heated.is_empty() {
             PlanarMotion { step: 0.0, l1: 0.0, theta1: 0.0, theta2: 0.0 }
         } else {
-            let c = stepper.cycle(&state, &heated).map_err(|source| PathError::Cycle {
-                cycle: k + 1,
-                which,
-                source,
-            })?;
-            state = c.relaxed.positions;
-            c.motion
+            let c = stepper
+                .cycle_after(&state, &heated, previous.as_ref())
+                .map_err(|source| PathError::Cycle { cycle: k + 1, which, source })?;
+            state = c.relaxed.positions.clone();
+            let motion = c.motion;
+            previous = Some(c);
+            motion
         };
         pose = pose.then(&motion);
         let record = PathRecord {

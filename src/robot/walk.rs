@@ -1,9 +1,14 @@
 //! Straight locomotion of an assembled robot: the relaxed shape under load, then actuation
-//! cycles under the stick-slip rule; the step size is the feet frame's motion per cycle.
+//! cycles under the stick-slip rule (`gait.model = "rule"`, the default) or with frictional
+//! feet (`"friction"`, [`crate::gait::friction_cycle`]); the step size is the feet frame's
+//! motion per cycle, read out the same way in both models.
 
+pub use super::friction::{FootFriction, FrictionSpec, FrictionSpecError, GaitModel};
 use super::{Robot, RobotError};
+use crate::contact::ContactSettings;
 use crate::gait::{
-    actuation_cycle, relax_on_ground, CycleResult, GaitSettings, PlanarMotion, StickSlipRule,
+    actuation_cycle, friction_cycle, relax_on_ground, CycleResult, GaitSettings, PlanarMotion,
+    StickSlipRule,
 };
 use crate::solve::{Equilibrium, NewtonSettings};
 use serde::{Deserialize, Serialize};
@@ -12,6 +17,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GaitSpec {
+    /// Which model decides the sticking feet: `rule` (default; `heating`, `cooling`) or
+    /// `friction` (the coefficients `friction`; `heating`, `cooling` are then only the rule
+    /// the result is compared with).
+    pub model: GaitModel,
+    /// Friction coefficients of the feet (required by, and only allowed with, `friction`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<FrictionSpec>,
     /// Feet that stick while heating (default: the paper's rule for the corner, `["front"]`).
     pub heating: Vec<String>,
     /// Feet that stick while cooling (default `["back_left", "back_right"]`).
@@ -33,6 +45,8 @@ impl Default for GaitSpec {
     fn default() -> Self {
         let rule = StickSlipRule::corner();
         Self {
+            model: GaitModel::Rule,
+            friction: None,
             heating: rule.heating,
             cooling: rule.cooling,
             heated: None,
@@ -49,9 +63,21 @@ pub const MAX_CYCLES: usize = 10_000;
 pub const MAX_ACTUATION_INCREMENTS: usize = 1_000;
 
 impl GaitSpec {
-    /// Range checks that need no robot: counts within their limits, `heated` non-empty and
-    /// without repeats.
+    /// The friction keys: coefficients present exactly with `model = "friction"`, each
+    /// finite and `>= 0`.
+    pub fn validate_friction(&self) -> Result<(), FrictionSpecError> {
+        match (self.model, &self.friction) {
+            (GaitModel::Rule, None) => Ok(()),
+            (GaitModel::Rule, Some(_)) => Err(FrictionSpecError::Unused),
+            (GaitModel::Friction, None) => Err(FrictionSpecError::Missing),
+            (GaitModel::Friction, Some(f)) => f.validate(),
+        }
+    }
+
+    /// Range checks that need no robot: the friction keys ([`Self::validate_friction`]),
+    /// counts within their limits, `heated` non-empty and without repeats.
     pub fn validate(&self) -> Result<(), String> {
+        self.validate_friction().map_err(|e| e.to_string())?;
         crate::check::count_in("gait.cycles", self.cycles, 1, MAX_CYCLES)?;
         crate::check::count_in(
             "gait.actuation_increments",
@@ -136,14 +162,23 @@ impl Walk {
     }
 }
 
-/// A robot's gait ready to run cycles one at a time: the stick-slip rule and the settings of
-/// a [`GaitSpec`]. [`walk`] and [`crate::robot::path::integrate`] chain its cycles.
+/// A robot's gait ready to run cycles one at a time: the stick-slip rule (or the feet's
+/// friction) and the settings of a [`GaitSpec`]. [`walk`] and
+/// [`crate::robot::path::integrate`] chain its cycles.
 #[derive(Debug, Clone)]
 pub struct Stepper<'r> {
     robot: &'r Robot,
     rule: StickSlipRule,
+    friction: Option<FrictionSpec>,
+    contact: ContactSettings,
     settings: GaitSettings,
     newton: NewtonSettings,
+}
+
+/// Settings of the contact solves of a friction cycle: the defaults, with the SMA ramp of
+/// each half in `actuation_increments` increments.
+pub fn friction_settings(gait: &GaitSpec) -> ContactSettings {
+    ContactSettings { increments: gait.actuation_increments.max(1), ..ContactSettings::default() }
 }
 
 impl<'r> Stepper<'r> {
@@ -154,10 +189,20 @@ impl<'r> Stepper<'r> {
         gait: &GaitSpec,
         newton: &NewtonSettings,
     ) -> Result<Self, RobotError> {
+        gait.validate_friction()?;
         gait.validate().map_err(RobotError::OutOfRange)?;
+        let friction = match gait.model {
+            GaitModel::Rule => None,
+            GaitModel::Friction => gait.friction.clone(),
+        };
+        if let Some(f) = &friction {
+            f.check_feet(&robot.feet)?;
+        }
         Ok(Self {
             robot,
             rule: StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() },
+            friction,
+            contact: friction_settings(gait),
             settings: GaitSettings {
                 newton: newton.clone(),
                 actuation_increments: gait.actuation_increments,
@@ -174,11 +219,47 @@ impl<'r> Stepper<'r> {
             .map_err(|source| RobotError::Solve { stage: "relaxed shape under load", source })
     }
 
+    /// The gait model of the stepper.
+    pub fn model(&self) -> GaitModel {
+        if self.friction.is_some() {
+            GaitModel::Friction
+        } else {
+            GaitModel::Rule
+        }
+    }
+
     /// One actuation cycle from the relaxed positions `start`, heating the actuators
-    /// `heated` (indices into the robot's actuators).
+    /// `heated` (indices into the robot's actuators). Friction model: the feet's forward
+    /// direction is the centreline at `start`, and the lagged normals start from a predictor
+    /// solve ([`Self::cycle_after`] passes the previous cycle's).
     pub fn cycle(&self, start: &[f64], heated: &[usize]) -> Result<CycleResult, RobotError> {
+        self.cycle_after(start, heated, None)
+    }
+
+    /// [`Self::cycle`] after the cycle `previous` (its end contacts start the friction
+    /// model's lagged normals; the rule ignores it).
+    pub fn cycle_after(
+        &self,
+        start: &[f64],
+        heated: &[usize],
+        previous: Option<&CycleResult>,
+    ) -> Result<CycleResult, RobotError> {
         let r = self.robot;
-        Ok(actuation_cycle(&r.model, start, &r.feet, &r.frame, &self.rule, heated, &self.settings)?)
+        let Some(friction) = &self.friction else {
+            return Ok(actuation_cycle(
+                &r.model,
+                start,
+                &r.feet,
+                &r.frame,
+                &self.rule,
+                heated,
+                &self.settings,
+            )?);
+        };
+        let h = r.frame.heading(start);
+        let feet = friction.laws(&r.feet, [h.x, h.y]);
+        let contacts = previous.and_then(|c| c.friction.as_ref()).map(|f| &f.end_contacts[..]);
+        Ok(friction_cycle(&r.model, start, &feet, &r.frame, heated, contacts, &self.contact)?)
     }
 }
 
@@ -191,7 +272,7 @@ pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<W
     let mut cycles: Vec<CycleResult> = Vec::new();
     for _ in 0..gait.cycles {
         let start = cycles.last().map_or(&loaded.positions, |c| &c.relaxed.positions);
-        let c = stepper.cycle(start, &heated)?;
+        let c = stepper.cycle_after(start, &heated, cycles.last())?;
         cycles.push(c);
     }
     Ok(Walk { loaded, loaded_slip, cycles })

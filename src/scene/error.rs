@@ -43,6 +43,9 @@ pub enum SceneError {
     /// A value out of its range; the message names the key, the value and the range.
     #[error("{0}")]
     OutOfRange(String),
+    /// Bad friction input of the gait model `friction`.
+    #[error(transparent)]
+    Friction(#[from] crate::robot::FrictionSpecError),
     /// The model built from the description is malformed.
     #[error("invalid model: {0}")]
     Model(#[from] ModelError),

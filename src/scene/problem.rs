@@ -194,6 +194,7 @@ impl Problem {
                 .map_err(SceneError::OutOfRange)?;
         }
         PAYLOAD_RANGE.check("load.payload", self.load.payload).map_err(SceneError::OutOfRange)?;
+        self.gait.validate_friction()?;
         self.gait.validate().map_err(SceneError::OutOfRange)?;
         self.path.validate().map_err(SceneError::OutOfRange)?;
         Ok(())

@@ -1,0 +1,145 @@
+//! One actuation cycle of the gait model `friction`: heating then cooling with frictional
+//! feet ([`friction_step`]), the forces deciding which feet stick.
+//!
+//! The cycle starts from a relaxed state of the cold, loaded robot (the frictionless relaxed
+//! shape [`super::relax_on_ground`] before the first cycle, the previous cycle's end after
+//! it): the SMAs' stress-free lengths are ramped cold -> hot (heating), then hot -> cold
+//! (cooling), each a quasi-static path of incremental Coulomb friction. No gauge and no
+//! minimum-slip placement is needed: the friction forces fix the in-plane position.
+//!
+//! The motion is read out exactly as under the rule ([`PlanarMotion::between`] of the two
+//! relaxed states), so `step`, `L1`, `theta1`, `theta2` mean the same in both models.
+//!
+//! **Why the step differs from the rule's where the rule holds.** The rule lets the sliding
+//! feet slide freely; here they slide against the friction force `mu N` (the forward
+//! coefficient for a foot sliding forward). That force loads the structure, whose in-plane
+//! compliance `C` between the sticking and the sliding feet turns it into a lost stroke: for
+//! the two-mass spring walker of [`super::friction`] the step is `delta - mu_f (N_1 + N_2) /
+//! k` instead of the rule's `delta` (the rule is the `mu_f -> 0` limit), and on the corner
+//! the step falls by about `mu_f N C` per half cycle (measured: `docs/friction.md`).
+
+use super::cycle::{CycleResult, GaitError};
+use super::friction::{friction_step, FootState, FrictionFoot, FrictionStep};
+use super::motion::{FootFrame, PlanarMotion};
+use super::supports::{Foot, Slip};
+use crate::contact::{ContactEquilibrium, ContactSettings, ContactStatus, NodeContact};
+use crate::model::{ActuatorState, Model};
+use crate::solve::{Equilibrium, SolveStats};
+use serde::Serialize;
+
+/// The feet's states in each half of a friction cycle (which stuck, slid or lifted off).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrictionHalves {
+    /// At the end of heating (the status covers the slip over the whole half).
+    pub heating: Vec<FootState>,
+    /// At the end of cooling.
+    pub cooling: Vec<FootState>,
+    /// Every contact at the end of cooling: `previous` of the next cycle (not written out).
+    #[serde(skip)]
+    pub end_contacts: Vec<NodeContact>,
+}
+
+fn names(feet: &[FootState], status: ContactStatus) -> Vec<&str> {
+    feet.iter().filter(|f| f.status == status).map(|f| f.name.as_str()).collect()
+}
+
+impl FrictionHalves {
+    /// Names of the feet that stuck while heating.
+    pub fn heating_sticking(&self) -> Vec<&str> {
+        names(&self.heating, ContactStatus::Sticking)
+    }
+
+    /// Names of the feet that stuck while cooling.
+    pub fn cooling_sticking(&self) -> Vec<&str> {
+        names(&self.cooling, ContactStatus::Sticking)
+    }
+
+    /// Whether the feet stuck exactly as the rule `(heating, cooling)` says (as sets of
+    /// names), and every other foot slid.
+    pub fn follows(&self, heating: &[String], cooling: &[String]) -> bool {
+        let same = |states: &[FootState], rule: &[String]| {
+            states.iter().all(|f| {
+                let stuck = f.status == ContactStatus::Sticking;
+                let slid = f.status == ContactStatus::Sliding;
+                if rule.contains(&f.name) {
+                    stuck
+                } else {
+                    slid
+                }
+            })
+        };
+        same(&self.heating, heating) && same(&self.cooling, cooling)
+    }
+}
+
+/// A contact equilibrium in the form of the plain solver's (reactions: the ground's contact
+/// forces on the nodes), so that the walk's state and statistics read the same in both
+/// gait models.
+pub fn as_equilibrium(eq: &ContactEquilibrium) -> Equilibrium {
+    Equilibrium {
+        positions: eq.positions.clone(),
+        reactions: eq.contact_forces.clone(),
+        energy: eq.energy.clone(),
+        stats: SolveStats {
+            increments: eq.stats.increments,
+            iterations: eq.stats.iterations,
+            step_cuts: eq.stats.step_cuts,
+            modified_tangent_steps: eq.stats.modified_tangent_steps,
+            residual: eq.stats.residual,
+            force_scale: eq.stats.force_scale,
+            bar_softening: 1.0,
+            ..SolveStats::default()
+        },
+    }
+}
+
+fn foot_motion(feet: &[Foot], x0: &[f64], x1: &[f64]) -> Vec<[f64; 2]> {
+    feet.iter()
+        .map(|f| [x1[3 * f.node] - x0[3 * f.node], x1[3 * f.node + 1] - x0[3 * f.node + 1]])
+        .collect()
+}
+
+/// Runs one friction cycle from the relaxed state `x_relaxed` of the cold, loaded `model`,
+/// heating the actuators `heated`; `previous` are contacts whose normal forces start the
+/// lagged-normal iteration (none: a predictor solve finds them).
+pub fn friction_cycle(
+    model: &Model,
+    x_relaxed: &[f64],
+    feet: &[FrictionFoot],
+    frame: &FootFrame,
+    heated: &[usize],
+    previous: Option<&[NodeContact]>,
+    settings: &ContactSettings,
+) -> Result<CycleResult, GaitError> {
+    let mut hot = model.clone();
+    for &a in heated {
+        let count = hot.actuators.len();
+        hot.actuators
+            .get_mut(a)
+            .ok_or(GaitError::UnknownActuator { index: a, count })?
+            .set_state(ActuatorState::Hot);
+    }
+    let contact = |half| move |source| GaitError::Contact { half, source };
+    let heat: FrictionStep = friction_step(model, &hot, x_relaxed, feet, previous, settings)
+        .map_err(contact("heating"))?;
+    let x_hot = &heat.equilibrium.positions;
+    let cool = friction_step(&hot, model, x_hot, feet, Some(heat.contacts()), settings)
+        .map_err(contact("cooling"))?;
+    let x_cold = &cool.equilibrium.positions;
+    let plain: Vec<Foot> = feet.iter().map(|f| f.foot.clone()).collect();
+    let halves = FrictionHalves {
+        heating: heat.feet.clone(),
+        cooling: cool.feet.clone(),
+        end_contacts: cool.contacts().to_vec(),
+    };
+    Ok(CycleResult {
+        motion: PlanarMotion::between(frame, x_relaxed, x_cold),
+        heating_foot_motion: foot_motion(&plain, x_relaxed, x_hot),
+        cooling_foot_motion: foot_motion(&plain, x_hot, x_cold),
+        gauge_reaction: 0.0,
+        slips: [Slip::NONE; 2],
+        actuated: as_equilibrium(&heat.equilibrium),
+        relaxed: as_equilibrium(&cool.equilibrium),
+        friction: Some(halves),
+    })
+}
