@@ -1,22 +1,105 @@
 //! Goal: the gait model `friction` (`[gait] model = "friction"`) on the paper's corner (m = 1,
-//! 20 x self-weight, the problem file `problems/woven_corner.toml`), beside the stick-slip
-//! rule. Checks: with ratchet-like feet (mu_f = 0.2, mu_b = mu_l = 0.8) the feet stick
+//! unloaded, the problem file `problems/woven_corner.toml` at payload 0), beside the stick-slip
+//! rule. Checks: with ratchet-like feet (mu_f = 0.2, mu_b = 0.8, mu_l = 8) the feet stick
 //! exactly as the paper's rule says (front while heating, back feet while cooling) and the
 //! step agrees with the rule's up to the friction work (bounded below); with equal
 //! coefficients the rule is reported broken; bad friction input gives the exact error.
 //! Measured numbers: docs/friction.md.
 
 use activeweave::contact::ContactStatus;
+use activeweave::gait::{minimum_slip, PlanarMotion, StickSlipRule};
+use activeweave::model::ActuatorState;
 use activeweave::robot::{
     walk, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec, Robot, RobotError, Stepper,
 };
 use activeweave::scene::{Problem, SceneError};
+use activeweave::solve::{solve_static, NewtonSettings, StaticProblem, Supports};
+use nalgebra::Vector3;
 use std::path::Path;
 
+/// The paper's corner (m = 1) of the problem file, unloaded (payload 0, self-weight only):
+/// the regime of the ratchet feet where the paper's rule holds.
 fn corner() -> (Problem, Robot) {
     let p = Problem::read(Path::new("problems/woven_corner.toml")).unwrap();
-    let r = p.assemble_robot().unwrap();
+    let r = p.assemble_robot().unwrap().with_payload(0.0).unwrap();
     (p, r)
+}
+
+/// The node on the mirror plane `y = 0` of `x` farthest from the front foot (not a foot).
+fn mirror_node(robot: &Robot, x: &[f64]) -> usize {
+    let front = robot.feet.iter().find(|f| f.name == "front").unwrap().node;
+    let feet: Vec<usize> = robot.feet.iter().map(|f| f.node).collect();
+    let d = |n: usize| (x[3 * n] - x[3 * front]).hypot(x[3 * n + 1] - x[3 * front + 1]);
+    (0..x.len() / 3)
+        .filter(|&n| !feet.contains(&n) && x[3 * n + 1].abs() < 1e-12)
+        .max_by(|&a, &b| d(a).total_cmp(&d(b)))
+        .unwrap()
+}
+
+/// The rule's supports (sticking feet fixed, sliding feet held on the ground) with the spin
+/// about the single sticking foot removed by fixing `y` of a node on the mirror plane, which
+/// a mirror-symmetric cycle does not move: its reaction vanishes by symmetry even under the
+/// sliding feet's in-plane friction loads (the rule's own gauge on a sliding foot's tangent
+/// would carry part of them).
+fn mirror_gauged_supports(robot: &Robot, x: &[f64], stick: &[usize]) -> Supports {
+    let mut s = Supports::none();
+    for (i, f) in robot.feet.iter().enumerate() {
+        s = s.fix(f.node, if stick.contains(&i) { [true; 3] } else { [false, false, true] });
+    }
+    if stick.len() == 1 {
+        s = s.fix(mirror_node(robot, x), [false, true, false]);
+    }
+    s
+}
+
+/// The rule's cycle with the sliding feet loaded by the friction forces `f` (per foot, in
+/// the order of `robot.feet`) the friction model found: heating loads the feet that slide
+/// while heating, cooling those that slide while cooling. One SMA-ramp increment per half
+/// in both models makes each friction force constant over its half (the dissipation is
+/// measured from the half's start), so this is the friction model's cycle exactly when the
+/// same feet stick: what remains of the difference to the rule is the elastic response to
+/// the friction forces, the friction work.
+fn rule_with_friction_loads(
+    robot: &Robot,
+    x0: &[f64],
+    rule: &StickSlipRule,
+    f: [&[[f64; 3]]; 2],
+    newton: &NewtonSettings,
+) -> PlanarMotion {
+    let cold = robot.model.clone();
+    let mut hot = cold.clone();
+    for a in &mut hot.actuators {
+        a.set_state(ActuatorState::Hot);
+    }
+    let names = |half: &[String]| -> Vec<usize> {
+        half.iter().map(|n| robot.feet.iter().position(|f| &f.name == n).unwrap()).collect()
+    };
+    let halves = [(hot, names(&rule.heating)), (cold.clone(), names(&rule.cooling))];
+    let mut from = cold;
+    let mut x = x0.to_vec();
+    for (k, (mut target, stick)) in halves.into_iter().enumerate() {
+        for (i, foot) in robot.feet.iter().enumerate() {
+            if !stick.contains(&i) {
+                target.add_force(foot.node, Vector3::from(f[k][i]));
+            }
+        }
+        let supports = mirror_gauged_supports(robot, &x, &stick);
+        let problem = StaticProblem {
+            model: &target,
+            supports: &supports,
+            start: from.parameters(),
+            x0: x.clone(),
+        };
+        let mut eq = solve_static(&problem, newton).unwrap();
+        if stick.len() == 1 {
+            let g = mirror_node(robot, &x);
+            println!("mirror gauge reaction {:.3e} N", eq.reactions[3 * g + 1]);
+        }
+        minimum_slip(&x, &mut eq.positions, &robot.feet, &stick);
+        x = eq.positions;
+        from = target;
+    }
+    PlanarMotion::between(&robot.frame, x0, &x)
 }
 
 fn friction_gait(p: &Problem, mu: [f64; 3]) -> GaitSpec {
@@ -28,6 +111,13 @@ fn friction_gait(p: &Problem, mu: [f64; 3]) -> GaitSpec {
     }
 }
 
+/// Ratchet feet in the rule's regime: `mu_f` low (the sliding feet go forward), `mu_b` high
+/// (the front foot holds while heating), `mu_l` high enough that the back feet hold the
+/// corner's inward spring-back while cooling (with `mu_l = 0.8` of the contact tests the back
+/// feet slide back inward: docs/friction.md), yet not so high that the SMAs cannot spread
+/// them while heating.
+const RATCHET: [f64; 3] = [0.2, 0.8, 8.0];
+
 #[test]
 fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
     let (p, robot) = corner();
@@ -36,7 +126,7 @@ fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
         walk(&robot, &GaitSpec { cycles: 1, ..p.gait.clone() }, &p.solver.equilibrium).unwrap();
     let t_rule = t.elapsed();
     let t = std::time::Instant::now();
-    let gait = friction_gait(&p, [0.2, 0.8, 0.8]);
+    let gait = friction_gait(&p, RATCHET);
     let fric = walk(&robot, &gait, &p.solver.equilibrium).unwrap();
     let t_fric = t.elapsed();
     let c = &fric.cycles[0];
@@ -50,8 +140,55 @@ fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
     assert!(halves.follows(&p.gait.heating, &p.gait.cooling));
     assert!(rule.cycles[0].friction.is_none());
     let (s_rule, s_fric) = (rule.motion().step, fric.motion().step);
-    println!("step rule {s_rule:.6e} m, friction {s_fric:.6e} m, ratio {:.4}", s_fric / s_rule);
-    assert!(s_fric > 0.0 && s_fric < s_rule, "friction costs stroke: {s_fric} vs {s_rule}");
+    let force = |h: &[activeweave::gait::FootState]| -> Vec<[f64; 3]> {
+        h.iter().map(|f| f.friction_force).collect()
+    };
+    let (fh, fc) = (force(&halves.heating), force(&halves.cooling));
+    let rule_spec =
+        StickSlipRule { heating: p.gait.heating.clone(), cooling: p.gait.cooling.clone() };
+    let loaded = rule_with_friction_loads(
+        &robot,
+        &fric.loaded.positions,
+        &rule_spec,
+        [&fh, &fc],
+        &p.solver.equilibrium,
+    );
+    println!(
+        "step rule {s_rule:.6e} m, friction {s_fric:.6e} m (ratio {:.6}), rule + friction \
+         loads {:.6e} m (relative difference {:.2e})",
+        s_fric / s_rule,
+        loaded.step,
+        (loaded.step - s_fric).abs() / s_fric
+    );
+    let st = |e: &activeweave::solve::Equilibrium| (e.stats.increments, e.stats.step_cuts);
+    println!("increments, cuts: heating {:?}, cooling {:?}", st(&c.actuated), st(&c.relaxed));
+    let touching: Vec<(usize, f64)> = halves
+        .end_contacts
+        .iter()
+        .filter(|k| k.normal_force > 0.0 || k.gap < 1e-6)
+        .map(|k| (k.node, k.normal_force))
+        .collect();
+    println!("in contact at the end: {touching:?}");
+    assert_eq!(touching.len(), 3, "only the feet touch the ground");
+    assert_eq!((st(&c.actuated), st(&c.relaxed)), ((1, 0), (1, 0)), "one increment per half");
+    // the friction model is the rule plus the elastic response to the sliding feet's friction
+    // forces (measured: 1.1e-7 relative, the solvers' tolerances)
+    assert!((loaded.step - s_fric).abs() <= 1e-6 * s_fric, "{} vs {s_fric}", loaded.step);
+    // that response is the whole difference to the rule: +1.03 % here (the lateral friction
+    // of the back feet while heating turns their spreading into forward stroke)
+    let rel = (s_fric - s_rule) / s_rule;
+    assert!((rel - 0.0103).abs() < 5e-4, "friction vs rule {rel:.4e}");
+    // which half's friction does what
+    let zero = vec![[0.0; 3]; fh.len()];
+    let (x0, newton) = (&fric.loaded.positions, &p.solver.equilibrium);
+    let heat_only = rule_with_friction_loads(&robot, x0, &rule_spec, [&fh, &zero], newton).step;
+    let cool_only = rule_with_friction_loads(&robot, x0, &rule_spec, [&zero, &fc], newton).step;
+    println!(
+        "friction loads while heating only: {:+.3e} m, while cooling only: {:+.3e} m",
+        heat_only - s_rule,
+        cool_only - s_rule
+    );
+    assert!(cool_only < s_rule && heat_only > s_rule);
     assert!(fric.motion().theta2.abs() < 1e-6, "a symmetric gait goes straight");
 }
 
@@ -64,8 +201,11 @@ fn equal_coefficients_break_the_rule() {
         println!("  {} {:?} N = {:.4} slip {:?}", f.name, f.status, f.normal_force, f.slip);
     }
     println!("step {:?}", fric.motion());
+    // every foot slides in both halves: nothing holds the front while heating
     assert!(!halves.follows(&p.gait.heating, &p.gait.cooling));
-    assert!(halves.heating.iter().all(|f| f.status != ContactStatus::Separated));
+    assert!(halves.heating_sticking().is_empty() && halves.cooling_sticking().is_empty());
+    assert!(halves.heating.iter().all(|f| f.status == ContactStatus::Sliding));
+    assert!(fric.motion().step.abs() < 0.05 * 9.73e-4, "the corner barely moves");
 }
 
 fn problem_error(gait: &str) -> String {
@@ -122,7 +262,7 @@ fn bad_friction_input_gives_the_exact_error() {
 #[test]
 fn a_friction_entry_for_an_unknown_foot_is_an_error() {
     let (p, robot) = corner();
-    let mut gait = friction_gait(&p, [0.2, 0.8, 0.8]);
+    let mut gait = friction_gait(&p, RATCHET);
     gait.friction.as_mut().unwrap().feet.insert("tail".into(), Default::default());
     let err = Stepper::new(&robot, &gait, &p.solver.equilibrium).unwrap_err();
     assert!(matches!(err, RobotError::Friction(FrictionSpecError::UnknownFoot { .. })));
