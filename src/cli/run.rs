@@ -38,6 +38,32 @@ pub struct RunReport<'a> {
     newton_iterations: usize,
     seconds_form_finding: f64,
     seconds_walk: f64,
+    /// Gait model `friction`: which feet stuck in each cycle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    friction_feet: Option<Vec<CycleFeet>>,
+}
+
+/// The feet that stuck in one friction cycle, and whether that is the rule's choice.
+#[derive(Debug, Serialize)]
+struct CycleFeet {
+    heating: Vec<String>,
+    cooling: Vec<String>,
+    rule_holds: bool,
+}
+
+fn friction_feet(problem: &Problem, w: &Walk) -> Option<Vec<CycleFeet>> {
+    let g = &problem.gait;
+    let own = |v: Vec<&str>| v.into_iter().map(String::from).collect();
+    w.cycles
+        .iter()
+        .map(|c| {
+            c.friction.as_ref().map(|h| CycleFeet {
+                heating: own(h.heating_sticking()),
+                cooling: own(h.cooling_sticking()),
+                rule_holds: h.follows(&g.heating, &g.cooling),
+            })
+        })
+        .collect()
 }
 
 /// Loads the problem (or the embedded default); errors name the file.
@@ -104,6 +130,7 @@ pub fn run(file: Option<&Path>, json: Option<&Path>, vtk: Option<&Path>) -> anyh
         newton_iterations: robot.rest.stats.iterations + w.iterations(),
         seconds_form_finding: (t1 - t0).as_secs_f64(),
         seconds_walk: (t2 - t1).as_secs_f64(),
+        friction_feet: friction_feet(&problem, &w),
     };
     if let Some(dir) = vtk {
         write_shapes(dir, &robot, &w)?;
@@ -195,6 +222,15 @@ fn print_summary(r: &RunReport) {
         fixed(r.theta1_rad, 4),
         sci(r.theta2_rad, 2)
     );
+    for (k, f) in r.friction_feet.iter().flatten().enumerate() {
+        outln!(
+            "  stuck (friction) cycle {}: heating [{}], cooling [{}] ({})",
+            k + 1,
+            f.heating.join(", "),
+            f.cooling.join(", "),
+            if f.rule_holds { "as the rule" } else { "not the rule" }
+        );
+    }
     outln!(
         "  newton           {} increments, {} iterations",
         r.newton_increments,

@@ -79,7 +79,7 @@ pub fn as_equilibrium(eq: &ContactEquilibrium) -> Equilibrium {
     Equilibrium {
         positions: eq.positions.clone(),
         reactions: eq.contact_forces.clone(),
-        energy: eq.energy.clone(),
+        energy: eq.energy,
         stats: SolveStats {
             increments: eq.stats.increments,
             iterations: eq.stats.iterations,

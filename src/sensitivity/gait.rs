@@ -56,6 +56,15 @@ struct State {
 }
 
 fn states(robot: &Robot, gait: &GaitSpec, w: &Walk) -> Result<Vec<State>, SensitivityError> {
+    if gait.model == crate::robot::GaitModel::Friction {
+        return Err(crate::robot::RobotError::Invalid {
+            key: "gait.model".into(),
+            reason: "the adjoint covers the stick-slip rule only; sensitivities through \
+                     contact and friction are not implemented (issue 12, item 7)"
+                .into(),
+        }
+        .into());
+    }
     let hot_heated = gait.heated_actuators(robot.model.actuators.len());
     let heated = hot_heated.map_err(crate::robot::RobotError::OutOfRange)?;
     let gait_error = |e| SensitivityError::Robot(crate::robot::RobotError::Gait(e));
