@@ -174,8 +174,8 @@ fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
     // the friction model is the rule plus the elastic response to the sliding feet's friction
     // forces (measured: 1.1e-7 relative, the solvers' tolerances)
     assert!((loaded.step - s_fric).abs() <= 1e-6 * s_fric, "{} vs {s_fric}", loaded.step);
-    // that response is the whole difference to the rule: +1.03 % here (the lateral friction
-    // of the back feet while heating turns their spreading into forward stroke)
+    // that response is the whole difference to the rule: +1.03 % here (+22.1 um from the
+    // back feet's friction while heating, -11.4 um from the front foot's while cooling)
     let rel = (s_fric - s_rule) / s_rule;
     assert!((rel - 0.0103).abs() < 5e-4, "friction vs rule {rel:.4e}");
     // which half's friction does what
@@ -206,6 +206,20 @@ fn equal_coefficients_break_the_rule() {
     assert!(halves.heating_sticking().is_empty() && halves.cooling_sticking().is_empty());
     assert!(halves.heating.iter().all(|f| f.status == ContactStatus::Sliding));
     assert!(fric.motion().step.abs() < 0.05 * 9.73e-4, "the corner barely moves");
+}
+
+#[test]
+fn the_documented_friction_syntax_parses() {
+    let doc = std::fs::read_to_string("docs/friction.md").unwrap();
+    let block = doc.split("```toml\n").nth(1).unwrap().split("```").next().unwrap();
+    let text = format!("[robot.corner]\nribbons_per_group = 5\n{block}");
+    let p = Problem::from_toml(&text, Path::new("docs/friction.md")).unwrap();
+    assert_eq!(p.gait.model, GaitModel::Friction);
+    let f = p.gait.friction.unwrap();
+    assert_eq!(f.coefficients("front"), [0.2, 1.0, 8.0]);
+    assert_eq!(f.coefficients("back_left"), [0.2, 0.8, 8.0]);
+    let rule = Problem::from_toml("[robot.corner]\nribbons_per_group = 5\n", Path::new("t.toml"));
+    assert_eq!(rule.unwrap().gait.model, GaitModel::Rule, "the rule is the default");
 }
 
 fn problem_error(gait: &str) -> String {
