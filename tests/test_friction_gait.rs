@@ -215,6 +215,9 @@ fn the_documented_friction_syntax_parses() {
     let text = format!("[robot.corner]\nribbons_per_group = 5\n{block}");
     let p = Problem::from_toml(&text, Path::new("docs/friction.md")).unwrap();
     assert_eq!(p.gait.model, GaitModel::Friction);
+    // and writes back to the same problem (e.g. `activeweave optimize --write-problem`)
+    let again = Problem::from_toml(&toml::to_string(&p).unwrap(), Path::new("w.toml")).unwrap();
+    assert_eq!(again.gait, p.gait);
     let f = p.gait.friction.unwrap();
     assert_eq!(f.coefficients("front"), [0.2, 1.0, 8.0]);
     assert_eq!(f.coefficients("back_left"), [0.2, 0.8, 8.0]);

@@ -11,12 +11,15 @@
 //! relaxed states), so `step`, `L1`, `theta1`, `theta2` mean the same in both models.
 //!
 //! **Why the step differs from the rule's where the rule holds.** The rule lets the sliding
-//! feet slide freely; here they slide against the friction force `mu N` (the forward
-//! coefficient for a foot sliding forward). That force loads the structure, whose in-plane
-//! compliance `C` between the sticking and the sliding feet turns it into a lost stroke: for
-//! the two-mass spring walker of [`super::friction`] the step is `delta - mu_f (N_1 + N_2) /
-//! k` instead of the rule's `delta` (the rule is the `mu_f -> 0` limit), and on the corner
-//! the step falls by about `mu_f N C` per half cycle (measured: `docs/friction.md`).
+//! feet slide freely; here they slide against the friction force `f_j = -dD_j/ds_j` (e.g.
+//! `mu_f N_j` against a foot sliding forward). With one SMA-ramp increment per half the
+//! dissipation is measured from the half's start, so `f_j` is constant over its half, and
+//! where the same feet stick the friction cycle *is* the rule's cycle with the dead loads
+//! `f_j` on the sliding feet: the step differs from the rule's by the elastic response to
+//! them, `Delta_friction - Delta_rule = d Delta / d f . f` to first order (the friction
+//! work). For the two-mass spring walker of [`super::friction`] that is `-mu_f (N_1 + N_2)
+//! / k`; on the corner it is tested to 1e-7 relative (`tests/test_friction_gait.rs`,
+//! docs/friction.md).
 
 use super::cycle::{CycleResult, GaitError};
 use super::friction::{friction_step, FootState, FrictionFoot, FrictionStep};

@@ -53,10 +53,13 @@ pub struct FrictionSpec {
 #[serde(deny_unknown_fields)]
 pub struct FootFriction {
     /// `mu_f` of this foot.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub forward: Option<f64>,
     /// `mu_b` of this foot.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub backward: Option<f64>,
     /// `mu_l` of this foot.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lateral: Option<f64>,
 }
 
