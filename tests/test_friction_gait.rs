@@ -3,14 +3,16 @@
 //! rule. Checks: with ratchet-like feet (mu_f = 0.2, mu_b = 0.8, mu_l = 8) the feet stick
 //! exactly as the paper's rule says (front while heating, back feet while cooling) and the
 //! step agrees with the rule's up to the friction work (bounded below); with equal
-//! coefficients the rule is reported broken; bad friction input gives the exact error.
+//! coefficients the rule is reported broken; one SMA steers and the mirror SMA gives the
+//! mirror motion; a path's cycles are a walk's; bad friction input gives the exact error.
 //! Measured numbers: docs/friction.md.
 
 use activeweave::contact::ContactStatus;
 use activeweave::gait::{minimum_slip, PlanarMotion, StickSlipRule};
 use activeweave::model::ActuatorState;
 use activeweave::robot::{
-    walk, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec, Robot, RobotError, Stepper,
+    integrate, walk, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec, Robot, RobotError,
+    Schedule, Stepper,
 };
 use activeweave::scene::{Problem, SceneError};
 use activeweave::solve::{solve_static, NewtonSettings, StaticProblem, Supports};
@@ -190,6 +192,37 @@ fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
     );
     assert!(cool_only < s_rule && heat_only > s_rule);
     assert!(fric.motion().theta2.abs() < 1e-6, "a symmetric gait goes straight");
+}
+
+#[test]
+fn friction_paths_steer_as_mirror_images() {
+    let (p, robot) = corner();
+    let gait = friction_gait(&p, RATCHET);
+    let path = |s: &str| {
+        let schedule: Schedule = s.parse().unwrap();
+        integrate(&robot, &gait, &schedule, &p.solver.equilibrium, &mut |_| {}).unwrap()
+    };
+    let (left, right) = (path("left*1"), path("right*1"));
+    let (l, r) = (&left.records[0], &right.records[0]);
+    println!("left {l:?}\nright {r:?}");
+    let scale = l.l1;
+    assert!(scale > 1e-5 && l.theta2.abs() > 1e-6, "one SMA turns the corner: {l:?}");
+    assert!((l.x - r.x).abs() < 1e-6 * scale && (l.y + r.y).abs() < 1e-6 * scale);
+    assert!((l.theta2 + r.theta2).abs() < 1e-6 * l.theta2.abs());
+    assert!(l.heading > 0.0, "heating the left SMA turns the unloaded corner left");
+}
+
+#[test]
+fn friction_path_cycles_chain_like_walk() {
+    // two `both` cycles of a path are the two cycles of a walk (the same previous contacts)
+    let (p, robot) = corner();
+    let gait = friction_gait(&p, RATCHET);
+    let schedule: Schedule = "both*2".parse().unwrap();
+    let both = integrate(&robot, &gait, &schedule, &p.solver.equilibrium, &mut |_| {}).unwrap();
+    let w = walk(&robot, &GaitSpec { cycles: 2, ..gait.clone() }, &p.solver.equilibrium).unwrap();
+    for (rec, c) in both.records.iter().zip(&w.cycles) {
+        assert!((rec.step - c.motion.step).abs() < 1e-12, "{} vs {}", rec.step, c.motion.step);
+    }
 }
 
 #[test]

@@ -178,8 +178,8 @@ pub fn steering_pair(robot: &Robot) -> Result<[usize; 2], String> {
     Ok(if ya > yb { [a, b] } else { [b, a] })
 }
 
-/// Relaxes `robot` under its load and runs the cycles of `schedule` with the stick-slip rule
-/// of `gait` (`gait.cycles` is not used; `gait.heated` is what `both` heats), composing their
+/// Relaxes `robot` under its load and runs the cycles of `schedule` with the gait model of
+/// `gait` (the stick-slip rule or frictional feet; `gait.cycles` is not used; `gait.heated` is what `both` heats), composing their
 /// motions into a pose (module docs). `progress` is called after every cycle.
 pub fn integrate(
     robot: &Robot,
