@@ -58,7 +58,8 @@ enum Command {
     ///
     /// Builds the weave, finds its pre-stressed rest shape (hinge rest angles ramped to pi),
     /// stands it on its feet, installs the SMAs, applies self-weight and payload, and runs
-    /// actuation cycles with the stick-slip rule. Prints mass, SMA rate and pull, rest
+    /// actuation cycles with the stick-slip rule (or, with `[gait] model = "friction"`,
+    /// frictional feet: then also which feet stuck). Prints mass, SMA rate and pull, rest
     /// height, step size per cycle, Newton counters and time.
     Run {
         /// Problem file (.toml; see problems/ and docs/problem-format.md). Default: the
