@@ -3,8 +3,6 @@
 
 pub mod cycle;
 pub mod friction;
-#[cfg(test)]
-mod friction_corner;
 pub mod friction_cycle;
 pub mod motion;
 pub mod supports;

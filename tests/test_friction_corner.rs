@@ -1,16 +1,16 @@
 //! The friction gait on the woven corner (m = 1): a scale check of the contact solver on a
 //! real robot (ignored by default: it form-finds the corner first; run with
-//! `cargo test --release --lib friction_corner -- --ignored --nocapture`). The whole cycle
+//! `cargo test --release --test test_friction_corner -- --ignored --nocapture`). The whole cycle
 //! (the gait model `friction`) is tested in `tests/test_friction_gait.rs`: with these
 //! coefficients the back feet slide back inward while cooling, the rule needs `mu_l >= 6`
 //! (docs/friction.md).
 
-use super::friction::{friction_step, FrictionFoot};
-use crate::contact::{ContactSettings, FrictionLaw};
-use crate::model::ActuatorState;
-use crate::robot::{ActuatorSpec, LoadSpec, Robot};
-use crate::solve::NewtonSettings;
-use crate::weave::{build_corner, CornerSpec};
+use activeweave::contact::{ContactSettings, FrictionLaw};
+use activeweave::gait::{friction_step, FrictionFoot};
+use activeweave::model::ActuatorState;
+use activeweave::robot::{ActuatorSpec, LoadSpec, Robot};
+use activeweave::solve::NewtonSettings;
+use activeweave::weave::{build_corner, CornerSpec};
 use nalgebra::Vector3;
 
 #[test]
