@@ -110,7 +110,7 @@ pub struct CycleResult {
     /// Gait model `friction`: the feet's states in each half (which stuck); `None` under the
     /// rule, whose feet stick by name.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub friction: Option<super::friction_cycle::FrictionHalves>,
+    pub friction: Option<super::friction::FrictionHalves>,
 }
 
 /// Indices into `feet` of the feet named in `names` (a rule's `half`).

@@ -173,3 +173,48 @@ mod tests {
         }
     }
 }
+
+/// The feet's states in each half of a friction cycle (which stuck, slid or lifted off).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrictionHalves {
+    /// At the end of heating (the status covers the slip over the whole half).
+    pub heating: Vec<FootState>,
+    /// At the end of cooling.
+    pub cooling: Vec<FootState>,
+    /// Every contact at the end of cooling: `previous` of the next cycle (not written out).
+    #[serde(skip)]
+    pub end_contacts: Vec<NodeContact>,
+}
+
+fn names(feet: &[FootState], status: ContactStatus) -> Vec<&str> {
+    feet.iter().filter(|f| f.status == status).map(|f| f.name.as_str()).collect()
+}
+
+impl FrictionHalves {
+    /// Names of the feet that stuck while heating.
+    pub fn heating_sticking(&self) -> Vec<&str> {
+        names(&self.heating, ContactStatus::Sticking)
+    }
+
+    /// Names of the feet that stuck while cooling.
+    pub fn cooling_sticking(&self) -> Vec<&str> {
+        names(&self.cooling, ContactStatus::Sticking)
+    }
+
+    /// Whether the feet stuck exactly as the rule `(heating, cooling)` says (as sets of
+    /// names), and every other foot slid.
+    pub fn follows(&self, heating: &[String], cooling: &[String]) -> bool {
+        let same = |states: &[FootState], rule: &[String]| {
+            states.iter().all(|f| {
+                let stuck = f.status == ContactStatus::Sticking;
+                let slid = f.status == ContactStatus::Sliding;
+                if rule.contains(&f.name) {
+                    stuck
+                } else {
+                    slid
+                }
+            })
+        };
+        same(&self.heating, heating) && same(&self.cooling, cooling)
+    }
+}

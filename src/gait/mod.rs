@@ -10,8 +10,10 @@ pub mod supports;
 pub use cycle::{
     actuation_cycle, relax_on_ground, CycleResult, GaitError, GaitSettings, StickSlipRule,
 };
-pub use friction::{friction_step, frictional_ground, FootState, FrictionFoot, FrictionStep};
-pub use friction_cycle::{as_equilibrium, friction_cycle, FrictionHalves};
+pub use friction::{
+    friction_step, frictional_ground, FootState, FrictionFoot, FrictionHalves, FrictionStep,
+};
+pub use friction_cycle::{as_equilibrium, friction_cycle};
 pub use motion::{FootFrame, PlanarMotion};
 pub use supports::{ground_supports, minimum_slip, Foot, Slip};
 
