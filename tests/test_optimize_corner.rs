@@ -239,3 +239,26 @@ fn the_cli_writes_every_output() {
     assert_eq!(code, 2);
     assert!(err.contains("refusing to write"), "{err}");
 }
+
+/// The target: on 300 hole pairs, the SQP (one start from the paper's pair, stopped
+/// at a hundredth of each range, rounded and polished) finds the enumeration's optimum with
+/// at least 10 x fewer equilibrium solves (measured: 110 against 1235).
+#[test]
+fn ten_times_fewer_solves_than_enumeration_for_the_same_hole_pair() {
+    let text = std::fs::read_to_string("problems/optimize_corner_holes.toml").unwrap();
+    let p = Problem::from_toml(&text, std::path::Path::new("optimize_corner_holes.toml")).unwrap();
+    let (_, sqp) = run(&p, Method::Sqp);
+    let (_, enumeration) = run(&p, Method::Enumerate);
+    assert_eq!(enumeration.evaluations, 300);
+    assert_eq!(sqp.best.variables, enumeration.best.variables);
+    assert!(
+        (sqp.best.objective - enumeration.best.objective).abs()
+            <= 1e-6 * enumeration.best.objective
+    );
+    assert!(
+        10 * sqp.solves <= enumeration.solves,
+        "{} vs {} solves",
+        sqp.solves,
+        enumeration.solves
+    );
+}
