@@ -116,8 +116,8 @@ fn bad_sections_are_named() {
     assert_eq!(
         e,
         "optimize.variables[0].name: unknown parameter 'stiffness' (parameters: free_length[0], \
-         installed_length[0], from[0].u, from[0].v, to[0].u, to[0].v, load_centre[x], \
-         load_centre[y])"
+         free_length_fixed_coils[0], installed_length[0], from[0].u, from[0].v, to[0].u, \
+         to[0].v, load_centre[x], load_centre[y])"
     );
     let mut p = study(1, false);
     p.optimize.as_mut().unwrap().variables[1].lower = Some(3.5);

@@ -125,8 +125,9 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
     assert_eq!(code, 2);
     assert_eq!(
         err.trim(),
-        "error: unknown parameter 'stiffness' (parameters: free_length[0], installed_length[0], \
-         from[0].u, from[0].v, to[0].u, to[0].v, payload, load_centre[x], load_centre[y])"
+        "error: unknown parameter 'stiffness' (parameters: free_length[0], \
+         free_length_fixed_coils[0], installed_length[0], from[0].u, from[0].v, to[0].u, \
+         to[0].v, payload, load_centre[x], load_centre[y])"
     );
 }
 

@@ -140,7 +140,8 @@ enum Command {
     },
     /// Check the adjoint gradients of the walk against central finite differences.
     ///
-    /// For every design parameter (SMA free length with coupled coils, installed length, the
+    /// For every design parameter (SMA free length with coupled coils or a fixed coil count,
+    /// installed length, the
     /// face coordinates of both SMA ends from[0].u, from[0].v, to[0].u, to[0].v in grid
     /// squares, one-sided on a sub-grid line where the interpolation has a kink, payload in
     /// multiples of the self-weight, and under a payload its centre on the tray,
@@ -177,7 +178,8 @@ enum Command {
     ///
     /// Maximizes the step (or another functional) at one payload, or the worst or mean over
     /// several, over the variables named in the section (face coordinates of the SMA ends
-    /// such as from[0].u, free_length[0], installed_length[0], load_centre[x]) under the
+    /// such as from[0].u, free_length[0] (coils coupled), free_length_fixed_coils[0],
+    /// installed_length[0], load_centre[x]) under the
     /// wire-stress, pre-stretch and end-distance constraints. Methods: multi-start
     /// trust-region SQP with adjoint gradients and clarabel QPs (default; with holes = true
     /// the optimum is rounded to holes and polished by a neighbour search), exhaustive

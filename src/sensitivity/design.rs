@@ -123,7 +123,10 @@ impl Parameter {
                     }
                 })?;
                 let name = match kind {
-                    ParameterKind::FreeLength { .. } => format!("free_length[{spec}]"),
+                    ParameterKind::FreeLength { coupled_coils: true, .. } => {
+                        format!("free_length[{spec}]")
+                    }
+                    ParameterKind::FreeLength { .. } => format!("free_length_fixed_coils[{spec}]"),
                     ParameterKind::Attachment { end, axis, .. } => format!(
                         "{}[{spec}].{}",
                         ["from", "to"][end.min(1)],
@@ -142,13 +145,14 @@ impl Parameter {
     }
 
     /// Every continuous parameter of the robot: per actuator spec, free length (coils
-    /// coupled) and installed length; the payload and, under a payload, its centre.
+    /// coupled, and with the coil count fixed) and installed length; the payload and, under a payload, its centre.
     pub fn all(robot: &Robot) -> Vec<Self> {
         let specs = robot.actuators.iter().map(|a| a.spec + 1).max().unwrap_or(0);
         let mut out = Vec::new();
         for spec in 0..specs {
             for kind in [
                 ParameterKind::FreeLength { spec, coupled_coils: true },
+                ParameterKind::FreeLength { spec, coupled_coils: false },
                 ParameterKind::InstalledLength { spec },
             ] {
                 out.extend(Self::new(robot, kind));
