@@ -208,9 +208,9 @@ enum Command {
         /// designs may change with the mesh).
         #[arg(long, value_name = "M")]
         verify_refinement: Option<usize>,
-        /// Write convergence plots (PNG, SVG) and the start and best shapes with their SMAs
-        /// (VTK, for ParaView) into this folder.
-        #[arg(long, value_name = "DIR")]
+        /// Write convergence plots (PNG, SVG), a picture of the start and best designs with
+        /// their SMAs (design.png) and their shapes (VTK, for ParaView) into this folder.
+        #[arg(long, visible_alias = "vtk", value_name = "DIR")]
         out: Option<PathBuf>,
     },
     /// Solve the equilibrium of a raw bar & hinge model (JSON; schema in docs/model-format.md).
