@@ -180,6 +180,19 @@ pub fn relax_on_ground(
     Ok((eq, slip))
 }
 
+/// `model` with the actuators `heated` hot (the others as they are).
+pub fn heated_model(model: &Model, heated: &[usize]) -> Result<Model, GaitError> {
+    let mut hot = model.clone();
+    for &a in heated {
+        let count = hot.actuators.len();
+        hot.actuators
+            .get_mut(a)
+            .ok_or(GaitError::UnknownActuator { index: a, count })?
+            .set_state(ActuatorState::Hot);
+    }
+    Ok(hot)
+}
+
 /// Runs one cycle from the relaxed equilibrium `x_relaxed` of the cold, loaded `model`,
 /// heating the actuators with indices `heated`.
 pub fn actuation_cycle(
@@ -193,14 +206,7 @@ pub fn actuation_cycle(
 ) -> Result<CycleResult, GaitError> {
     let stick_hot = resolve("heating", &rule.heating, feet)?;
     let stick_cold = resolve("cooling", &rule.cooling, feet)?;
-    let mut hot = model.clone();
-    for &a in heated {
-        let count = hot.actuators.len();
-        hot.actuators
-            .get_mut(a)
-            .ok_or(GaitError::UnknownActuator { index: a, count })?
-            .set_state(ActuatorState::Hot);
-    }
+    let hot = heated_model(model, heated)?;
     let (actuated, g1, s1) =
         half_cycle("heating", &hot, model, x_relaxed, feet, &stick_hot, settings)?;
     let (relaxed, g2, s2) =

@@ -21,12 +21,12 @@
 //! / k`; on the corner it is tested to 1e-7 relative (`tests/test_friction_gait.rs`,
 //! docs/friction.md).
 
-use super::cycle::{CycleResult, GaitError};
+use super::cycle::{heated_model, CycleResult, GaitError};
 use super::friction::{friction_step, FrictionFoot, FrictionHalves, FrictionStep};
 use super::motion::{FootFrame, PlanarMotion};
 use super::supports::{Foot, Slip};
 use crate::contact::{ContactEquilibrium, ContactSettings, NodeContact};
-use crate::model::{ActuatorState, Model};
+use crate::model::Model;
 use crate::solve::{Equilibrium, SolveStats};
 
 /// A contact equilibrium in the form of the plain solver's (reactions: the ground's contact
@@ -68,14 +68,7 @@ pub fn friction_cycle(
     previous: Option<&[NodeContact]>,
     settings: &ContactSettings,
 ) -> Result<CycleResult, GaitError> {
-    let mut hot = model.clone();
-    for &a in heated {
-        let count = hot.actuators.len();
-        hot.actuators
-            .get_mut(a)
-            .ok_or(GaitError::UnknownActuator { index: a, count })?
-            .set_state(ActuatorState::Hot);
-    }
+    let hot = heated_model(model, heated)?;
     let contact = |half| move |source| GaitError::Contact { half, source };
     let heat: FrictionStep = friction_step(model, &hot, x_relaxed, feet, previous, settings)
         .map_err(contact("heating"))?;
