@@ -15,6 +15,7 @@ use activeweave::sensitivity::{gait_gradient, Functional, Parameter, ParameterKi
 
 fn tight(mut p: Problem) -> Problem {
     p.solver.equilibrium.relative_tolerance = 1e-13;
+    p.solver.form_finding.relative_tolerance = 1e-13;
     p.solver.equilibrium.path_tolerance = 1e-9;
     p
 }
@@ -25,9 +26,19 @@ fn tight(mut p: Problem) -> Problem {
 /// a symmetric gait zero: a change of the parameter by its own size turns the robot by less
 /// than 1e-8 rad (the rest shape is mirror-symmetric to round-off).
 fn check(problem: &Problem, robot: &Robot, symmetric: bool, functionals: &[Functional]) {
-    let params = Parameter::all(robot);
+    check_parameters(problem, robot, symmetric, functionals, &Parameter::all(robot));
+}
+
+/// [`check`] for the parameters `params`.
+fn check_parameters(
+    problem: &Problem,
+    robot: &Robot,
+    symmetric: bool,
+    functionals: &[Functional],
+    params: &[Parameter],
+) {
     let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
-    let g = gait_gradient(robot, gait, newton, &params, functionals).unwrap();
+    let g = gait_gradient(robot, gait, newton, params, functionals).unwrap();
     let mut resolved = 0;
     for (k, p) in params.iter().enumerate() {
         let fd = central_difference(robot, gait, newton, p, functionals);
@@ -38,8 +49,14 @@ fn check(problem: &Problem, robot: &Robot, symmetric: bool, functionals: &[Funct
             // functional (the steering angles) of an even parameter have no derivative
             let steering = matches!(func, Functional::Theta1 | Functional::Theta2);
             let odd_parameter = matches!(p.kind, ParameterKind::LoadCentre { axis: 1 });
-            let even_functional =
-                matches!(func, Functional::Step | Functional::L1 | Functional::ApexHeight);
+            let even_functional = matches!(
+                func,
+                Functional::Step
+                    | Functional::L1
+                    | Functional::ApexHeight
+                    | Functional::FrontAdvance
+                    | Functional::BackAdvance
+            );
             if symmetric && odd_parameter && even_functional {
                 let size = p.scale(robot) / g.functional_values[f].abs();
                 assert!(a.abs() * size < 1e-8, "{} {}: {a}", p.name, func.name());
@@ -76,6 +93,29 @@ fn corner_step_gradients_at_0_20_and_70_times_self_weight() {
     }
 }
 
+/// The weave's stiffness parameters (issue 10): the ribbon modulus (rest shape fixed by
+/// homogeneity) and the weave shear factor (through form-finding and the placement), with
+/// the payload centred and off-centre (the tray weights move with the rest shape).
+#[test]
+fn corner_weave_stiffness_gradients_through_form_finding() {
+    let problem = tight(Problem::default_corner());
+    let robot = problem.assemble_robot().unwrap();
+    let params = Parameter::weave(&robot);
+    let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["youngs_modulus", "weave_shear_factor"]);
+    check_parameters(&problem, &robot, true, &Functional::ALL, &params);
+    let load = activeweave::robot::LoadSpec { centre: [1.5e-3, 1.0e-3], ..robot.load.clone() };
+    let off_centre = robot.with_load(&load).unwrap();
+    check_parameters(&problem, &off_centre, false, &Functional::STATES, &params);
+}
+
+#[test]
+fn walker_weave_stiffness_gradients() {
+    let problem = tight(common::robot_problem("walker"));
+    let robot = problem.assemble_robot().unwrap();
+    check_parameters(&problem, &robot, true, &Functional::STATES, &Parameter::weave(&robot));
+}
+
 #[test]
 fn corner_steering_gradients_with_one_sma_heated() {
     let mut problem = tight(Problem::default_corner());
@@ -107,7 +147,7 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
     let (code, out, err) = activeweave(&["check-gradients", "--params", "payload", "--json"]);
     assert_eq!(code, 0, "{err}");
     let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
-    assert_eq!(rows.len(), 10);
+    assert_eq!(rows.len(), 12);
     let step = rows.iter().find(|r| r["functional"] == "step").unwrap();
     assert_eq!(step["parameter"], "payload");
     assert_eq!(step["value"], 20.0, "payload in multiples of the self-weight");
@@ -152,7 +192,36 @@ fn check_gradients_takes_a_list_of_functionals() {
     assert_eq!(code, 2);
     assert_eq!(
         err.trim(),
-        "error: unknown functional 'speed' (functionals: step, l1, theta1, theta2, apex_height, \
-         sma_pull, sma_stress, energy, stability_margin, flexible_eigenvalue)"
+        "error: unknown functional 'speed' (functionals: step, l1, theta1, theta2, front_advance, \
+         back_advance, apex_height, sma_pull, sma_stress, energy, stability_margin, flexible_eigenvalue)"
     );
+}
+
+/// The placed rest shape's motion with the weave shear factor (form-finding sensitivity and
+/// linearized placement) against central differences of form-found robots: the corner
+/// (three feet) and the dog (four feet, placed on their best-fit plane); the ribbon modulus
+/// leaves the rest shape where it is.
+#[test]
+fn rest_shape_motion_matches_differences_of_form_finding() {
+    use activeweave::sensitivity::rest_shape::rest_motion;
+    for problem in [tight(Problem::default_corner()), tight(common::robot_problem("dog"))] {
+        let robot = problem.assemble_robot().unwrap();
+        let [modulus, shear] = <[Parameter; 2]>::try_from(Parameter::weave(&robot)).unwrap();
+        assert!(rest_motion(&robot, &modulus).unwrap().is_none());
+        let doubled = modulus.apply(&robot, 2.0 * modulus.value(&robot)).unwrap();
+        let moved = |r: &Robot| {
+            let d = r.rest.positions.iter().zip(&robot.rest.positions);
+            d.map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+        };
+        assert!(moved(&doubled) < 1e-12, "modulus moved the rest shape by {}", moved(&doubled));
+        let exact = rest_motion(&robot, &shear).unwrap().unwrap();
+        let (f, h) = (shear.value(&robot), 1e-4);
+        let plus = shear.apply(&robot, f + h).unwrap().rest.positions;
+        let minus = shear.apply(&robot, f - h).unwrap().rest.positions;
+        let fd: Vec<f64> = plus.iter().zip(&minus).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+        let size = fd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let error = exact.iter().zip(&fd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(size > 1e-4, "the shear factor moves the rest shape ({size} m per unit)");
+        assert!(error <= 1e-6 * size, "error {error:e} of {size:e}");
+    }
 }

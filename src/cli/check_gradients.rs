@@ -62,10 +62,13 @@ pub fn run(args: CheckArgs) -> anyhow::Result<bool> {
     let mut problem = load_problem(args.file)?;
     problem.solver.equilibrium.relative_tolerance = CHECK_TOLERANCE;
     problem.solver.equilibrium.path_tolerance = problem.solver.equilibrium.path_tolerance.min(1e-9);
+    // the weave parameters form-find again: as tight as the states
+    problem.solver.form_finding.relative_tolerance = CHECK_TOLERANCE;
     let robot = assemble(&problem, args.file)?;
     let mut params = Parameter::all(&robot);
     if let Some(list) = args.params {
         let wanted: Vec<&str> = list.split(',').map(str::trim).collect();
+        params.extend(Parameter::weave(&robot));
         let known: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
         if let Some(bad) = wanted.iter().find(|w| !known.iter().any(|k| k == *w)) {
             anyhow::bail!("unknown parameter '{bad}' (parameters: {})", known.join(", "));

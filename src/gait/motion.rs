@@ -30,6 +30,16 @@ impl FootFrame {
         mean_xy(x, &all)
     }
 
+    /// Centre of the front feet in the ground plane.
+    pub fn front_centre(&self, x: &[f64]) -> Vector2<f64> {
+        mean_xy(x, &self.front)
+    }
+
+    /// Centre of the back feet in the ground plane.
+    pub fn back_centre(&self, x: &[f64]) -> Vector2<f64> {
+        mean_xy(x, &self.back)
+    }
+
     /// Unit centreline direction (back to front).
     pub fn heading(&self, x: &[f64]) -> Vector2<f64> {
         let h = mean_xy(x, &self.front) - mean_xy(x, &self.back);

@@ -78,6 +78,29 @@ pub fn tray_weights(q: &[[f64; 2]], d: [f64; 2]) -> Result<(Vec<f64>, Vec<[f64; 
     Ok((w, grads))
 }
 
+/// `dw_i` of [`tray_weights`] when the tray nodes move by `dq` (centre offset `d` fixed):
+/// with `r_i = q_i - q`, `w_i = 1/n + (S^-1 r_i . d) / n` gives
+/// `dw_i = (S^-1 dr_i - S^-1 dS S^-1 r_i) . d / n`, `dS = (1/n) sum (dr r^T + r dr^T)`.
+/// Zero for the even spread (`d = 0`) or a degenerate tray (where `tray_weights` needs `d = 0`).
+pub fn tray_weight_motion(q: &[[f64; 2]], dq: &[[f64; 2]], d: [f64; 2]) -> Vec<f64> {
+    use nalgebra::{Matrix2, Vector2};
+    let n = q.len() as f64;
+    let v = |p: &[f64; 2]| Vector2::new(p[0], p[1]);
+    let mean = |p: &[[f64; 2]]| p.iter().map(v).sum::<Vector2<f64>>() / n;
+    let (qm, dqm) = (mean(q), mean(dq));
+    let r: Vec<Vector2<f64>> = q.iter().map(|p| v(p) - qm).collect();
+    let dr: Vec<Vector2<f64>> = dq.iter().map(|p| v(p) - dqm).collect();
+    let s = r.iter().map(|r| r * r.transpose()).sum::<Matrix2<f64>>() / n;
+    let ds = r
+        .iter()
+        .zip(&dr)
+        .map(|(r, dr)| dr * r.transpose() + r * dr.transpose())
+        .sum::<Matrix2<f64>>()
+        / n;
+    let (Some(inv), true) = (s.try_inverse(), d != [0.0; 2]) else { return vec![0.0; q.len()] };
+    r.iter().zip(&dr).map(|(r, dr)| (inv * dr - inv * ds * inv * r).dot(&v(&d)) / n).collect()
+}
+
 /// What was applied.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LoadSummary {
@@ -129,4 +152,32 @@ pub fn apply_loads(
         model.add_force(t, Vector3::new(0.0, 0.0, -f));
     }
     Ok(LoadSummary { mass, self_weight: weight, payload_multiple: spec.payload, payload })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{tray_weight_motion, tray_weights};
+
+    /// The weights' motion against central differences of the kernel on an irregular tray.
+    #[test]
+    fn tray_weight_motion_matches_central_differences() {
+        let q = [[0.0, 0.0], [0.011, 0.001], [0.012, 0.01], [-0.001, 0.009], [0.005, 0.004]];
+        let dq = [[0.3, -0.2], [0.1, 0.4], [-0.5, 0.2], [0.2, 0.1], [-0.1, -0.3]];
+        let d = [0.0013, -0.0008];
+        let at = |h: f64| {
+            let moved: Vec<[f64; 2]> =
+                q.iter().zip(&dq).map(|(p, v)| [p[0] + h * v[0], p[1] + h * v[1]]).collect();
+            tray_weights(&moved, d).unwrap().0
+        };
+        let h = 1e-6;
+        let (plus, minus) = (at(h), at(-h));
+        let exact = tray_weight_motion(&q, &dq, d);
+        for i in 0..q.len() {
+            let fd = (plus[i] - minus[i]) / (2.0 * h);
+            assert!((exact[i] - fd).abs() <= 1e-7 * fd.abs().max(1.0), "{i}: {} vs {fd}", exact[i]);
+        }
+        assert!(exact.iter().any(|w| w.abs() > 1e-3), "a motion that moves the weights");
+        assert!(exact.iter().sum::<f64>().abs() < 1e-12, "the weights keep summing to one");
+        assert_eq!(tray_weight_motion(&q, &dq, [0.0; 2]), vec![0.0; q.len()]);
+    }
 }

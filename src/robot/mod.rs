@@ -85,6 +85,9 @@ pub struct Robot {
     pub load: LoadSpec,
     /// Load summary.
     pub loads: LoadSummary,
+    /// The settings the rest shape was form-found with (a design change that moves the
+    /// rest shape form-finds again with them).
+    pub form_finding: NewtonSettings,
 }
 
 /// The feet of a weave: every node set named `foot_<name>`; those whose name starts with
@@ -139,6 +142,7 @@ impl Robot {
             specs: actuators.to_vec(),
             load: load.clone(),
             loads,
+            form_finding: form_finding.clone(),
         })
     }
 
@@ -156,6 +160,12 @@ impl Robot {
         robot.loads = apply_loads(&mut robot.model, self.weave.set("tray")?, load)?;
         robot.load = load.clone();
         Ok(robot)
+    }
+
+    /// The same design on another weave (other stiffnesses): form-found again with
+    /// [`Robot::form_finding`], the actuators installed again and the load case applied.
+    pub fn with_weave(&self, weave: Weave) -> Result<Self, RobotError> {
+        Self::assemble(weave, &self.specs, &self.load, &self.form_finding)
     }
 
     /// The same load case with another payload (multiple of the self-weight).

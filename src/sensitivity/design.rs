@@ -1,9 +1,12 @@
 //! Design parameters: a named, bounded scalar that changes a robot's model, how a value is
 //! applied, and the direction in which it moves the model's element parameters and loads.
 //!
-//! Parameters act on the assembled robot (the rest shape is not form-found again): the SMA
-//! springs and the payload enter only the loaded and gait states, never the rest shape,
-//! since the cold SMAs are installed stress-free at their hole distance.
+//! The SMA springs, their attachment and the payload act on the assembled robot (the rest
+//! shape is not form-found again): they enter only the loaded and gait states, never the rest
+//! shape, since the cold SMAs are installed stress-free at their hole distance. The weave's
+//! stiffness parameters ([`Parameter::weave`]) form-find again: the ribbon modulus scales
+//! every element, which leaves the unloaded rest shape where it is, while the shear factor
+//! moves it ([`super::rest_shape`]).
 //!
 //! **Coupled coils.** A closed-coil spring's coils touch at its free length, so its free
 //! length `L` and coil count `n` move together. We use `n = n0 L / L0`, proportional to the
@@ -50,6 +53,13 @@ pub enum ParameterKind {
     },
     /// Payload on the tray, multiple of the self-weight.
     Payload,
+    /// Young's modulus of the ribbon, Pa: every bar and hinge stiffness is proportional to it
+    /// (`crate::weave::calibration`), so the rest shape, an equilibrium without load, does not
+    /// move: `R(X; c E) = c R(X; E)`.
+    YoungsModulus,
+    /// Weave shear factor `f`: the shear bars' stiffness is proportional to it; the rest
+    /// shape moves ([`super::rest_shape`]).
+    WeaveShearFactor,
     /// Offset of the payload's centre from the tray centre along ground axis `axis`
     /// (0 = x, 1 = y), m (`crate::robot::loading`, the moment-matching kernel).
     LoadCentre {
@@ -100,6 +110,8 @@ pub struct ModelDirection {
     pub actuator_ends: Vec<[[f64; 4]; 2]>,
     /// `d f / dp` per DOF, N per unit of `p`.
     pub forces: Vec<f64>,
+    /// `d X / dp` of the placed rest shape per DOF, m per unit of `p` (empty: it stays).
+    pub rest: Vec<f64>,
 }
 
 fn spec_actuators(robot: &Robot, spec: usize) -> impl Iterator<Item = usize> + '_ {
@@ -137,6 +149,8 @@ impl Parameter {
                 (name, Some(robot.model.actuators[first].spring))
             }
             ParameterKind::Payload => ("payload".to_string(), None),
+            ParameterKind::YoungsModulus => ("youngs_modulus".to_string(), None),
+            ParameterKind::WeaveShearFactor => ("weave_shear_factor".to_string(), None),
             ParameterKind::LoadCentre { axis } => {
                 (format!("load_centre[{}]", ["x", "y"][axis.min(1)]), None)
             }
@@ -170,21 +184,38 @@ impl Parameter {
         out
     }
 
-    /// Smallest admissible value: 0 for the payload and a face coordinate, for a free or
-    /// installed length the smallest positive number (the spring checks say more), none for
-    /// a load centre.
+    /// The weave's stiffness parameters: ribbon modulus and weave shear factor. Not among
+    /// [`Parameter::all`]: they form-find the robot again at every evaluation.
+    pub fn weave(robot: &Robot) -> Vec<Self> {
+        [ParameterKind::YoungsModulus, ParameterKind::WeaveShearFactor]
+            .into_iter()
+            .filter_map(|kind| Self::new(robot, kind).ok())
+            .collect()
+    }
+
+    /// Whether a change moves the rest shape ([`super::rest_shape`]).
+    pub fn moves_rest_shape(&self) -> bool {
+        self.kind == ParameterKind::WeaveShearFactor
+    }
+
+    /// Smallest admissible value: 0 for the payload and a face coordinate, the floor 0.01
+    /// for the weave shear factor, for a length or the modulus the smallest positive number
+    /// (the spring checks say more), none for a load centre.
     pub fn lower_bound(&self) -> f64 {
         match self.kind {
+            ParameterKind::WeaveShearFactor => crate::weave::calibration::MIN_WEAVE_SHEAR_FACTOR,
             ParameterKind::Payload | ParameterKind::Attachment { .. } => 0.0,
             ParameterKind::LoadCentre { .. } => f64::NEG_INFINITY,
             _ => f64::MIN_POSITIVE,
         }
     }
 
-    /// Largest admissible value: the face's size for a face coordinate, none otherwise.
+    /// Largest admissible value: the face's size for a face coordinate, 1 for the weave shear
+    /// factor (the isotropic plate), none otherwise.
     pub fn upper_bound(&self, robot: &Robot) -> f64 {
         match self.attachment_face(robot) {
             Some((face, axis)) => face.squares[axis] as f64,
+            None if self.kind == ParameterKind::WeaveShearFactor => 1.0,
             None => f64::INFINITY,
         }
     }
@@ -238,6 +269,8 @@ impl Parameter {
                 .map_or(f64::NAN, |s| [&s.from, &s.to][end.min(1)].at[axis.min(1)]),
             ParameterKind::Payload => robot.loads.payload_multiple,
             ParameterKind::LoadCentre { axis } => robot.load.centre[axis],
+            ParameterKind::YoungsModulus => robot.weave.calibration.youngs_modulus,
+            ParameterKind::WeaveShearFactor => robot.weave.calibration.weave_shear_factor,
         }
     }
 
@@ -267,13 +300,21 @@ impl Parameter {
                 load.centre[axis] = value;
                 return Ok(robot.with_load(&load)?);
             }
+            ParameterKind::YoungsModulus | ParameterKind::WeaveShearFactor => {
+                let weave = match self.kind {
+                    ParameterKind::YoungsModulus => robot.weave.with_youngs_modulus(value),
+                    _ => robot.weave.with_weave_shear_factor(value),
+                };
+                return Ok(robot.with_weave(weave.map_err(crate::robot::RobotError::from)?)?);
+            }
         }
         r.reinstall_actuators()?;
         Ok(r)
     }
 
     /// How the parameter moves `model` (a state of `robot`: same actuators, each hot or
-    /// cold) per unit of the parameter.
+    /// cold) per unit of the parameter, at a fixed rest shape: where the parameter moves
+    /// the rest shape, [`super::rest_shape::add_rest_terms`] adds what follows from it.
     pub fn direction(&self, robot: &Robot, model: &Model) -> ModelDirection {
         let na = model.actuators.len();
         let mut d = ModelDirection {
@@ -319,6 +360,20 @@ impl Parameter {
                             end_motion_along_axis(a, end, &dw, &robot.rest.positions);
                     }
                 }
+            }
+            ParameterKind::YoungsModulus => {
+                let e = robot.weave.calibration.youngs_modulus;
+                d.bar_stiffness = model.bars.iter().map(|b| b.stiffness / e).collect();
+                d.hinge_stiffness = model.hinges.iter().map(|h| h.stiffness / e).collect();
+            }
+            ParameterKind::WeaveShearFactor => {
+                let f = robot.weave.calibration.weave_shear_factor;
+                let shear = |b: &crate::model::Bar| b.kind == crate::model::BarKind::Shear;
+                d.bar_stiffness = model
+                    .bars
+                    .iter()
+                    .map(|b| if shear(b) { b.stiffness / f } else { 0.0 })
+                    .collect();
             }
             ParameterKind::Payload | ParameterKind::LoadCentre { .. } => {
                 let Ok(tray) = robot.weave.set("tray") else { return d };

@@ -224,6 +224,13 @@ pub fn eigen_gap_with(
     reference: Option<&[f64]>,
     settings: &EigenGapSettings,
 ) -> Result<EigenGap, SensitivityError> {
+    if let Some(p) = parameters.iter().find(|p| p.moves_rest_shape()) {
+        return Err(SensitivityError::Parameter {
+            name: p.name.clone(),
+            reason: "it moves the rest shape, which the eigen gap does not follow yet                      (the gait gradient's flexible_eigenvalue and stability_margin do)"
+                .into(),
+        });
+    }
     let model = &robot.model;
     let x = &robot.rest.positions;
     let n = model.dof_count();

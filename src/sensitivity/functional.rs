@@ -6,7 +6,10 @@
 //! ```text
 //! step   = d . h0                         L1     = |d|
 //! theta1 = atan2(h0 x d, h0 . d)          theta2 = -atan2(h0 x h1, h0 . h1)
+//! front_advance = d_f . h0                back_advance = d_b . h0
 //! ```
+//!
+//! with `d_f`, `d_b` the translations of the centres of the front and of the back feet.
 //!
 //! Each is written through its partials in `d`, `h0`, `h1`, chained with
 //! `dh/dv = (I - h h^T) / |v|`.
@@ -31,6 +34,11 @@ pub enum Functional {
     Theta1,
     /// Clockwise rotation of the centreline, rad (last cycle).
     Theta2,
+    /// Advance of the centre of the front feet along the initial centreline, m (last
+    /// cycle): with [`Functional::BackAdvance`], how the step splits between the ends.
+    FrontAdvance,
+    /// Advance of the centre of the back feet along the initial centreline, m (last cycle).
+    BackAdvance,
     /// Height of the apex node in the loaded shape, m.
     ApexHeight,
     /// Pull of the first SMA at the actuated state of the last cycle (hot if heated), N.
@@ -54,11 +62,13 @@ pub enum Functional {
 
 impl Functional {
     /// All of them.
-    pub const ALL: [Functional; 10] = [
+    pub const ALL: [Functional; 12] = [
         Functional::Step,
         Functional::L1,
         Functional::Theta1,
         Functional::Theta2,
+        Functional::FrontAdvance,
+        Functional::BackAdvance,
         Functional::ApexHeight,
         Functional::SmaPull,
         Functional::SmaStress,
@@ -68,20 +78,28 @@ impl Functional {
     ];
 
     /// All but the eigenvalue functionals (no eigen solve per evaluation).
-    pub const STATES: [Functional; 8] = [
+    pub const STATES: [Functional; 10] = [
         Functional::Step,
         Functional::L1,
         Functional::Theta1,
         Functional::Theta2,
+        Functional::FrontAdvance,
+        Functional::BackAdvance,
         Functional::ApexHeight,
         Functional::SmaPull,
         Functional::SmaStress,
         Functional::Energy,
     ];
 
-    /// The four of the planar motion.
-    pub const MOTION: [Functional; 4] =
-        [Functional::Step, Functional::L1, Functional::Theta1, Functional::Theta2];
+    /// Those of the last cycle's foot motion.
+    pub const MOTION: [Functional; 6] = [
+        Functional::Step,
+        Functional::L1,
+        Functional::Theta1,
+        Functional::Theta2,
+        Functional::FrontAdvance,
+        Functional::BackAdvance,
+    ];
 
     /// Name in reports.
     pub fn name(&self) -> &'static str {
@@ -90,6 +108,8 @@ impl Functional {
             Functional::L1 => "l1",
             Functional::Theta1 => "theta1",
             Functional::Theta2 => "theta2",
+            Functional::FrontAdvance => "front_advance",
+            Functional::BackAdvance => "back_advance",
             Functional::ApexHeight => "apex_height",
             Functional::SmaPull => "sma_pull",
             Functional::SmaStress => "sma_stress",
@@ -114,6 +134,17 @@ impl Functional {
             Functional::L1 => m.l1,
             Functional::Theta1 => m.theta1,
             Functional::Theta2 => m.theta2,
+            Functional::FrontAdvance | Functional::BackAdvance => {
+                // the last cycle runs from the state before it (loaded, or the previous
+                // cycle's end) to its relaxed state
+                let n = w.cycles.len();
+                let start = match n {
+                    0 => return 0.0,
+                    1 => &w.loaded.positions,
+                    _ => &w.cycles[n - 2].relaxed.positions,
+                };
+                self.advance(&robot.frame, start, &w.cycles[n - 1].relaxed.positions)
+            }
             Functional::ApexHeight => match robot.weave.set("apex") {
                 Ok([apex, ..]) => w.loaded.positions[3 * apex + 2],
                 _ => f64::NAN,
@@ -154,6 +185,21 @@ impl Functional {
         }
     }
 
+    /// The feet whose centre's translation `d` the functional reads: the front or the
+    /// back feet for the advances, all feet otherwise.
+    fn translated_feet(&self, frame: &FootFrame) -> Vec<usize> {
+        match self {
+            Functional::FrontAdvance => frame.front.clone(),
+            Functional::BackAdvance => frame.back.clone(),
+            _ => frame.front.iter().chain(&frame.back).copied().collect(),
+        }
+    }
+
+    /// `d . h0` with `d` the translation of [`Self::translated_feet`]'s centre from `y` to `r`.
+    fn advance(&self, frame: &FootFrame, y: &[f64], r: &[f64]) -> f64 {
+        translation(&self.translated_feet(frame), y, r).dot(&frame.heading(y))
+    }
+
     /// Gradients `(dJ/dy, dJ/dr)` (full DOF vectors) of a motion functional of the motion
     /// from `y` to `r` (zero for the others).
     pub fn motion_gradient(&self, frame: &FootFrame, y: &[f64], r: &[f64]) -> (Vec<f64>, Vec<f64>) {
@@ -161,12 +207,13 @@ impl Functional {
         // d cross(a, b) / d a = (b_y, -b_x); / d b = (-a_y, a_x)
         let d_first = |b: Vector2<f64>| Vector2::new(b.y, -b.x);
         let d_second = |a: Vector2<f64>| Vector2::new(-a.y, a.x);
-        let d = frame.centre(r) - frame.centre(y);
+        let feet = self.translated_feet(frame);
+        let d = translation(&feet, y, r);
         let (h0, h1) = (frame.heading(y), frame.heading(r));
         let zero = Vector2::zeros();
         // partials in d, h0, h1
         let (gd, gh0, gh1) = match self {
-            Functional::Step => (h0, d, zero),
+            Functional::Step | Functional::FrontAdvance | Functional::BackAdvance => (h0, d, zero),
             Functional::L1 => (d / d.norm().max(f64::MIN_POSITIVE), zero, zero),
             Functional::Theta1 => {
                 let (a, b) = (cross(h0, d), h0.dot(&d));
@@ -181,14 +228,13 @@ impl Functional {
             _ => (zero, zero, zero),
         };
         let (mut gy, mut gr) = (vec![0.0; y.len()], vec![0.0; r.len()]);
-        let all = frame.front.len() + frame.back.len();
         let add = |g: &mut [f64], n: usize, v: Vector2<f64>| {
             g[3 * n] += v.x;
             g[3 * n + 1] += v.y;
         };
-        for &n in frame.front.iter().chain(&frame.back) {
-            add(&mut gy, n, -gd / all as f64);
-            add(&mut gr, n, gd / all as f64);
+        for &n in &feet {
+            add(&mut gy, n, -gd / feet.len() as f64);
+            add(&mut gr, n, gd / feet.len() as f64);
         }
         for (g, x, gh) in [(&mut gy, y, gh0), (&mut gr, r, gh1)] {
             let v = heading_vector(frame, x);
@@ -373,6 +419,15 @@ pub(crate) fn hot_actuator(cold: &ActiveBar) -> ActiveBar {
     a
 }
 
+/// Translation of the centre of `feet` from `y` to `r` in the ground plane.
+fn translation(feet: &[usize], y: &[f64], r: &[f64]) -> Vector2<f64> {
+    let centre = |x: &[f64]| -> Vector2<f64> {
+        feet.iter().map(|&n| Vector2::new(x[3 * n], x[3 * n + 1])).sum::<Vector2<f64>>()
+            / feet.len().max(1) as f64
+    };
+    centre(r) - centre(y)
+}
+
 fn heading_vector(frame: &FootFrame, x: &[f64]) -> Vector2<f64> {
     let mean = |nodes: &[usize]| -> Vector2<f64> {
         nodes.iter().map(|&n| Vector2::new(x[3 * n], x[3 * n + 1])).sum::<Vector2<f64>>()
@@ -407,7 +462,10 @@ mod tests {
                     let yt: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a + t * b).collect();
                     let rt: Vec<f64> = r.iter().zip(&dr).map(|(a, b)| a + t * b).collect();
                     let m = PlanarMotion::between(&frame, &yt, &rt);
-                    [m.step, m.l1, m.theta1, m.theta2][f as usize]
+                    let h0 = frame.heading(&yt);
+                    let front = (frame.front_centre(&rt) - frame.front_centre(&yt)).dot(&h0);
+                    let back = (frame.back_centre(&rt) - frame.back_centre(&yt)).dot(&h0);
+                    [m.step, m.l1, m.theta1, m.theta2, front, back][f as usize]
                 };
                 let h = 1e-7;
                 let fd = (at(h) - at(-h)) / (2.0 * h);

@@ -16,10 +16,11 @@
 //! bbar_c += ubar_c - (K lambda)_c,      xbar_{s-1} += bbar
 //! ```
 
-use super::design::Parameter;
+use super::design::{ModelDirection, Parameter};
 use super::functional::Functional;
 use super::linearization::Linearization;
 use super::residual::residual_derivative;
+use super::rest_shape::{add_rest_terms, rest_motion};
 use super::slip::{placement_transpose, unplace};
 use super::SensitivityError;
 use crate::gait::cycle::resolve;
@@ -125,26 +126,42 @@ pub fn gait_gradient(
         )
         .collect();
     let before = |s: usize| if s == 0 { robot.rest.positions.as_slice() } else { placed[s - 1] };
+    // the rest shape's motion per parameter (`None`: it stays), then every state's direction
+    let rest = parameters.iter().map(|p| rest_motion(robot, p)).collect::<Result<Vec<_>, _>>()?;
+    let directions = |model: &Model| -> Result<Vec<ModelDirection>, SensitivityError> {
+        parameters
+            .iter()
+            .zip(&rest)
+            .map(|(p, dx)| {
+                let mut d = p.direction(robot, model);
+                if let Some(dx) = dx {
+                    add_rest_terms(&mut d, robot, model, dx)?;
+                }
+                Ok(d)
+            })
+            .collect()
+    };
     let mut linear = Vec::with_capacity(states.len());
     let mut residuals = Vec::with_capacity(states.len());
+    let mut dirs = Vec::with_capacity(states.len());
     for st in &states {
         linear.push(Linearization::at(&st.model, &st.fixed, &st.solved, &st.name)?);
+        let d = directions(&st.model)?;
         residuals.push(
-            parameters
-                .iter()
-                .map(|p| residual_derivative(&st.model, &st.solved, &p.direction(robot, &st.model)))
+            d.iter()
+                .map(|d| residual_derivative(&st.model, &st.solved, d))
                 .collect::<Result<Vec<_>, _>>()?,
         );
+        dirs.push(d);
     }
     let mut gradient = Vec::with_capacity(functionals.len());
     for f in functionals {
         if matches!(f, Functional::StabilityMargin | Functional::FlexibleEigenvalue) {
-            let g =
-                eigen_gradient(*f, robot, parameters, &states[0], &mut linear[0], &residuals[0]);
+            let g = eigen_gradient(*f, robot, &dirs[0], &states[0], &mut linear[0], &residuals[0]);
             gradient.push(g?);
             continue;
         }
-        let (mut xbar, mut g) = seeds(f, robot, parameters, &states, &placed);
+        let (mut xbar, mut g) = seeds(f, robot, &dirs, &states, &placed);
         for s in (0..states.len()).rev() {
             let st = &states[s];
             let (ubar, mut bbar) = placement_transpose(
@@ -167,6 +184,11 @@ pub fn gait_gradient(
             }
             if s > 0 {
                 xbar[s - 1].iter_mut().zip(&bbar).for_each(|(a, b)| *a += b);
+            } else {
+                // the first state starts from the rest shape, which may move
+                for (gk, dx) in g.iter_mut().zip(&rest) {
+                    *gk += dx.iter().flatten().zip(&bbar).map(|(a, b)| a * b).sum::<f64>();
+                }
             }
         }
         gradient.push(g);
@@ -184,14 +206,14 @@ pub fn gait_gradient(
 fn seeds(
     f: &Functional,
     robot: &Robot,
-    parameters: &[Parameter],
+    dirs: &[Vec<ModelDirection>],
     states: &[State],
     placed: &[&[f64]],
 ) -> (Vec<Vec<f64>>, Vec<f64>) {
     let n = placed[0].len();
     let last = states.len() - 1;
     let mut xbar = vec![vec![0.0; n]; states.len()];
-    let mut explicit = vec![0.0; parameters.len()];
+    let mut explicit = vec![0.0; dirs[0].len()];
     match f {
         _ if f.is_motion() => {
             let (gy, gr) = f.motion_gradient(&robot.frame, placed[last - 2], placed[last]);
@@ -212,9 +234,8 @@ fn seeds(
             let asm = Assembler::new(model, DofMap::all_free(model.dof_count()));
             // a collapsed element fails the walk before it gets here
             let _ = asm.internal_force(model, x, &mut xbar[s]);
-            for (g, p) in explicit.iter_mut().zip(parameters) {
-                let d = p.direction(robot, model);
-                *g += energy_change(model, x, &d);
+            for (g, d) in explicit.iter_mut().zip(&dirs[s]) {
+                *g += energy_change(model, x, d);
             }
         }
         Functional::SmaPull | Functional::SmaStress => {
@@ -232,8 +253,7 @@ fn seeds(
             let f = c * a.rate() / d.norm() * d;
             a.ends[1].spread(&f, &mut xbar[s]);
             a.ends[0].spread(&-f, &mut xbar[s]);
-            for (g, p) in explicit.iter_mut().zip(parameters) {
-                let dir = p.direction(robot, &states[s].model);
+            for (g, dir) in explicit.iter_mut().zip(&dirs[s]) {
                 let (dl0, dk) = (dir.actuator_rest[0], dir.actuator_rate[0]);
                 // the length changes at fixed x where the ends move on the mesh
                 let dl: f64 = (0..2)
@@ -255,12 +275,13 @@ fn seeds(
 /// cluster (its trace over `r`, smooth where the cluster does not split from the rest; the
 /// deflation penalty adds nothing, its modes being orthogonal to `Phi`), with
 /// `K' = dK/dp + dK[du/dp]`. The stability margin lives at the loaded state, whose
-/// `K_ff du_f = -dR_f/dp` (its prescribed feet stay at the rest shape, which no parameter
-/// moves); the flexible eigenvalue at the rest shape, which no parameter moves (`du = 0`).
+/// `K_ff du_f = -dR_f/dp - K_fc dX_c` (its feet are prescribed at the rest shape, which moves
+/// by `dX` with a weave parameter: [`super::rest_shape`]); the flexible eigenvalue at the
+/// rest shape (`du = dX`).
 fn eigen_gradient(
     f: Functional,
     robot: &Robot,
-    parameters: &[Parameter],
+    dirs: &[ModelDirection],
     loaded: &State,
     linear: &mut Linearization,
     residuals: &[Vec<f64>],
@@ -272,14 +293,28 @@ fn eigen_gradient(
         }
         _ => (&robot.rest.positions, super::functional::flexible(model, &robot.rest.positions)?),
     };
-    parameters
-        .iter()
+    dirs.iter()
         .zip(residuals)
-        .map(|(p, dr)| {
-            let d = p.direction(robot, model);
-            let mut change = super::eigen_gap::explicit_change(&d);
+        .map(|(d, dr)| {
+            let mut change = super::eigen_gap::explicit_change(d);
             if f == Functional::StabilityMargin {
-                change = change.with_state(linear.solve(dr).iter().map(|v| -v).collect());
+                // K_ff du_f = -dR_f/dp - K_fc db_c: the feet are prescribed at the rest shape
+                let db: Vec<f64> =
+                    (0..dr.len())
+                        .map(|i| {
+                            if loaded.fixed[i] {
+                                d.rest.get(i).copied().unwrap_or(0.0)
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect();
+                let k_db = linear.multiply(&db);
+                let rhs: Vec<f64> = dr.iter().zip(&k_db).map(|(a, b)| a + b).collect();
+                let du = linear.solve(&rhs).iter().zip(&db).map(|(v, b)| b - v).collect();
+                change = change.with_state(du);
+            } else if !d.rest.is_empty() {
+                change = change.with_state(d.rest.clone());
             }
             let derivative = cluster.derivative(model, x, &change)?;
             Ok(super::functional::mean(&derivative.values))

@@ -42,6 +42,7 @@ pub mod functional;
 pub mod gait;
 pub mod linearization;
 pub mod residual;
+pub mod rest_shape;
 pub mod slip;
 pub mod tangent_derivative;
 

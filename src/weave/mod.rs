@@ -17,6 +17,7 @@ mod face;
 mod grid;
 mod legged;
 mod placement;
+mod rescale;
 mod ribbon;
 mod shared;
 pub mod size;

@@ -18,6 +18,9 @@ pub struct CalibrationSummary {
     pub diagonals: Diagonals,
     /// Wing choice of the side hinges.
     pub side_hinges: SideHinges,
+    /// Young's modulus `E` of the ribbon, Pa: every bar and hinge stiffness is proportional
+    /// to it.
+    pub youngs_modulus: f64,
     /// Weave shear factor `f`.
     pub weave_shear_factor: f64,
     /// Bending multiplier `S` in use.
@@ -58,6 +61,7 @@ impl CalibrationSummary {
             refinement,
             diagonals,
             side_hinges,
+            youngs_modulus: ribbon.youngs_modulus,
             weave_shear_factor: cal.weave_shear_factor,
             bending_scale: cal.bending_scale_value(ribbon),
             bending_modulus: cal.bending_modulus,
