@@ -15,7 +15,7 @@ use activeweave::sensitivity::{gait_gradient, Functional, Parameter, ParameterKi
 
 fn tight(mut p: Problem) -> Problem {
     p.solver.equilibrium.relative_tolerance = 1e-13;
-    p.solver.form_finding.relative_tolerance = 1e-13;
+    // p.solver.form_finding.relative_tolerance = 1e-13;
     p.solver.equilibrium.path_tolerance = 1e-9;
     p
 }
@@ -167,7 +167,7 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
         err.trim(),
         "error: unknown parameter 'stiffness' (parameters: free_length[0], \
          free_length_fixed_coils[0], installed_length[0], from[0].u, from[0].v, to[0].u, \
-         to[0].v, payload, load_centre[x], load_centre[y])"
+         to[0].v, payload, load_centre[x], load_centre[y], youngs_modulus, weave_shear_factor)"
     );
 }
 

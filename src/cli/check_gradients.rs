@@ -92,11 +92,13 @@ pub fn run(args: CheckArgs) -> anyhow::Result<bool> {
         }
         None if robot.model.dof_count() > DENSE_EIGEN_DOFS => {
             eprintln!(
-                "{} DOFs: the eigenvalue functionals are left out (dense eigen solves); name \
-                 them with --functionals to include them",
+                "{} DOFs: the stability margin is left out (a dense eigen solve per \
+                 evaluation); name it with --functionals to include it",
                 robot.model.dof_count()
             );
-            Functional::STATES.to_vec()
+            let mut out = Functional::STATES.to_vec();
+            out.push(Functional::FlexibleEigenvalue);
+            out
         }
         None => Functional::ALL.to_vec(),
     };

@@ -163,8 +163,8 @@ enum Command {
         #[arg(long, value_name = "NAMES")]
         params: Option<String>,
         /// Comma-separated functionals, e.g. "step,stability_margin" (default: all; above
-        /// 1500 DOFs all but the two eigenvalue functionals, whose dense eigen solves would
-        /// dominate every evaluation).
+        /// 1500 DOFs all but the stability margin, whose dense eigen solve would dominate
+        /// every evaluation; the flexible eigenvalue takes the sparse partial solver there).
         #[arg(long, value_name = "NAMES")]
         functionals: Option<String>,
         /// Largest accepted relative error.

@@ -297,12 +297,16 @@ pub(crate) enum Grouping {
     Count(usize),
 }
 
-/// [`flexible`] with the cluster grouped by `grouping`.
+/// [`flexible`] with the cluster grouped by `grouping`: dense up to
+/// [`super::partial_flexible::PARTIAL_FLEXIBLE_DOFS`], partial (sparse) above.
 pub(crate) fn flexible_cluster(
     model: &Model,
     x: &[f64],
     grouping: Grouping,
 ) -> Result<StabilityMargin, DerivativeError> {
+    if model.dof_count() > super::partial_flexible::PARTIAL_FLEXIBLE_DOFS {
+        return super::partial_flexible::flexible_partial(model, x, grouping);
+    }
     let fixed = vec![false; model.dof_count()];
     lowest_elastic(model, x, &fixed, &[[1, 0, 0], [0, 1, 0], [0, 0, 1]], &[0, 1, 2], grouping)
 }
@@ -369,16 +373,7 @@ fn lowest_elastic(
         }
     }
     let (lambda, vectors) = super::eigen::symmetric_eigen(k.as_ref())?;
-    let floor = 1e-12 * lambda.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let cluster = match grouping {
-        Grouping::Tolerance(tolerance) => {
-            1 + lambda
-                .windows(2)
-                .take_while(|w| (w[1] - w[0]).abs() <= tolerance * w[0].abs().max(floor))
-                .count()
-        }
-        Grouping::Count(c) => c.clamp(1, lambda.len().max(1)),
-    };
+    let cluster = cluster_size(&lambda, grouping);
     let mut full = faer::Mat::zeros(n, cluster);
     for (i, &d) in dofs.free_dofs().iter().enumerate() {
         for j in 0..cluster {
@@ -390,6 +385,20 @@ fn lowest_elastic(
         vectors: full,
         next: lambda.get(cluster).copied(),
     })
+}
+
+/// How many of the ascending eigenvalues `lambda` form the lowest cluster by `grouping`.
+pub(crate) fn cluster_size(lambda: &[f64], grouping: Grouping) -> usize {
+    let floor = 1e-12 * lambda.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    match grouping {
+        Grouping::Tolerance(tolerance) => {
+            1 + lambda
+                .windows(2)
+                .take_while(|w| (w[1] - w[0]).abs() <= tolerance * w[0].abs().max(floor))
+                .count()
+        }
+        Grouping::Count(c) => c.clamp(1, lambda.len().max(1)),
+    }
 }
 
 pub(crate) fn mean(v: &[f64]) -> f64 {

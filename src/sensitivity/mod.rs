@@ -41,6 +41,7 @@ pub mod equilibrium;
 pub mod functional;
 pub mod gait;
 pub mod linearization;
+mod partial_flexible;
 pub mod residual;
 pub mod rest_shape;
 pub mod slip;
