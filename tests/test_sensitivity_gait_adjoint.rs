@@ -15,8 +15,15 @@ use activeweave::sensitivity::{gait_gradient, Functional, Parameter, ParameterKi
 
 fn tight(mut p: Problem) -> Problem {
     p.solver.equilibrium.relative_tolerance = 1e-13;
-    // p.solver.form_finding.relative_tolerance = 1e-13;
     p.solver.equilibrium.path_tolerance = 1e-9;
+    p
+}
+
+/// [`tight`] with the rest shape form-found as tightly: the weave parameters form-find
+/// again at every difference.
+fn tight_rest(p: Problem) -> Problem {
+    let mut p = tight(p);
+    p.solver.form_finding.relative_tolerance = 1e-13;
     p
 }
 
@@ -98,7 +105,7 @@ fn corner_step_gradients_at_0_20_and_70_times_self_weight() {
 /// the payload centred and off-centre (the tray weights move with the rest shape).
 #[test]
 fn corner_weave_stiffness_gradients_through_form_finding() {
-    let problem = tight(Problem::default_corner());
+    let problem = tight_rest(Problem::default_corner());
     let robot = problem.assemble_robot().unwrap();
     let params = Parameter::weave(&robot);
     let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
@@ -111,7 +118,7 @@ fn corner_weave_stiffness_gradients_through_form_finding() {
 
 #[test]
 fn walker_weave_stiffness_gradients() {
-    let problem = tight(common::robot_problem("walker"));
+    let problem = tight_rest(common::robot_problem("walker"));
     let robot = problem.assemble_robot().unwrap();
     check_parameters(&problem, &robot, true, &Functional::STATES, &Parameter::weave(&robot));
 }
@@ -204,7 +211,8 @@ fn check_gradients_takes_a_list_of_functionals() {
 #[test]
 fn rest_shape_motion_matches_differences_of_form_finding() {
     use activeweave::sensitivity::rest_shape::rest_motion;
-    for problem in [tight(Problem::default_corner()), tight(common::robot_problem("dog"))] {
+    for problem in [tight_rest(Problem::default_corner()), tight_rest(common::robot_problem("dog"))]
+    {
         let robot = problem.assemble_robot().unwrap();
         let [modulus, shear] = <[Parameter; 2]>::try_from(Parameter::weave(&robot)).unwrap();
         assert!(rest_motion(&robot, &modulus).unwrap().is_none());

@@ -62,8 +62,11 @@ pub fn run(args: CheckArgs) -> anyhow::Result<bool> {
     let mut problem = load_problem(args.file)?;
     problem.solver.equilibrium.relative_tolerance = CHECK_TOLERANCE;
     problem.solver.equilibrium.path_tolerance = problem.solver.equilibrium.path_tolerance.min(1e-9);
-    // the weave parameters form-find again: as tight as the states
-    problem.solver.form_finding.relative_tolerance = CHECK_TOLERANCE;
+    // the weave parameters form-find again at every difference: as tight as the states
+    let weave_names = ["youngs_modulus", "weave_shear_factor"];
+    if args.params.is_some_and(|l| l.split(',').any(|n| weave_names.contains(&n.trim()))) {
+        problem.solver.form_finding.relative_tolerance = CHECK_TOLERANCE;
+    }
     let robot = assemble(&problem, args.file)?;
     let mut params = Parameter::all(&robot);
     if let Some(list) = args.params {

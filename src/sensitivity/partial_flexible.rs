@@ -12,8 +12,8 @@
 use super::eigen::StabilityMargin;
 use super::functional::Grouping;
 use super::tangent_derivative::DerivativeError;
-use crate::model::Model;
 use crate::modal::{eigenpairs, EigenSolver, ModalSettings};
+use crate::model::Model;
 
 /// Free-free models above this many DOFs take the partial solver for the flexible cluster.
 pub const PARTIAL_FLEXIBLE_DOFS: usize = 1500;
@@ -33,7 +33,8 @@ pub(crate) fn flexible_partial(
     };
     let settings =
         ModalSettings { count: 6 + wanted, solver: EigenSolver::Partial, ..Default::default() };
-    let pairs = eigenpairs(model, x, &settings).map_err(|e| DerivativeError::Eigen(e.to_string()))?;
+    let pairs =
+        eigenpairs(model, x, &settings).map_err(|e| DerivativeError::Eigen(e.to_string()))?;
     let rigid = pairs.rigid_count();
     if rigid != 6 {
         return Err(DerivativeError::Eigen(format!(
@@ -82,8 +83,9 @@ mod tests {
         let (a, b) = (dense.next.unwrap(), partial.next.unwrap());
         assert!((a - b).abs() <= 1e-8 * a, "next {a} vs {b}");
         // a change of every bar's and the SMAs' stiffness, and a state change
-        let mut parameters: Vec<(Element, f64)> =
-            (0..model.bars.len()).map(|i| (Element::BarStiffness(i), 1.0 + (i % 3) as f64)).collect();
+        let mut parameters: Vec<(Element, f64)> = (0..model.bars.len())
+            .map(|i| (Element::BarStiffness(i), 1.0 + (i % 3) as f64))
+            .collect();
         parameters.push((Element::ActuatorRate(0), 50.0));
         let du: Vec<f64> = (0..x.len()).map(|i| 1e-3 * ((i * 7919) % 13) as f64 / 13.0).collect();
         let change = TangentChange::explicit(parameters).with_state(du);
