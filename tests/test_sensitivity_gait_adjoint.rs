@@ -109,7 +109,7 @@ fn corner_weave_stiffness_gradients_through_form_finding() {
     let robot = problem.assemble_robot().unwrap();
     let params = Parameter::weave(&robot);
     let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["youngs_modulus", "weave_shear_factor"]);
+    assert_eq!(names, ["youngs_modulus", "weave_shear_factor", "ribbon_thickness"]);
     check_parameters(&problem, &robot, true, &Functional::ALL, &params);
     let load = activeweave::robot::LoadSpec { centre: [1.5e-3, 1.0e-3], ..robot.load.clone() };
     let off_centre = robot.with_load(&load).unwrap();
@@ -174,7 +174,8 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
         err.trim(),
         "error: unknown parameter 'stiffness' (parameters: free_length[0], \
          free_length_fixed_coils[0], installed_length[0], from[0].u, from[0].v, to[0].u, \
-         to[0].v, payload, load_centre[x], load_centre[y], youngs_modulus, weave_shear_factor)"
+         to[0].v, payload, load_centre[x], load_centre[y], youngs_modulus, weave_shear_factor, \
+         ribbon_thickness)"
     );
 }
 
@@ -204,17 +205,18 @@ fn check_gradients_takes_a_list_of_functionals() {
     );
 }
 
-/// The placed rest shape's motion with the weave shear factor (form-finding sensitivity and
-/// linearized placement) against central differences of form-found robots: the corner
-/// (three feet) and the dog (four feet, placed on their best-fit plane); the ribbon modulus
-/// leaves the rest shape where it is.
+/// The placed rest shape's motion with the weave shear factor and the ribbon thickness
+/// (form-finding sensitivity and linearized placement) against central differences of
+/// form-found robots: the corner (three feet) and the dog (four feet, placed on their
+/// best-fit plane); the ribbon modulus leaves the rest shape where it is.
 #[test]
 fn rest_shape_motion_matches_differences_of_form_finding() {
     use activeweave::sensitivity::rest_shape::rest_motion;
     for problem in [tight_rest(Problem::default_corner()), tight_rest(common::robot_problem("dog"))]
     {
         let robot = problem.assemble_robot().unwrap();
-        let [modulus, shear] = <[Parameter; 2]>::try_from(Parameter::weave(&robot)).unwrap();
+        let [modulus, shear, thickness] =
+            <[Parameter; 3]>::try_from(Parameter::weave(&robot)).unwrap();
         assert!(rest_motion(&robot, &modulus).unwrap().is_none());
         let doubled = modulus.apply(&robot, 2.0 * modulus.value(&robot)).unwrap();
         let moved = |r: &Robot| {
@@ -222,14 +224,17 @@ fn rest_shape_motion_matches_differences_of_form_finding() {
             d.map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
         };
         assert!(moved(&doubled) < 1e-12, "modulus moved the rest shape by {}", moved(&doubled));
-        let exact = rest_motion(&robot, &shear).unwrap().unwrap();
-        let (f, h) = (shear.value(&robot), 1e-4);
-        let plus = shear.apply(&robot, f + h).unwrap().rest.positions;
-        let minus = shear.apply(&robot, f - h).unwrap().rest.positions;
-        let fd: Vec<f64> = plus.iter().zip(&minus).map(|(a, b)| (a - b) / (2.0 * h)).collect();
-        let size = fd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let error = exact.iter().zip(&fd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        assert!(size > 1e-4, "the shear factor moves the rest shape ({size} m per unit)");
-        assert!(error <= 1e-6 * size, "error {error:e} of {size:e}");
+        for (p, h) in [(shear, 1e-4), (thickness, 1e-8)] {
+            let exact = rest_motion(&robot, &p).unwrap().unwrap();
+            let v = p.value(&robot);
+            let plus = p.apply(&robot, v + h).unwrap().rest.positions;
+            let minus = p.apply(&robot, v - h).unwrap().rest.positions;
+            let fd: Vec<f64> = plus.iter().zip(&minus).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let size = fd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let error = exact.iter().zip(&fd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            // a change by the value itself moves the rest shape by more than 0.1 mm
+            assert!(size * v > 1e-4, "{} moves the rest shape ({size} m per unit)", p.name);
+            assert!(error <= 1e-6 * size, "{}: error {error:e} of {size:e}", p.name);
+        }
     }
 }

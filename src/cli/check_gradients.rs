@@ -63,7 +63,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<bool> {
     problem.solver.equilibrium.relative_tolerance = CHECK_TOLERANCE;
     problem.solver.equilibrium.path_tolerance = problem.solver.equilibrium.path_tolerance.min(1e-9);
     // the weave parameters form-find again at every difference: as tight as the states
-    let weave_names = ["youngs_modulus", "weave_shear_factor"];
+    let weave_names = ["youngs_modulus", "weave_shear_factor", "ribbon_thickness"];
     if args.params.is_some_and(|l| l.split(',').any(|n| weave_names.contains(&n.trim()))) {
         problem.solver.form_finding.relative_tolerance = CHECK_TOLERANCE;
     }

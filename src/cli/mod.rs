@@ -158,8 +158,8 @@ enum Command {
         /// Problem file (default: the embedded woven corner).
         file: Option<PathBuf>,
         /// Comma-separated parameter names, e.g. "payload,free_length[0]" (default: all but
-        /// the weave's stiffness parameters "youngs_modulus" and "weave_shear_factor", which
-        /// form-find the robot again at every difference).
+        /// the weave's stiffness parameters "youngs_modulus", "weave_shear_factor" and
+        /// "ribbon_thickness", which form-find the robot again at every difference).
         #[arg(long, value_name = "NAMES")]
         params: Option<String>,
         /// Comma-separated functionals, e.g. "step,stability_margin" (default: all; above

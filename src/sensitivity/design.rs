@@ -60,6 +60,10 @@ pub enum ParameterKind {
     /// Weave shear factor `f`: the shear bars' stiffness is proportional to it; the rest
     /// shape moves ([`super::rest_shape`]).
     WeaveShearFactor,
+    /// Ribbon thickness `t`, m: bars `~ t`, hinges `~ t^3` (bending `t^{8/3}` with the
+    /// default bending scale), the ribbons' mass `~ t` and with it the self-weight and the
+    /// payload (a multiple of it); the rest shape moves ([`super::rest_shape`]).
+    RibbonThickness,
     /// Offset of the payload's centre from the tray centre along ground axis `axis`
     /// (0 = x, 1 = y), m (`crate::robot::loading`, the moment-matching kernel).
     LoadCentre {
@@ -151,6 +155,7 @@ impl Parameter {
             ParameterKind::Payload => ("payload".to_string(), None),
             ParameterKind::YoungsModulus => ("youngs_modulus".to_string(), None),
             ParameterKind::WeaveShearFactor => ("weave_shear_factor".to_string(), None),
+            ParameterKind::RibbonThickness => ("ribbon_thickness".to_string(), None),
             ParameterKind::LoadCentre { axis } => {
                 (format!("load_centre[{}]", ["x", "y"][axis.min(1)]), None)
             }
@@ -184,18 +189,23 @@ impl Parameter {
         out
     }
 
-    /// The weave's stiffness parameters: ribbon modulus and weave shear factor. Not among
-    /// [`Parameter::all`]: they form-find the robot again at every evaluation.
+    /// The weave's stiffness parameters: ribbon modulus, weave shear factor and ribbon
+    /// thickness. Not among [`Parameter::all`]: they form-find the robot again at every
+    /// evaluation.
     pub fn weave(robot: &Robot) -> Vec<Self> {
-        [ParameterKind::YoungsModulus, ParameterKind::WeaveShearFactor]
-            .into_iter()
-            .filter_map(|kind| Self::new(robot, kind).ok())
-            .collect()
+        [
+            ParameterKind::YoungsModulus,
+            ParameterKind::WeaveShearFactor,
+            ParameterKind::RibbonThickness,
+        ]
+        .into_iter()
+        .filter_map(|kind| Self::new(robot, kind).ok())
+        .collect()
     }
 
     /// Whether a change moves the rest shape ([`super::rest_shape`]).
     pub fn moves_rest_shape(&self) -> bool {
-        self.kind == ParameterKind::WeaveShearFactor
+        matches!(self.kind, ParameterKind::WeaveShearFactor | ParameterKind::RibbonThickness)
     }
 
     /// Smallest admissible value: 0 for the payload and a face coordinate, the floor 0.01
@@ -271,6 +281,7 @@ impl Parameter {
             ParameterKind::LoadCentre { axis } => robot.load.centre[axis],
             ParameterKind::YoungsModulus => robot.weave.calibration.youngs_modulus,
             ParameterKind::WeaveShearFactor => robot.weave.calibration.weave_shear_factor,
+            ParameterKind::RibbonThickness => robot.weave.calibration.thickness,
         }
     }
 
@@ -300,10 +311,13 @@ impl Parameter {
                 load.centre[axis] = value;
                 return Ok(robot.with_load(&load)?);
             }
-            ParameterKind::YoungsModulus | ParameterKind::WeaveShearFactor => {
+            ParameterKind::YoungsModulus
+            | ParameterKind::WeaveShearFactor
+            | ParameterKind::RibbonThickness => {
                 let weave = match self.kind {
                     ParameterKind::YoungsModulus => robot.weave.with_youngs_modulus(value),
-                    _ => robot.weave.with_weave_shear_factor(value),
+                    ParameterKind::WeaveShearFactor => robot.weave.with_weave_shear_factor(value),
+                    _ => robot.weave.with_ribbon_thickness(value),
                 };
                 return Ok(robot.with_weave(weave.map_err(crate::robot::RobotError::from)?)?);
             }
@@ -375,6 +389,7 @@ impl Parameter {
                     .map(|b| if shear(b) { b.stiffness / f } else { 0.0 })
                     .collect();
             }
+            ParameterKind::RibbonThickness => thickness_direction(robot, model, &mut d),
             ParameterKind::Payload | ParameterKind::LoadCentre { .. } => {
                 let Ok(tray) = robot.weave.set("tray") else { return d };
                 let q: Vec<[f64; 2]> = tray
@@ -394,6 +409,41 @@ impl Parameter {
             }
         }
         d
+    }
+}
+
+/// The thickness direction (see [`ParameterKind::RibbonThickness`]): `dk/dt = q k / t` with
+/// `q` = 1 (bars), 3 (twisting hinges) or the bending exponent; the ribbons' mass
+/// `dm_i/dt = (m_i - m_i^kit) / t` changes the weight `-m_i g` and the payload
+/// `P = p g sum m_i` on the tray.
+fn thickness_direction(robot: &Robot, model: &Model, d: &mut ModelDirection) {
+    use crate::model::{HingeKind, STANDARD_GRAVITY};
+    let c = &robot.weave.calibration;
+    let t = c.thickness;
+    d.bar_stiffness = model.bars.iter().map(|b| b.stiffness / t).collect();
+    d.hinge_stiffness = model
+        .hinges
+        .iter()
+        .map(|h| match h.kind {
+            HingeKind::Bending => c.bending_thickness_exponent,
+            _ => 3.0,
+        } * h.stiffness
+            / t)
+        .collect();
+    let fixed = &robot.weave.fixed_masses;
+    let dm: Vec<f64> = model.masses.iter().zip(fixed).map(|(m, f)| (m - f) / t).collect();
+    if robot.load.gravity {
+        for (i, dm) in dm.iter().enumerate() {
+            d.forces[3 * i + 2] -= dm * STANDARD_GRAVITY;
+        }
+    }
+    let Ok(tray) = robot.weave.set("tray") else { return };
+    let q: Vec<[f64; 2]> =
+        tray.iter().map(|&n| [robot.model.nodes[n].x, robot.model.nodes[n].y]).collect();
+    let Ok((w, _)) = tray_weights(&q, robot.load.centre) else { return };
+    let d_payload = robot.loads.payload_multiple * STANDARD_GRAVITY * dm.iter().sum::<f64>();
+    for (&n, w) in tray.iter().zip(w) {
+        d.forces[3 * n + 2] -= d_payload * w;
     }
 }
 

@@ -45,7 +45,9 @@ pub fn rest_motion(robot: &Robot, p: &Parameter) -> Result<Option<Vec<f64>>, Sen
         .map_err(|e| RobotError::Solve { stage: "form-finding sensitivity", source: e.into() })?;
     let fixed = supports.fixed_mask(model.node_count());
     let mut linear = Linearization::at(&model, &fixed, x, "form-finding")?;
-    let dr = residual_derivative(&model, x, &p.direction(robot, &model))?;
+    // the form-finding carries no load: only the stiffnesses move it
+    let stiffness = ModelDirection { forces: Vec::new(), ..p.direction(robot, &model) };
+    let dr = residual_derivative(&model, x, &stiffness)?;
     let mut dx: Vec<f64> = linear.solve(&dr).iter().map(|v| -v).collect();
     place(robot, x, &mut dx)?;
     Ok(Some(dx))

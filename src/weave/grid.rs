@@ -48,6 +48,8 @@ pub struct Grid {
     pub triangles: Vec<[usize; 3]>,
     /// Face index of every triangle.
     pub triangle_faces: Vec<usize>,
+    /// The part of each node's lumped mass that is not the ribbons' (the actuation kit), kg.
+    pub fixed_masses: Vec<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -73,6 +75,7 @@ pub struct GridBuilder {
     nodes: Vec<Vector3<f64>>,
     node_keys: HashMap<[i64; 3], usize>,
     masses: Vec<f64>,
+    fixed_masses: Vec<f64>,
     bars: Vec<BarAcc>,
     bar_index: HashMap<[usize; 2], usize>,
     triangles: Vec<[usize; 3]>,
@@ -107,6 +110,7 @@ impl GridBuilder {
             nodes: Vec::new(),
             node_keys: HashMap::new(),
             masses: Vec::new(),
+            fixed_masses: Vec::new(),
             bars: Vec::new(),
             bar_index: HashMap::new(),
             triangles: Vec::new(),
@@ -132,10 +136,18 @@ impl GridBuilder {
         &self.faces
     }
 
-    /// Adds a lumped mass (kg) at a node.
+    /// Adds a lumped mass (kg) of ribbon at a node (it scales with the ribbon thickness).
     pub fn add_mass(&mut self, node: usize, mass: f64) {
         if let Some(m) = self.masses.get_mut(node) {
             *m += mass;
+        }
+    }
+
+    /// Adds a lumped mass (kg) that is not ribbon (the actuation kit) at a node.
+    pub fn add_fixed_mass(&mut self, node: usize, mass: f64) {
+        if let (Some(m), Some(f)) = (self.masses.get_mut(node), self.fixed_masses.get_mut(node)) {
+            *m += mass;
+            *f += mass;
         }
     }
 
@@ -147,6 +159,7 @@ impl GridBuilder {
         let i = self.nodes.len();
         self.nodes.push(Vector3::new(key[0] as f64 * h, key[1] as f64 * h, key[2] as f64 * h));
         self.masses.push(0.0);
+        self.fixed_masses.push(0.0);
         self.node_keys.insert(key, i);
         i
     }
@@ -368,6 +381,7 @@ impl GridBuilder {
         }
         Ok(Grid {
             model,
+            fixed_masses: self.fixed_masses,
             faces: self.faces,
             triangles: self.triangles,
             triangle_faces: self.triangle_faces,

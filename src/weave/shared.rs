@@ -144,7 +144,7 @@ pub fn spread_mass(builder: &mut GridBuilder, nodes: &[usize], extra: f64) {
         return;
     }
     for &n in nodes {
-        builder.add_mass(n, extra / nodes.len() as f64);
+        builder.add_fixed_mass(n, extra / nodes.len() as f64);
     }
 }
 

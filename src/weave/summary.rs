@@ -21,6 +21,11 @@ pub struct CalibrationSummary {
     /// Young's modulus `E` of the ribbon, Pa: every bar and hinge stiffness is proportional
     /// to it.
     pub youngs_modulus: f64,
+    /// Ribbon thickness `t`, m.
+    pub thickness: f64,
+    /// `d ln K_B,I / d ln t` of the bending hinges: 3, or 8/3 with the bending scale
+    /// `S = (a / t)^{1/3}`.
+    pub bending_thickness_exponent: f64,
     /// Weave shear factor `f`.
     pub weave_shear_factor: f64,
     /// Bending multiplier `S` in use.
@@ -62,6 +67,11 @@ impl CalibrationSummary {
             diagonals,
             side_hinges,
             youngs_modulus: ribbon.youngs_modulus,
+            thickness: ribbon.thickness,
+            bending_thickness_exponent: match cal.bending_scale {
+                super::calibration::BendingScale::FilipovPanel => 8.0 / 3.0,
+                super::calibration::BendingScale::Fixed(_) => 3.0,
+            },
             weave_shear_factor: cal.weave_shear_factor,
             bending_scale: cal.bending_scale_value(ribbon),
             bending_modulus: cal.bending_modulus,

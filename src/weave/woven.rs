@@ -47,6 +47,9 @@ pub struct Weave {
     pub triangle_faces: Vec<usize>,
     /// The stiffness values in use.
     pub calibration: CalibrationSummary,
+    /// The part of each node's lumped mass that is not the ribbons' (the actuation kit), kg:
+    /// the rest scales with the ribbon thickness.
+    pub fixed_masses: Vec<f64>,
 }
 
 impl Weave {
@@ -72,6 +75,7 @@ impl Weave {
             triangles: grid.triangles,
             triangle_faces: grid.triangle_faces,
             calibration,
+            fixed_masses: grid.fixed_masses,
         }
     }
 
