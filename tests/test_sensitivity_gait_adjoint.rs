@@ -173,7 +173,8 @@ fn check_gradients_passes_and_fails_on_a_flipped_sign() {
     assert_eq!(
         err.trim(),
         "error: unknown parameter 'stiffness' (parameters: free_length[0], \
-         free_length_fixed_coils[0], installed_length[0], from[0].u, from[0].v, to[0].u, \
+         free_length_fixed_coils[0], installed_length[0], wire_diameter[0], coil_diameter[0], \
+         from[0].u, from[0].v, to[0].u, \
          to[0].v, payload, load_centre[x], load_centre[y], youngs_modulus, weave_shear_factor, \
          ribbon_thickness)"
     );

@@ -39,6 +39,17 @@ pub enum ParameterKind {
         /// Index of the `[[actuators]]` entry.
         spec: usize,
     },
+    /// Wire diameter `d` of the springs of actuator spec `spec`, m: rate
+    /// `K = G d^4 / (8 n D^3)` and wire stress `K_W 8 F D / (pi d^3)`.
+    WireDiameter {
+        /// Index of the `[[actuators]]` entry.
+        spec: usize,
+    },
+    /// Mean coil diameter `D` of the springs of actuator spec `spec`, m.
+    CoilDiameter {
+        /// Index of the `[[actuators]]` entry.
+        spec: usize,
+    },
     /// Face coordinate `axis` (0 = u, 1 = v), in grid squares, of end `end` (0 = `from`,
     /// 1 = `to`) of actuator spec `spec`; its mirror image follows in mirrored coordinates.
     /// With the default installed length (the attachment distance in the rest shape) the
@@ -112,6 +123,9 @@ pub struct ModelDirection {
     /// `d w / dp` of the interpolation weights of both ends, per actuator (the ends move on
     /// the mesh).
     pub actuator_ends: Vec<[[f64; 4]; 2]>,
+    /// `d c / dp` per actuator of the wire stress per unit pull `c = K_W 8 D / (pi d^3)`,
+    /// Pa/N per unit of `p`.
+    pub actuator_stress_factor: Vec<f64>,
     /// `d f / dp` per DOF, N per unit of `p`.
     pub forces: Vec<f64>,
     /// `d X / dp` of the placed rest shape per DOF, m per unit of `p` (empty: it stays).
@@ -128,6 +142,8 @@ impl Parameter {
         let (name, reference) = match kind {
             ParameterKind::FreeLength { spec, .. }
             | ParameterKind::InstalledLength { spec }
+            | ParameterKind::WireDiameter { spec }
+            | ParameterKind::CoilDiameter { spec }
             | ParameterKind::Attachment { spec, .. } => {
                 let first = spec_actuators(robot, spec).next().ok_or_else(|| {
                     SensitivityError::Parameter {
@@ -143,6 +159,8 @@ impl Parameter {
                         format!("free_length[{spec}]")
                     }
                     ParameterKind::FreeLength { .. } => format!("free_length_fixed_coils[{spec}]"),
+                    ParameterKind::WireDiameter { .. } => format!("wire_diameter[{spec}]"),
+                    ParameterKind::CoilDiameter { .. } => format!("coil_diameter[{spec}]"),
                     ParameterKind::Attachment { end, axis, .. } => format!(
                         "{}[{spec}].{}",
                         ["from", "to"][end.min(1)],
@@ -173,6 +191,8 @@ impl Parameter {
                 ParameterKind::FreeLength { spec, coupled_coils: true },
                 ParameterKind::FreeLength { spec, coupled_coils: false },
                 ParameterKind::InstalledLength { spec },
+                ParameterKind::WireDiameter { spec },
+                ParameterKind::CoilDiameter { spec },
             ] {
                 out.extend(Self::new(robot, kind));
             }
@@ -273,6 +293,12 @@ impl Parameter {
             ParameterKind::InstalledLength { spec } => {
                 first(spec).map_or(f64::NAN, |a| a.installed_length)
             }
+            ParameterKind::WireDiameter { spec } => {
+                first(spec).map_or(f64::NAN, |a| a.spring.wire_diameter)
+            }
+            ParameterKind::CoilDiameter { spec } => {
+                first(spec).map_or(f64::NAN, |a| a.spring.coil_diameter)
+            }
             ParameterKind::Attachment { spec, end, axis } => robot
                 .specs
                 .get(spec)
@@ -300,6 +326,12 @@ impl Parameter {
             }
             ParameterKind::InstalledLength { spec } => {
                 spec_of(&mut r.specs, spec)?.installed_length = Some(value);
+            }
+            ParameterKind::WireDiameter { spec } => {
+                spec_of(&mut r.specs, spec)?.spring.wire_diameter = value;
+            }
+            ParameterKind::CoilDiameter { spec } => {
+                spec_of(&mut r.specs, spec)?.spring.coil_diameter = value;
             }
             ParameterKind::Attachment { spec, end, axis } => {
                 let s = spec_of(&mut r.specs, spec)?;
@@ -335,6 +367,7 @@ impl Parameter {
             actuator_rest: vec![0.0; na],
             actuator_rate: vec![0.0; na],
             actuator_ends: vec![[[0.0; 4]; 2]; na],
+            actuator_stress_factor: vec![0.0; na],
             forces: vec![0.0; model.dof_count()],
             ..Default::default()
         };
@@ -355,6 +388,19 @@ impl Parameter {
                     if model.actuators[i].state == ActuatorState::Cold {
                         d.actuator_rest[i] = 1.0;
                     }
+                }
+            }
+            ParameterKind::WireDiameter { spec } | ParameterKind::CoilDiameter { spec } => {
+                for i in spec_actuators(robot, spec) {
+                    let s = &model.actuators[i].spring;
+                    let (dc_dd, dc_dcoil) = s.stress_factor_derivatives();
+                    // K ~ d^4 D^-3
+                    (d.actuator_rate[i], d.actuator_stress_factor[i]) = match self.kind {
+                        ParameterKind::WireDiameter { .. } => {
+                            (4.0 * s.rate() / s.wire_diameter, dc_dd)
+                        }
+                        _ => (-3.0 * s.rate() / s.coil_diameter, dc_dcoil),
+                    };
                 }
             }
             ParameterKind::Attachment { spec, end, axis } => {

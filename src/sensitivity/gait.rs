@@ -240,13 +240,14 @@ fn seeds(
         }
         Functional::SmaPull | Functional::SmaStress => {
             // F = K (L - L0) of actuator 0 at the last heating state; tau = c F with
-            // c = K_W 8 D / (pi d^3), which no parameter here changes
+            // c = K_W 8 D / (pi d^3), which the wire and coil diameters change
             let s = last - 1;
             let Some(a) = states[s].model.actuators.first() else { return (xbar, explicit) };
             let c = match f {
                 Functional::SmaStress => a.spring.shear_stress(1.0),
                 _ => 1.0,
             };
+            let stress = matches!(f, Functional::SmaStress);
             let x = placed[s];
             let [xa, xb] = a.end_positions(x);
             let d = xb - xa;
@@ -264,6 +265,10 @@ fn seeds(
                     })
                     .sum();
                 *g += c * (dk * (d.norm() - a.rest_length) + a.rate() * (dl - dl0));
+                if stress {
+                    let dc = dir.actuator_stress_factor.first().copied().unwrap_or(0.0);
+                    *g += dc * a.rate() * (d.norm() - a.rest_length);
+                }
             }
         }
         _ => {}

@@ -167,6 +167,19 @@ impl CoilSpring {
             / (std::f64::consts::PI * self.wire_diameter.powi(3))
     }
 
+    /// `(dc/dd, dc/dD)` of the stress per unit force `c = K_W(C) 8 D / (pi d^3)`, `C = D/d`,
+    /// with `dK_W/dC = -12 / (4C - 4)^2 - 0.615 / C^2`.
+    pub fn stress_factor_derivatives(&self) -> (f64, f64) {
+        let (d, big_d, c) = (self.wire_diameter, self.coil_diameter, self.index());
+        let geometric = 8.0 * big_d / (std::f64::consts::PI * d.powi(3));
+        let dk_dc = -12.0 / (4.0 * c - 4.0).powi(2) - 0.615 / (c * c);
+        let factor = self.wahl_factor() * geometric;
+        (
+            -3.0 * factor / d - dk_dc * geometric * big_d / (d * d),
+            factor / big_d + dk_dc * geometric / d,
+        )
+    }
+
     /// The same wire and coil with a different free length; a closed-coil spring has free
     /// length about `n d`, so the number of active coils (and the rate) follows:
     /// `n = free_length / d`.
@@ -236,5 +249,20 @@ mod tests {
         // closed-coil free length couples free length and coil count
         let t = s.with_closed_free_length(0.51e-3 * 37.0);
         assert!((t.active_coils - 37.0).abs() < 1e-12);
+    }
+
+    /// The stress factor's derivatives in the two diameters against central differences.
+    #[test]
+    fn stress_factor_derivatives_match_central_differences() {
+        let s = CoilSpring::paper();
+        let c = |s: CoilSpring| s.shear_stress(1.0);
+        let (dd, dcoil) = s.stress_factor_derivatives();
+        let h = 1e-9;
+        let wire = |v: f64| c(CoilSpring { wire_diameter: v, ..s });
+        let coil = |v: f64| c(CoilSpring { coil_diameter: v, ..s });
+        let fd_d = (wire(s.wire_diameter + h) - wire(s.wire_diameter - h)) / (2.0 * h);
+        let fd_coil = (coil(s.coil_diameter + h) - coil(s.coil_diameter - h)) / (2.0 * h);
+        assert!((dd - fd_d).abs() <= 1e-6 * fd_d.abs(), "{dd} vs {fd_d}");
+        assert!((dcoil - fd_coil).abs() <= 1e-6 * fd_coil.abs(), "{dcoil} vs {fd_coil}");
     }
 }
