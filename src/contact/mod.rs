@@ -21,9 +21,10 @@ mod solve;
 
 pub use error::{ContactDiagnostics, ContactError};
 pub use obstacle::{FrictionLaw, Obstacle};
+pub use polish::dissipation_derivatives;
 pub use settings::ContactSettings;
 pub use solve::{
-    solve_contact, ContactEquilibrium, ContactProblem, ContactStats, ContactStatus, NodeContact,
+    model_size, solve_contact, ContactEquilibrium, ContactProblem, ContactStats, ContactStatus, NodeContact,
 };
 
 #[cfg(test)]

@@ -47,7 +47,7 @@ pub(super) fn node_block_slots(
 
 /// Dissipation gradient and Hessian in the slip coordinates at `s` (per unit `N`), or
 /// `None` where `D` is not smooth (`M s = 0`).
-pub(super) fn dissipation_derivatives(
+pub fn dissipation_derivatives(
     mu: [f64; 3],
     s: [f64; 2],
 ) -> Option<(Vector2<f64>, Matrix2<f64>)> {

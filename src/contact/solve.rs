@@ -134,7 +134,9 @@ impl ContactEquilibrium {
     }
 }
 
-fn model_size(x: &[f64]) -> f64 {
+/// The model size `L` the length tolerances are relative to: the diagonal of the bounding
+/// box of `x` (1 for an empty or degenerate box), m.
+pub fn model_size(x: &[f64]) -> f64 {
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for p in x.chunks_exact(3) {

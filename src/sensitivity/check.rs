@@ -70,6 +70,18 @@ pub fn central_difference(
     p: &Parameter,
     functionals: &[Functional],
 ) -> Vec<Difference> {
+    central_difference_with(robot, gait, newton, p, functionals, &STEPS)
+}
+
+/// [`central_difference`] over the relative steps `steps` (largest first).
+pub fn central_difference_with(
+    robot: &Robot,
+    gait: &GaitSpec,
+    newton: &NewtonSettings,
+    p: &Parameter,
+    functionals: &[Functional],
+    steps: &[f64],
+) -> Vec<Difference> {
     let v = p.value(robot);
     let scale = p.scale(robot);
     let at = |value: f64| functionals_at(robot, gait, newton, p, value, functionals);
@@ -97,7 +109,7 @@ pub fn central_difference(
             .map(|(j0, (j1, j2))| (-3.0 * j0 + 4.0 * j1 - j2) / (2.0 * h))
             .collect())
     };
-    for rel in STEPS {
+    for &rel in steps {
         let h = rel * scale;
         // Richardson: (4 D(h/2) - D(h)) / 3 cancels the h^2 error of both formulas
         let estimate = difference(h).and_then(|d1| {

@@ -104,6 +104,11 @@ impl Functional {
         Self::MOTION.contains(self)
     }
 
+    /// Whether it is an eigenvalue of the loaded or the rest shape.
+    pub fn is_eigenvalue(&self) -> bool {
+        matches!(self, Self::StabilityMargin | Self::FlexibleEigenvalue)
+    }
+
     /// Value of the functional in a walk of `robot` with `gait` (`NaN` where it does not
     /// apply: an SMA functional on a robot without SMAs).
     pub fn of(&self, robot: &Robot, gait: &GaitSpec, w: &Walk) -> f64 {

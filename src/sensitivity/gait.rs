@@ -22,9 +22,9 @@ use super::linearization::Linearization;
 use super::residual::residual_derivative;
 use super::slip::{placement_transpose, unplace};
 use super::SensitivityError;
-use crate::gait::cycle::resolve;
+use crate::gait::cycle::{heated_model, resolve};
 use crate::gait::{ground_supports, Slip};
-use crate::model::{ActuatorState, Assembler, DofMap, Model};
+use crate::model::{Assembler, DofMap, Model};
 use crate::robot::{walk, GaitSpec, Robot, Walk};
 use crate::solve::NewtonSettings;
 use serde::Serialize;
@@ -45,65 +45,102 @@ pub struct GaitGradient {
 }
 
 /// One converged state of the chain.
-struct State {
-    name: String,
-    model: Model,
-    stick: Vec<usize>,
-    slip: Slip,
+pub(super) struct State {
+    pub(super) name: String,
+    pub(super) model: Model,
+    pub(super) stick: Vec<usize>,
+    pub(super) slip: Slip,
     /// Solved (before placement) configuration.
-    solved: Vec<f64>,
-    fixed: Vec<bool>,
+    pub(super) solved: Vec<f64>,
+    pub(super) fixed: Vec<bool>,
+}
+
+/// The state `x` solved from `before` with the feet `stick` pinned, placed by `slip`.
+pub(super) fn state(
+    robot: &Robot,
+    name: String,
+    model: &Model,
+    (stick, slip): (&[usize], Slip),
+    before: &[f64],
+    x: &[f64],
+) -> State {
+    let (supports, _) = ground_supports(before, &robot.feet, stick);
+    State {
+        name,
+        model: model.clone(),
+        stick: stick.to_vec(),
+        slip,
+        solved: unplace(&slip, x),
+        fixed: supports.fixed_mask(model.node_count()),
+    }
+}
+
+/// The loaded state of a walk (the rule's and the friction gait's alike).
+pub(super) fn loaded_state(robot: &Robot, w: &Walk) -> State {
+    let (rest, x) = (&robot.rest.positions, &w.loaded.positions);
+    state(robot, "loaded".into(), &robot.model, (&[], w.loaded_slip), rest, x)
 }
 
 fn states(robot: &Robot, gait: &GaitSpec, w: &Walk) -> Result<Vec<State>, SensitivityError> {
-    if gait.model == crate::robot::GaitModel::Friction {
-        return Err(crate::robot::RobotError::Invalid {
-            key: "gait.model".into(),
-            reason: "the adjoint covers the stick-slip rule only; sensitivities through \
-                     contact and friction are not implemented (issue 12, item 7)"
-                .into(),
-        }
-        .into());
-    }
     let hot_heated = gait.heated_actuators(robot.model.actuators.len());
     let heated = hot_heated.map_err(crate::robot::RobotError::OutOfRange)?;
     let gait_error = |e| SensitivityError::Robot(crate::robot::RobotError::Gait(e));
     let stick_hot = resolve("heating", &gait.heating, &robot.feet).map_err(gait_error)?;
     let stick_cold = resolve("cooling", &gait.cooling, &robot.feet).map_err(gait_error)?;
-    let mut hot = robot.model.clone();
-    for &a in &heated {
-        hot.actuators[a].set_state(ActuatorState::Hot);
-    }
-    let mut out = Vec::new();
-    let mut push =
-        |name: String, model: &Model, stick: &[usize], slip: Slip, before: &[f64], x: &[f64]| {
-            let (supports, _) = ground_supports(before, &robot.feet, stick);
-            out.push(State {
-                name,
-                model: model.clone(),
-                stick: stick.to_vec(),
-                slip,
-                solved: unplace(&slip, x),
-                fixed: supports.fixed_mask(model.node_count()),
-            });
-        };
-    push(
-        "loaded".into(),
-        &robot.model,
-        &[],
-        w.loaded_slip,
-        &robot.rest.positions,
-        &w.loaded.positions,
-    );
+    let hot = heated_model(&robot.model, &heated).map_err(gait_error)?;
+    let mut out = vec![loaded_state(robot, w)];
     let mut before = &w.loaded.positions;
     for (c, cycle) in w.cycles.iter().enumerate() {
         let x = &cycle.actuated.positions;
-        push(format!("cycle {} heating", c + 1), &hot, &stick_hot, cycle.slips[0], before, x);
+        let heat = (stick_hot.as_slice(), cycle.slips[0]);
+        out.push(state(robot, format!("cycle {} heating", c + 1), &hot, heat, before, x));
         let r = &cycle.relaxed.positions;
-        push(format!("cycle {} cooling", c + 1), &robot.model, &stick_cold, cycle.slips[1], x, r);
+        let cool = (stick_cold.as_slice(), cycle.slips[1]);
+        out.push(state(robot, format!("cycle {} cooling", c + 1), &robot.model, cool, x, r));
         before = r;
     }
     Ok(out)
+}
+
+/// `dR/dp` of every parameter at the solved state `x` of `model`.
+pub(super) fn residuals(
+    robot: &Robot,
+    model: &Model,
+    x: &[f64],
+    parameters: &[Parameter],
+) -> Result<Vec<Vec<f64>>, SensitivityError> {
+    let dr = |p: &Parameter| residual_derivative(model, x, &p.direction(robot, model));
+    Ok(parameters.iter().map(dr).collect::<Result<Vec<_>, _>>()?)
+}
+
+/// One state of the reverse sweep under the rule: the placement's transpose, the adjoint
+/// solve, `g -= lambda . dR/dp`; returns the adjoint passed to the state before (`bbar`).
+pub(super) fn rule_adjoint(
+    st: &State,
+    linear: &mut Linearization,
+    residuals: &[Vec<f64>],
+    (before, feet): (&[f64], &[crate::gait::Foot]),
+    xbar: &[f64],
+    g: &mut [f64],
+) -> Vec<f64> {
+    let (ubar, mut bbar) =
+        placement_transpose(&st.slip, &st.solved, before, feet, &st.stick, xbar);
+    let lambda = linear.solve(&ubar);
+    for (gk, dr) in g.iter_mut().zip(residuals) {
+        *gk -= dot(&lambda, dr);
+    }
+    let k_lambda = linear.multiply(&lambda);
+    for (d, &fixed) in st.fixed.iter().enumerate() {
+        if fixed {
+            bbar[d] += ubar[d] - k_lambda[d];
+        }
+    }
+    bbar
+}
+
+/// `a . b`.
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Walks `robot` and returns the exact gradients of `functionals` of its last cycle with
@@ -116,81 +153,81 @@ pub fn gait_gradient(
     functionals: &[Functional],
 ) -> Result<GaitGradient, SensitivityError> {
     let w = walk(robot, gait, newton)?;
+    if gait.model == crate::robot::GaitModel::Friction {
+        let gradient = super::friction_gait::sweep(robot, gait, &w, parameters, functionals)?;
+        return Ok(GaitGradient::new(robot, gait, &w, parameters, functionals, gradient));
+    }
     let states = states(robot, gait, &w)?;
-    let placed: Vec<&[f64]> = std::iter::once(w.loaded.positions.as_slice())
-        .chain(
-            w.cycles
-                .iter()
-                .flat_map(|c| [c.actuated.positions.as_slice(), c.relaxed.positions.as_slice()]),
-        )
-        .collect();
+    let placed = placed_states(&w);
     let before = |s: usize| if s == 0 { robot.rest.positions.as_slice() } else { placed[s - 1] };
     let mut linear = Vec::with_capacity(states.len());
-    let mut residuals = Vec::with_capacity(states.len());
+    let mut residuals_of = Vec::with_capacity(states.len());
     for st in &states {
         linear.push(Linearization::at(&st.model, &st.fixed, &st.solved, &st.name)?);
-        residuals.push(
-            parameters
-                .iter()
-                .map(|p| residual_derivative(&st.model, &st.solved, &p.direction(robot, &st.model)))
-                .collect::<Result<Vec<_>, _>>()?,
-        );
+        residuals_of.push(residuals(robot, &st.model, &st.solved, parameters)?);
     }
+    let models: Vec<&Model> = states.iter().map(|s| &s.model).collect();
     let mut gradient = Vec::with_capacity(functionals.len());
     for f in functionals {
-        if matches!(f, Functional::StabilityMargin | Functional::FlexibleEigenvalue) {
-            let g =
-                eigen_gradient(*f, robot, parameters, &states[0], &mut linear[0], &residuals[0]);
-            gradient.push(g?);
+        if f.is_eigenvalue() {
+            let (lin, dr) = (&mut linear[0], &residuals_of[0]);
+            gradient.push(eigen_gradient(*f, robot, parameters, &states[0], lin, dr)?);
             continue;
         }
-        let (mut xbar, mut g) = seeds(f, robot, parameters, &states, &placed);
+        let (mut xbar, mut g) = seeds(f, robot, parameters, &models, &placed);
         for s in (0..states.len()).rev() {
-            let st = &states[s];
-            let (ubar, mut bbar) = placement_transpose(
-                &st.slip,
-                &st.solved,
-                before(s),
-                &robot.feet,
-                &st.stick,
-                &xbar[s],
-            );
-            let lambda = linear[s].solve(&ubar);
-            for (gk, dr) in g.iter_mut().zip(&residuals[s]) {
-                *gk -= lambda.iter().zip(dr).map(|(a, b)| a * b).sum::<f64>();
-            }
-            let k_lambda = linear[s].multiply(&lambda);
-            for (d, &fixed) in st.fixed.iter().enumerate() {
-                if fixed {
-                    bbar[d] += ubar[d] - k_lambda[d];
-                }
-            }
+            let at = (before(s), robot.feet.as_slice());
+            let bbar = rule_adjoint(&states[s], &mut linear[s], &residuals_of[s], at, &xbar[s], &mut g);
             if s > 0 {
                 xbar[s - 1].iter_mut().zip(&bbar).for_each(|(a, b)| *a += b);
             }
         }
         gradient.push(g);
     }
-    Ok(GaitGradient {
-        parameters: parameters.iter().map(|p| p.name.clone()).collect(),
-        values: parameters.iter().map(|p| p.value(robot)).collect(),
-        functionals: functionals.to_vec(),
-        functional_values: functionals.iter().map(|f| f.of(robot, gait, &w)).collect(),
-        gradient,
-    })
+    Ok(GaitGradient::new(robot, gait, &w, parameters, functionals, gradient))
+}
+
+/// The placed states of a walk: loaded, then per cycle actuated and relaxed.
+pub(super) fn placed_states(w: &Walk) -> Vec<&[f64]> {
+    std::iter::once(w.loaded.positions.as_slice())
+        .chain(
+            w.cycles
+                .iter()
+                .flat_map(|c| [c.actuated.positions.as_slice(), c.relaxed.positions.as_slice()]),
+        )
+        .collect()
+}
+
+impl GaitGradient {
+    fn new(
+        robot: &Robot,
+        gait: &GaitSpec,
+        w: &Walk,
+        parameters: &[Parameter],
+        functionals: &[Functional],
+        gradient: Vec<Vec<f64>>,
+    ) -> Self {
+        Self {
+            parameters: parameters.iter().map(|p| p.name.clone()).collect(),
+            values: parameters.iter().map(|p| p.value(robot)).collect(),
+            functionals: functionals.to_vec(),
+            functional_values: functionals.iter().map(|f| f.of(robot, gait, w)).collect(),
+            gradient,
+        }
+    }
 }
 
 /// The adjoint seeds of `f`: `dJ/dx_s` per state and the explicit `dJ/dp` per parameter.
-fn seeds(
+pub(super) fn seeds(
     f: &Functional,
     robot: &Robot,
     parameters: &[Parameter],
-    states: &[State],
+    models: &[&Model],
     placed: &[&[f64]],
 ) -> (Vec<Vec<f64>>, Vec<f64>) {
     let n = placed[0].len();
-    let last = states.len() - 1;
-    let mut xbar = vec![vec![0.0; n]; states.len()];
+    let last = models.len() - 1;
+    let mut xbar = vec![vec![0.0; n]; models.len()];
     let mut explicit = vec![0.0; parameters.len()];
     match f {
         _ if f.is_motion() => {
@@ -208,7 +245,7 @@ fn seeds(
             // dE = 1/2 (L - L0)^2 dk for bars, 1/2 (theta - theta0)^2 dk for hinges, and
             // K (L - L0) (dL - dL0) + 1/2 (L - L0)^2 dK for the SMAs (dL: ends moving)
             let s = last - 1;
-            let (model, x) = (&states[s].model, placed[s]);
+            let (model, x) = (models[s], placed[s]);
             let asm = Assembler::new(model, DofMap::all_free(model.dof_count()));
             // a collapsed element fails the walk before it gets here
             let _ = asm.internal_force(model, x, &mut xbar[s]);
@@ -221,7 +258,7 @@ fn seeds(
             // F = K (L - L0) of actuator 0 at the last heating state; tau = c F with
             // c = K_W 8 D / (pi d^3), which no parameter here changes
             let s = last - 1;
-            let Some(a) = states[s].model.actuators.first() else { return (xbar, explicit) };
+            let Some(a) = models[s].actuators.first() else { return (xbar, explicit) };
             let c = match f {
                 Functional::SmaStress => a.spring.shear_stress(1.0),
                 _ => 1.0,
@@ -233,7 +270,7 @@ fn seeds(
             a.ends[1].spread(&f, &mut xbar[s]);
             a.ends[0].spread(&-f, &mut xbar[s]);
             for (g, p) in explicit.iter_mut().zip(parameters) {
-                let dir = p.direction(robot, &states[s].model);
+                let dir = p.direction(robot, models[s]);
                 let (dl0, dk) = (dir.actuator_rest[0], dir.actuator_rate[0]);
                 // the length changes at fixed x where the ends move on the mesh
                 let dl: f64 = (0..2)
@@ -257,7 +294,7 @@ fn seeds(
 /// `K' = dK/dp + dK[du/dp]`. The stability margin lives at the loaded state, whose
 /// `K_ff du_f = -dR_f/dp` (its prescribed feet stay at the rest shape, which no parameter
 /// moves); the flexible eigenvalue at the rest shape, which no parameter moves (`du = 0`).
-fn eigen_gradient(
+pub(super) fn eigen_gradient(
     f: Functional,
     robot: &Robot,
     parameters: &[Parameter],

@@ -22,6 +22,9 @@
 //! - [`slip`]: the minimum-slip placement and its transpose Jacobian;
 //! - [`functional`]: step, L1, theta1, theta2 and their gradients;
 //! - [`gait`]: the reverse sweep over a walk;
+//! - [`contact`]: the linearization of a friction half cycle with its active set held
+//!   (sticking, sliding, separated) and its adjoint;
+//! - [`friction_gait`]: the reverse sweep over a walk of the friction gait;
 //! - [`check`]: central finite differences with a step sweep, for `check-gradients`;
 //! - [`tangent_derivative`]: exact derivatives of the assembled tangent along a motion,
 //!   `dK[v]` (third derivative of the energy; closed form for bars, dual numbers for
@@ -34,10 +37,12 @@
 //!   tracked by MAC and the flexible cluster with its cluster matrices `dM/dp = Phi^T K' Phi`.
 
 pub mod check;
+pub mod contact;
 pub mod design;
 pub mod eigen;
 pub mod eigen_gap;
 pub mod equilibrium;
+pub mod friction_gait;
 pub mod functional;
 pub mod gait;
 pub mod linearization;
@@ -99,6 +104,29 @@ pub enum SensitivityError {
         expected: usize,
         /// Its norm.
         norm: f64,
+    },
+    /// The active set of a contact equilibrium is at a change (the derivative does not
+    /// exist there: one-sided derivatives differ).
+    #[error(
+        "{stage}: node {node}: {reason}: the contact active set is degenerate, no gradient \
+         (relative margin {margin:e})",
+        margin = contact::DEGENERACY
+    )]
+    DegenerateContact {
+        /// Which state of the chain.
+        stage: String,
+        /// The node at the change.
+        node: usize,
+        /// What is at its threshold.
+        reason: String,
+    },
+    /// A friction walk the adjoint cannot follow.
+    #[error("{stage}: {reason}")]
+    FrictionGait {
+        /// Which state of the chain.
+        stage: String,
+        /// Why.
+        reason: String,
     },
     /// A parameter that does not apply to this robot.
     #[error("parameter {name}: {reason}")]
