@@ -9,9 +9,14 @@
 //! * `central_differences`: the step's gradient by central differences (two walks per
 //!   parameter; one-sided, with one extra walk, at a bound or a kink).
 //!
-//! Run: `cargo bench --bench sensitivity` (ratios in docs/performance.md).
+//! * `friction_walk`, `friction_walk_and_gradient` (m = 1): the same for the gait model
+//!   `friction` (20 x self-weight, `mu = 0.02, 0.8, 8`, where the paper's rule holds; two
+//!   cycles), the adjoint through the contact halves with their active sets held.
+//!
+//! Run: `cargo bench --bench sensitivity` (ratios in docs/performance.md); the friction
+//! case alone: `cargo bench --bench sensitivity -- friction`.
 
-use activeweave::robot::walk;
+use activeweave::robot::{walk, FrictionSpec, GaitModel};
 use activeweave::scene::{Problem, RobotSpec};
 use activeweave::sensitivity::design::Side;
 use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
@@ -60,6 +65,20 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    let mut problem = Problem::default_corner();
+    problem.gait.model = GaitModel::Friction;
+    problem.gait.friction = Some(FrictionSpec::uniform(0.02, 0.8, 8.0));
+    let robot = problem.assemble_robot().expect("robot");
+    let params = Parameter::all(&robot);
+    let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
+    group.bench_function("friction_walk/1", |b| {
+        b.iter(|| walk(&robot, gait, newton).expect("walk").motion().step)
+    });
+    group.bench_function("friction_walk_and_gradient/1", |b| {
+        b.iter(|| {
+            gait_gradient(&robot, gait, newton, &params, &Functional::STATES).expect("gradient")
+        })
+    });
     group.finish();
 }
 

@@ -1,9 +1,20 @@
-//! Goal (issue 12, item 7): adjoint gradients through the gait model `friction` are exact
-//! where the active set (sticking, sliding, separated feet) does not change.
+//! Goal (issue 12, item 7): the adjoint gradients through the gait model `friction` are
+//! exact where the active set (which feet stick, slide or lift off) does not change under
+//! the finite-difference steps. Model: the paper's corner (m = 1, one cycle) of
+//! `problems/woven_corner.toml`, every parameter of `Parameter::all` (SMA free length with
+//! coupled and fixed coils, installed length, the four attachment coordinates, payload and,
+//! loaded, the load centre), functionals step, L1 and the SMA pull. Reference: central
+//! differences of whole friction walks (`sensitivity::check`, Richardson over two steps),
+//! judged at 1e-6 relative. Two regimes: the paper's rule holds (20 x self-weight,
+//! `mu = 0.02, 0.8, 8`: front sticks while heating, back feet while cooling), and one where
+//! every foot slides while cooling (unloaded, `0.2, 0.8, 0.8`), which exercises the sliding
+//! terms (friction Hessian, the normal-force coupling, the heading) in both halves.
+//! Each walk takes 1-3 s, so the tests are ignored by default; run with
+//! `cargo test --release --test test_sensitivity_friction_adjoint -- --ignored` (~5 min).
 
-use activeweave::robot::{FrictionSpec, GaitModel, Robot};
+use activeweave::robot::{walk, FrictionSpec, GaitModel, Robot};
 use activeweave::scene::Problem;
-use activeweave::sensitivity::check::{central_difference_with, judge, Status};
+use activeweave::sensitivity::check::{active_set, central_difference_with, judge, Status};
 use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
 use std::path::Path;
 
@@ -16,22 +27,67 @@ fn friction_corner(mu: [f64; 3], payload: f64) -> (Problem, Robot) {
     (p, r)
 }
 
-#[test]
-#[ignore]
-fn probe() {
-    let v: Vec<f64> = std::env::var("PROBE").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
-    let (p, r) = friction_corner([v[0], v[1], v[2]], v[3]);
+/// Adjoint vs differences for every parameter; `expected` the walk's active set.
+fn check(mu: [f64; 3], payload: f64, expected: &[&str]) {
+    let (p, r) = friction_corner(mu, payload);
+    let (gait, newton) = (&p.gait, &p.solver.equilibrium);
+    let set = active_set(&walk(&r, gait, newton).unwrap());
+    assert_eq!(set, expected, "the regime's active set");
     let params = Parameter::all(&r);
-    for q in &params { eprintln!("{} = {}", q.name, q.value(&r)); }
     let fs = [Functional::Step, Functional::L1, Functional::SmaPull];
-    let t = std::time::Instant::now();
-    let g = gait_gradient(&r, &p.gait, &p.solver.equilibrium, &params, &fs).unwrap();
-    eprintln!("gradient {:?}", t.elapsed());
+    let g = gait_gradient(&r, gait, newton, &params, &fs).unwrap();
+    let mut resolved = 0;
     for (k, q) in params.iter().enumerate() {
-        if !["payload", "from[0].v", "installed_length[0]"].contains(&q.name.as_str()) { continue; }
-        let fd = central_difference_with(&r, &p.gait, &p.solver.equilibrium, q, &fs, &[1e-3, 1e-4]);
+        let fd = central_difference_with(&r, gait, newton, q, &fs, &[1e-3, 1e-4]);
         for (f, func) in fs.iter().enumerate() {
-            eprintln!("{} {}: adjoint {:e} fd {:e} note {:?} -> {:?}", q.name, func.name(), g.gradient[f][k], fd[f].value, fd[f].note, judge(g.gradient[f][k], &fd[f], 1e-6));
+            let (a, d) = (g.gradient[f][k], &fd[f]);
+            eprintln!(
+                "{} {}: adjoint {a:e}, differences {:e} ({:?})",
+                q.name,
+                func.name(),
+                d.value,
+                d.note
+            );
+            match judge(a, d, 1e-6) {
+                Status::Ok => resolved += 1,
+                Status::Unresolved => {}
+                Status::Fail => panic!(
+                    "{} {}: adjoint {a:e} vs differences {:e} ({:?})",
+                    q.name,
+                    func.name(),
+                    d.value,
+                    d.note
+                ),
+            }
         }
     }
+    assert!(resolved >= 2 * params.len(), "only {resolved} rows resolved");
+}
+
+#[test]
+#[ignore]
+fn friction_corner_gradients_where_the_rule_holds() {
+    let set = [
+        "cycle 1 heating back_left: Sliding",
+        "cycle 1 heating back_right: Sliding",
+        "cycle 1 heating front: Sticking",
+        "cycle 1 cooling back_left: Sticking",
+        "cycle 1 cooling back_right: Sticking",
+        "cycle 1 cooling front: Sliding",
+    ];
+    check([0.02, 0.8, 8.0], 20.0, &set);
+}
+
+#[test]
+#[ignore]
+fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
+    let set = [
+        "cycle 1 heating back_left: Sliding",
+        "cycle 1 heating back_right: Sliding",
+        "cycle 1 heating front: Sticking",
+        "cycle 1 cooling back_left: Sliding",
+        "cycle 1 cooling back_right: Sliding",
+        "cycle 1 cooling front: Sliding",
+    ];
+    check([0.2, 0.8, 0.8], 0.0, &set);
 }

@@ -42,7 +42,10 @@ fn feet(mu_f: f64, mu_b: f64) -> Vec<FrictionFoot> {
         backward_coefficient: mu_b,
         lateral_coefficient: mu_b,
     };
-    let foot = |i: usize, n: &str| FrictionFoot { foot: Foot { name: n.into(), node: i }, law: law.clone() };
+    let foot = |i: usize, n: &str| FrictionFoot {
+        foot: Foot { name: n.into(), node: i },
+        law: law.clone(),
+    };
     vec![foot(0, "rear"), foot(1, "front")]
 }
 

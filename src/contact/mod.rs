@@ -24,7 +24,8 @@ pub use obstacle::{FrictionLaw, Obstacle};
 pub use polish::dissipation_derivatives;
 pub use settings::ContactSettings;
 pub use solve::{
-    model_size, solve_contact, ContactEquilibrium, ContactProblem, ContactStats, ContactStatus, NodeContact,
+    model_size, solve_contact, ContactEquilibrium, ContactProblem, ContactStats, ContactStatus,
+    NodeContact,
 };
 
 #[cfg(test)]

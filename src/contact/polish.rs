@@ -47,10 +47,7 @@ pub(super) fn node_block_slots(
 
 /// Dissipation gradient and Hessian in the slip coordinates at `s` (per unit `N`), or
 /// `None` where `D` is not smooth (`M s = 0`).
-pub fn dissipation_derivatives(
-    mu: [f64; 3],
-    s: [f64; 2],
-) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+pub fn dissipation_derivatives(mu: [f64; 3], s: [f64; 2]) -> Option<(Vector2<f64>, Matrix2<f64>)> {
     let m0 = if s[0] >= 0.0 { mu[0] } else { mu[1] };
     let mm = Vector2::new(m0 * m0, mu[2] * mu[2]);
     let ms = Vector2::new(m0 * s[0], mu[2] * s[1]).norm();

@@ -15,7 +15,7 @@
 use super::design::{Parameter, Side};
 use super::functional::Functional;
 use super::SensitivityError;
-use crate::robot::{walk, GaitSpec, Robot};
+use crate::robot::{walk, GaitSpec, Robot, Walk};
 use crate::solve::NewtonSettings;
 use serde::Serialize;
 
@@ -54,10 +54,36 @@ fn functionals_at(
     p: &Parameter,
     value: f64,
     functionals: &[Functional],
-) -> Result<Vec<f64>, SensitivityError> {
+) -> Result<(Vec<f64>, Vec<String>), SensitivityError> {
     let r = p.apply(robot, value)?;
     let w = walk(&r, gait, newton)?;
-    Ok(functionals.iter().map(|f| f.of(&r, gait, &w)).collect())
+    let values = functionals.iter().map(|f| f.of(&r, gait, &w)).collect();
+    Ok((values, active_set(&w)))
+}
+
+/// The feet's contact states of a friction walk, one entry per cycle, half and foot
+/// (`cycle 1 cooling back_left: Sliding`); empty under the rule.
+pub fn active_set(w: &Walk) -> Vec<String> {
+    let mut out = Vec::new();
+    for (c, cycle) in w.cycles.iter().enumerate() {
+        let Some(f) = &cycle.friction else { continue };
+        for (half, feet) in [("heating", &f.heating), ("cooling", &f.cooling)] {
+            for foot in feet {
+                out.push(format!("cycle {} {half} {}: {:?}", c + 1, foot.name, foot.status));
+            }
+        }
+    }
+    out
+}
+
+/// The entries of `other` that differ from `nominal`, as `was -> now`.
+fn changes(nominal: &[String], other: &[String]) -> Vec<String> {
+    nominal
+        .iter()
+        .zip(other)
+        .filter(|(a, b)| a != b)
+        .map(|(a, b)| format!("{a} -> {}", b.rsplit(": ").next().unwrap_or(b)))
+        .collect()
 }
 
 /// Differences of `functionals` with respect to `p` at its value in `robot`: central, or
@@ -84,8 +110,24 @@ pub fn central_difference_with(
 ) -> Vec<Difference> {
     let v = p.value(robot);
     let scale = p.scale(robot);
-    let at = |value: f64| functionals_at(robot, gait, newton, p, value, functionals);
-    let nominal = at(v);
+    let evaluate = |value: f64| functionals_at(robot, gait, newton, p, value, functionals);
+    let first = evaluate(v);
+    let reference: Vec<String> = first.as_ref().map(|n| n.1.clone()).unwrap_or_default();
+    let nominal = first.map(|n| n.0);
+    // every evaluation's change of the active set against the nominal walk's
+    let crossed = std::cell::RefCell::new(Vec::<String>::new());
+    let at = |value: f64| {
+        evaluate(value).map(|(j, set)| {
+            for c in changes(&reference, &set) {
+                let mut seen = crossed.borrow_mut();
+                let note = format!("at p = {value:.6e}: {c}");
+                if !seen.contains(&note) {
+                    seen.push(note);
+                }
+            }
+            j
+        })
+    };
     let mut estimates: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut failures = Vec::new();
     let side = p.side(robot);
@@ -141,6 +183,14 @@ pub fn central_difference_with(
             };
             let agreement = distance(estimates[i - 1].1[f], estimates[i].1[f]);
             let mut notes = failures.clone();
+            let crossed = crossed.borrow();
+            if !crossed.is_empty() {
+                notes.push(format!(
+                    "the active set changes within the sweep (the adjoint holds the nominal \
+                     one): {}",
+                    crossed.join("; ")
+                ));
+            }
             if agreement > 1e-3 {
                 notes.push(format!(
                     "neighbouring steps disagree by {agreement:.1e} relative: a derivative near \

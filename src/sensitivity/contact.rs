@@ -204,7 +204,12 @@ impl HalfLinearization {
                 Some((k, mu, basis))
             });
             let Some((k, mu, basis)) = law else {
-                nodes.push(GroundNode { node: i, foot, status: ContactStatus::Sliding, normal_force: normal });
+                nodes.push(GroundNode {
+                    node: i,
+                    foot,
+                    status: ContactStatus::Sliding,
+                    normal_force: normal,
+                });
                 continue;
             };
             let u = Vector2::new(x[3 * i] - x_ref[3 * i], x[3 * i + 1] - x_ref[3 * i + 1]);
@@ -245,7 +250,18 @@ impl HalfLinearization {
                         ),
                     });
                 }
-                sliders.push(Slider { node: i, foot: k, normal, mu, basis, s, g, h, w, free: [0; 2] });
+                sliders.push(Slider {
+                    node: i,
+                    foot: k,
+                    normal,
+                    mu,
+                    basis,
+                    s,
+                    g,
+                    h,
+                    w,
+                    free: [0; 2],
+                });
                 ContactStatus::Sliding
             };
             nodes.push(GroundNode { node: i, foot, status, normal_force: normal });
@@ -268,7 +284,8 @@ impl HalfLinearization {
         full.hessian(model, x, &mut full_values)?;
         let columns = z_columns(&full, &full_values, &free, &sliders);
         let mut cholesky = TangentSolver::new(&free)?;
-        let solver = if cholesky.factorize(&free, &values, 0.0)? == Factorization::PositiveDefinite {
+        let solver = if cholesky.factorize(&free, &values, 0.0)? == Factorization::PositiveDefinite
+        {
             woodbury(cholesky, columns, &sliders)
         } else {
             dense(&free, &values, columns, &sliders)
@@ -346,7 +363,12 @@ impl HalfLinearization {
 }
 
 /// The columns `k_i` (row `z_i` of `K` on the unknowns) of the sliding feet.
-fn z_columns(full: &Assembler, values: &[f64], free: &Assembler, sliders: &[Slider]) -> Vec<Vec<f64>> {
+fn z_columns(
+    full: &Assembler,
+    values: &[f64],
+    free: &Assembler,
+    sliders: &[Slider],
+) -> Vec<Vec<f64>> {
     let n = full.dofs().dof_count();
     let (mut unit, mut kz) = (vec![0.0; n], vec![0.0; n]);
     sliders
@@ -361,7 +383,11 @@ fn z_columns(full: &Assembler, values: &[f64], free: &Assembler, sliders: &[Slid
 }
 
 /// Woodbury on the Cholesky factor of `A`: `None` where `I + V^T A^-1 U` is singular.
-fn woodbury(mut cholesky: TangentSolver, columns: Vec<Vec<f64>>, sliders: &[Slider]) -> Option<Solver> {
+fn woodbury(
+    mut cholesky: TangentSolver,
+    columns: Vec<Vec<f64>>,
+    sliders: &[Slider],
+) -> Option<Solver> {
     let m = sliders.len();
     let nf = columns.first().map_or(0, Vec::len);
     let mut z = DMatrix::zeros(nf, m);
@@ -381,7 +407,12 @@ fn woodbury(mut cholesky: TangentSolver, columns: Vec<Vec<f64>>, sliders: &[Slid
 
 /// Dense LU of `J^T = A + U V^T` (at most [`DENSE_LIMIT`] unknowns): `None` where it is
 /// singular to working precision.
-fn dense(free: &Assembler, values: &[f64], columns: Vec<Vec<f64>>, sliders: &[Slider]) -> Option<Solver> {
+fn dense(
+    free: &Assembler,
+    values: &[f64],
+    columns: Vec<Vec<f64>>,
+    sliders: &[Slider],
+) -> Option<Solver> {
     let nf = free.dofs().free_count();
     if nf > DENSE_LIMIT {
         return None;

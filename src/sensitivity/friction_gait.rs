@@ -61,7 +61,8 @@ fn same_states(
         let held = lin.nodes().iter().find(|g| g.node == f.node);
         let status = held.map_or(ContactStatus::Separated, |g| g.status);
         if status != f.status {
-            let why = format!("foot {} was {:?} in the walk, {status:?} at its state", f.name, f.status);
+            let why =
+                format!("foot {} was {:?} in the walk, {status:?} at its state", f.name, f.status);
             return Err(invalid(stage, why));
         }
     }
@@ -77,9 +78,10 @@ pub(super) fn sweep(
     parameters: &[Parameter],
     functionals: &[Functional],
 ) -> Result<Vec<Vec<f64>>, SensitivityError> {
-    let spec = gait.friction.as_ref().ok_or(RobotError::Friction(
-        crate::robot::FrictionSpecError::Missing,
-    ))?;
+    let spec = gait
+        .friction
+        .as_ref()
+        .ok_or(RobotError::Friction(crate::robot::FrictionSpecError::Missing))?;
     let settings = friction_settings(gait);
     let heated =
         gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;

@@ -25,24 +25,7 @@ use super::SensitivityError;
 use crate::gait::cycle::{heated_model, resolve};
 use crate::gait::{ground_supports, Slip};
 use crate::model::{Assembler, DofMap, Model};
-use crate::robot::{walk, GaitSpec, Robot, Walk};
-use crate::solve::NewtonSettings;
-use serde::Serialize;
-
-/// Gradients of functionals of the last cycle with respect to parameters.
-#[derive(Debug, Clone, Serialize)]
-pub struct GaitGradient {
-    /// Parameter names, in column order.
-    pub parameters: Vec<String>,
-    /// Parameter values at which the gradient is taken.
-    pub values: Vec<f64>,
-    /// Functionals, in row order.
-    pub functionals: Vec<Functional>,
-    /// Functional values.
-    pub functional_values: Vec<f64>,
-    /// `gradient[f][p] = dJ_f / dp_p`.
-    pub gradient: Vec<Vec<f64>>,
-}
+use crate::robot::{GaitSpec, Robot, Walk};
 
 /// One converged state of the chain.
 pub(super) struct State {
@@ -123,8 +106,7 @@ pub(super) fn rule_adjoint(
     xbar: &[f64],
     g: &mut [f64],
 ) -> Vec<f64> {
-    let (ubar, mut bbar) =
-        placement_transpose(&st.slip, &st.solved, before, feet, &st.stick, xbar);
+    let (ubar, mut bbar) = placement_transpose(&st.slip, &st.solved, before, feet, &st.stick, xbar);
     let lambda = linear.solve(&ubar);
     for (gk, dr) in g.iter_mut().zip(residuals) {
         *gk -= dot(&lambda, dr);
@@ -143,22 +125,16 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Walks `robot` and returns the exact gradients of `functionals` of its last cycle with
-/// respect to `parameters`, by one reverse sweep per functional over the walk's states.
-pub fn gait_gradient(
+/// The rule walk `w`'s gradients of `functionals` (rows) with respect to `parameters`.
+pub(super) fn rule_sweep(
     robot: &Robot,
     gait: &GaitSpec,
-    newton: &NewtonSettings,
+    w: &Walk,
     parameters: &[Parameter],
     functionals: &[Functional],
-) -> Result<GaitGradient, SensitivityError> {
-    let w = walk(robot, gait, newton)?;
-    if gait.model == crate::robot::GaitModel::Friction {
-        let gradient = super::friction_gait::sweep(robot, gait, &w, parameters, functionals)?;
-        return Ok(GaitGradient::new(robot, gait, &w, parameters, functionals, gradient));
-    }
-    let states = states(robot, gait, &w)?;
-    let placed = placed_states(&w);
+) -> Result<Vec<Vec<f64>>, SensitivityError> {
+    let states = states(robot, gait, w)?;
+    let placed = placed_states(w);
     let before = |s: usize| if s == 0 { robot.rest.positions.as_slice() } else { placed[s - 1] };
     let mut linear = Vec::with_capacity(states.len());
     let mut residuals_of = Vec::with_capacity(states.len());
@@ -177,14 +153,15 @@ pub fn gait_gradient(
         let (mut xbar, mut g) = seeds(f, robot, parameters, &models, &placed);
         for s in (0..states.len()).rev() {
             let at = (before(s), robot.feet.as_slice());
-            let bbar = rule_adjoint(&states[s], &mut linear[s], &residuals_of[s], at, &xbar[s], &mut g);
+            let bbar =
+                rule_adjoint(&states[s], &mut linear[s], &residuals_of[s], at, &xbar[s], &mut g);
             if s > 0 {
                 xbar[s - 1].iter_mut().zip(&bbar).for_each(|(a, b)| *a += b);
             }
         }
         gradient.push(g);
     }
-    Ok(GaitGradient::new(robot, gait, &w, parameters, functionals, gradient))
+    Ok(gradient)
 }
 
 /// The placed states of a walk: loaded, then per cycle actuated and relaxed.
@@ -196,25 +173,6 @@ pub(super) fn placed_states(w: &Walk) -> Vec<&[f64]> {
                 .flat_map(|c| [c.actuated.positions.as_slice(), c.relaxed.positions.as_slice()]),
         )
         .collect()
-}
-
-impl GaitGradient {
-    fn new(
-        robot: &Robot,
-        gait: &GaitSpec,
-        w: &Walk,
-        parameters: &[Parameter],
-        functionals: &[Functional],
-        gradient: Vec<Vec<f64>>,
-    ) -> Self {
-        Self {
-            parameters: parameters.iter().map(|p| p.name.clone()).collect(),
-            values: parameters.iter().map(|p| p.value(robot)).collect(),
-            functionals: functionals.to_vec(),
-            functional_values: functionals.iter().map(|f| f.of(robot, gait, w)).collect(),
-            gradient,
-        }
-    }
 }
 
 /// The adjoint seeds of `f`: `dJ/dx_s` per state and the explicit `dJ/dp` per parameter.

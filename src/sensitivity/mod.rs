@@ -21,7 +21,8 @@
 //! - [`linearization`]: the exact linearization of a converged state;
 //! - [`slip`]: the minimum-slip placement and its transpose Jacobian;
 //! - [`functional`]: step, L1, theta1, theta2 and their gradients;
-//! - [`gait`]: the reverse sweep over a walk;
+//! - [`gradient`]: [`gait_gradient`], the sweep of the walk's gait model;
+//! - [`gait`]: the reverse sweep over a walk of the stick-slip rule;
 //! - [`contact`]: the linearization of a friction half cycle with its active set held
 //!   (sticking, sliding, separated) and its adjoint;
 //! - [`friction_gait`]: the reverse sweep over a walk of the friction gait;
@@ -45,6 +46,7 @@ pub mod equilibrium;
 pub mod friction_gait;
 pub mod functional;
 pub mod gait;
+pub mod gradient;
 pub mod linearization;
 pub mod residual;
 pub mod slip;
@@ -53,7 +55,7 @@ pub mod tangent_derivative;
 pub use design::{Parameter, ParameterKind};
 pub use eigen_gap::{eigen_gap, eigen_gap_with, EigenGap, EigenGapSettings};
 pub use functional::Functional;
-pub use gait::{gait_gradient, GaitGradient};
+pub use gradient::{gait_gradient, GaitGradient};
 
 use thiserror::Error;
 

@@ -1,0 +1,63 @@
+//! The exact gradients of a walk's functionals with respect to design parameters: the
+//! reverse sweep of the gait model the walk uses, the stick-slip rule ([`super::gait`]) or
+//! frictional feet ([`super::friction_gait`]).
+
+use super::design::Parameter;
+use super::functional::Functional;
+use super::SensitivityError;
+use crate::robot::{walk, GaitModel, GaitSpec, Robot, Walk};
+use crate::solve::NewtonSettings;
+use serde::Serialize;
+
+/// Gradients of functionals of the last cycle with respect to parameters.
+#[derive(Debug, Clone, Serialize)]
+pub struct GaitGradient {
+    /// Parameter names, in column order.
+    pub parameters: Vec<String>,
+    /// Parameter values at which the gradient is taken.
+    pub values: Vec<f64>,
+    /// Functionals, in row order.
+    pub functionals: Vec<Functional>,
+    /// Functional values.
+    pub functional_values: Vec<f64>,
+    /// `gradient[f][p] = dJ_f / dp_p`.
+    pub gradient: Vec<Vec<f64>>,
+}
+
+/// Walks `robot` and returns the exact gradients of `functionals` of its last cycle with
+/// respect to `parameters`, by one reverse sweep per functional over the walk's states.
+pub fn gait_gradient(
+    robot: &Robot,
+    gait: &GaitSpec,
+    newton: &NewtonSettings,
+    parameters: &[Parameter],
+    functionals: &[Functional],
+) -> Result<GaitGradient, SensitivityError> {
+    let w = walk(robot, gait, newton)?;
+    let gradient = match gait.model {
+        GaitModel::Rule => super::gait::rule_sweep(robot, gait, &w, parameters, functionals)?,
+        GaitModel::Friction => {
+            super::friction_gait::sweep(robot, gait, &w, parameters, functionals)?
+        }
+    };
+    Ok(GaitGradient::new(robot, gait, &w, parameters, functionals, gradient))
+}
+
+impl GaitGradient {
+    fn new(
+        robot: &Robot,
+        gait: &GaitSpec,
+        w: &Walk,
+        parameters: &[Parameter],
+        functionals: &[Functional],
+        gradient: Vec<Vec<f64>>,
+    ) -> Self {
+        Self {
+            parameters: parameters.iter().map(|p| p.name.clone()).collect(),
+            values: parameters.iter().map(|p| p.value(robot)).collect(),
+            functionals: functionals.to_vec(),
+            functional_values: functionals.iter().map(|f| f.of(robot, gait, w)).collect(),
+            gradient,
+        }
+    }
+}
