@@ -10,7 +10,7 @@
 //! every foot slides while cooling (unloaded, `0.2, 0.8, 0.8`), which exercises the sliding
 //! terms (friction Hessian, the normal-force coupling, the heading) in both halves.
 //! Each walk takes 1-3 s, so the tests are ignored by default; run with
-//! `cargo test --release --test test_sensitivity_friction_adjoint -- --ignored` (~5 min).
+//! `cargo test --release --test test_sensitivity_friction_adjoint -- --ignored` (~10 min).
 
 use activeweave::robot::{walk, FrictionSpec, GaitModel, Robot};
 use activeweave::scene::Problem;
@@ -20,6 +20,10 @@ use std::path::Path;
 
 fn friction_corner(mu: [f64; 3], payload: f64) -> (Problem, Robot) {
     let mut p = Problem::read(Path::new("problems/woven_corner.toml")).unwrap();
+    // the equilibrium and contact solves to 1e-13 relative (the rule's adjoint tests do the
+    // same), so that the differences resolve 1e-6
+    p.solver.equilibrium.relative_tolerance = 1e-13;
+    p.solver.equilibrium.path_tolerance = 1e-9;
     p.gait.model = GaitModel::Friction;
     p.gait.friction = Some(FrictionSpec::uniform(mu[0], mu[1], mu[2]));
     p.gait.cycles = 1;
@@ -27,8 +31,9 @@ fn friction_corner(mu: [f64; 3], payload: f64) -> (Problem, Robot) {
     (p, r)
 }
 
-/// Adjoint vs differences for every parameter; `expected` the walk's active set.
-fn check(mu: [f64; 3], payload: f64, expected: &[&str]) {
+/// Adjoint vs differences for every parameter over the relative `steps` (the smaller one's
+/// Richardson estimate is judged); `expected` the walk's active set.
+fn check(mu: [f64; 3], payload: f64, expected: &[&str], steps: &[f64]) {
     let (p, r) = friction_corner(mu, payload);
     let (gait, newton) = (&p.gait, &p.solver.equilibrium);
     let set = active_set(&walk(&r, gait, newton).unwrap());
@@ -38,7 +43,7 @@ fn check(mu: [f64; 3], payload: f64, expected: &[&str]) {
     let g = gait_gradient(&r, gait, newton, &params, &fs).unwrap();
     let mut resolved = 0;
     for (k, q) in params.iter().enumerate() {
-        let fd = central_difference_with(&r, gait, newton, q, &fs, &[1e-3, 1e-4]);
+        let fd = central_difference_with(&r, gait, newton, q, &fs, steps);
         for (f, func) in fs.iter().enumerate() {
             let (a, d) = (g.gradient[f][k], &fd[f]);
             eprintln!(
@@ -75,7 +80,9 @@ fn friction_corner_gradients_where_the_rule_holds() {
         "cycle 1 cooling back_right: Sticking",
         "cycle 1 cooling front: Sliding",
     ];
-    check([0.02, 0.8, 8.0], 20.0, &set);
+    // steps 3e-3 s and 1e-3 s (a free length 1e-2 shorter with its coils fixed would be
+    // below the solid length)
+    check([0.02, 0.8, 8.0], 20.0, &set, &[3e-3, 1e-3]);
 }
 
 #[test]
@@ -89,5 +96,5 @@ fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
         "cycle 1 cooling back_right: Sliding",
         "cycle 1 cooling front: Sliding",
     ];
-    check([0.2, 0.8, 0.8], 0.0, &set);
+    check([0.2, 0.8, 0.8], 0.0, &set, &[1e-3, 1e-4]);
 }

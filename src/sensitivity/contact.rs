@@ -131,7 +131,7 @@ type Lu = nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>;
 enum Solver {
     /// `A` positive definite: its sparse Cholesky factor, `A^-1 U` (columns: the sliding
     /// feet) and the LU of `I + V^T A^-1 U` (Woodbury).
-    Woodbury { cholesky: TangentSolver, z: DMatrix<f64>, small: Lu },
+    Woodbury { cholesky: Box<TangentSolver>, z: DMatrix<f64>, small: Lu },
     /// `A` indefinite (friction forces that turn the structure about a sticking foot make
     /// `K` indefinite along that rigid rotation, while `J` stays regular): dense LU of `J^T`.
     Dense(Lu),
@@ -402,7 +402,11 @@ fn woodbury(
         }
     }
     let small = c.lu();
-    (m == 0 || small.is_invertible()).then_some(Solver::Woodbury { cholesky, z, small })
+    (m == 0 || small.is_invertible()).then_some(Solver::Woodbury {
+        cholesky: Box::new(cholesky),
+        z,
+        small,
+    })
 }
 
 /// Dense LU of `J^T = A + U V^T` (at most [`DENSE_LIMIT`] unknowns): `None` where it is
