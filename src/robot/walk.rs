@@ -176,16 +176,9 @@ pub struct Stepper<'r> {
 }
 
 /// Settings of the contact solves of a friction cycle: the defaults, with the SMA ramp of
-/// each half in `actuation_increments` increments and the residual tolerance no looser than
-/// the equilibrium solver's `relative_tolerance` (both 1e-9 by default; `check-gradients`
-/// tightens it so that differences resolve 1e-6).
-pub fn friction_settings(gait: &GaitSpec, newton: &NewtonSettings) -> ContactSettings {
-    let d = ContactSettings::default();
-    ContactSettings {
-        increments: gait.actuation_increments.max(1),
-        relative_tolerance: d.relative_tolerance.min(newton.relative_tolerance),
-        ..d
-    }
+/// each half in `actuation_increments` increments.
+pub fn friction_settings(gait: &GaitSpec) -> ContactSettings {
+    ContactSettings { increments: gait.actuation_increments.max(1), ..ContactSettings::default() }
 }
 
 impl<'r> Stepper<'r> {
@@ -209,7 +202,7 @@ impl<'r> Stepper<'r> {
             robot,
             rule: StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() },
             friction,
-            contact: friction_settings(gait, newton),
+            contact: friction_settings(gait),
             settings: GaitSettings {
                 newton: newton.clone(),
                 actuation_increments: gait.actuation_increments,

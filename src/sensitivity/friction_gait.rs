@@ -82,8 +82,7 @@ pub(super) fn sweep(
         .friction
         .as_ref()
         .ok_or(RobotError::Friction(crate::robot::FrictionSpecError::Missing))?;
-    // only its contact distance (the solver's stick/slip and contact rule) is used here
-    let settings = friction_settings(gait, &crate::solve::NewtonSettings::default());
+    let settings = friction_settings(gait);
     let heated =
         gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;
     let hot = heated_model(&robot.model, &heated).map_err(RobotError::Gait)?;
