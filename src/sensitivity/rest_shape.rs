@@ -131,3 +131,43 @@ pub fn add_rest_terms(
     d.rest = dx.to_vec();
     Ok(())
 }
+
+/// The parameters of a sweep with their rest-shape motions: every state's directions with
+/// what follows from the rest shape moving, and the sweep's last term `bbar_0 . dX`.
+pub struct DesignMotion<'a> {
+    robot: &'a Robot,
+    parameters: &'a [Parameter],
+    rest: Vec<Option<Vec<f64>>>,
+}
+
+impl<'a> DesignMotion<'a> {
+    /// Solves for the rest shape's motion of every parameter that moves it.
+    pub fn new(robot: &'a Robot, parameters: &'a [Parameter]) -> Result<Self, SensitivityError> {
+        let rest = parameters.iter().map(|p| rest_motion(robot, p)).collect::<Result<_, _>>()?;
+        Ok(Self { robot, parameters, rest })
+    }
+
+    /// The direction of every parameter in the state `model` ([`Parameter::direction`] and
+    /// [`add_rest_terms`]).
+    pub fn directions(&self, model: &Model) -> Result<Vec<ModelDirection>, SensitivityError> {
+        self.parameters
+            .iter()
+            .zip(&self.rest)
+            .map(|(p, dx)| {
+                let mut d = p.direction(self.robot, model);
+                if let Some(dx) = dx {
+                    add_rest_terms(&mut d, self.robot, model, dx)?;
+                }
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// `g_k += bbar . dX_k`, with `bbar` the adjoint of the first state's start (the rest
+    /// shape).
+    pub fn add_rest_adjoint(&self, bbar: &[f64], g: &mut [f64]) {
+        for (gk, dx) in g.iter_mut().zip(&self.rest) {
+            *gk += dx.iter().flatten().zip(bbar).map(|(a, b)| a * b).sum::<f64>();
+        }
+    }
+}
