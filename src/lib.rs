@@ -29,4 +29,5 @@ pub mod robot;
 pub mod scene;
 pub mod sensitivity;
 pub mod solve;
+pub mod study;
 pub mod weave;

@@ -6,7 +6,9 @@ mod optimize;
 mod output;
 mod path;
 mod run;
+mod merge;
 mod solve;
+mod study;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +29,7 @@ const EXAMPLES: &str = "Examples:
   activeweave path --schedule \"both*10,left*5,both*10\" --out out/   a steered path
   activeweave solve problems/von_mises_truss.json --json   full result to stdout
   activeweave check-gradients --params payload          adjoint vs finite differences
+  activeweave study problems/studies/corner_step_vs_payload.toml --out out/study   resumable study
   activeweave <command> --help                 options of one command";
 
 /// `--json[=FILE]`, shared by the commands that report.
@@ -213,6 +216,44 @@ enum Command {
         #[arg(long, visible_alias = "vtk", value_name = "DIR")]
         out: Option<PathBuf>,
     },
+    /// Run a scripted study (docs/studies.md) into DIR/study.sqlite, then export it.
+    ///
+    /// Points (payload multiples, design overrides by key path as a grid or a list,
+    /// fidelity settings, epsilon-constraint Pareto sweeps, optionally optimizations) run
+    /// in parallel; each finished point is written at once to the SQLite store, so a killed
+    /// study continues with --resume without computing a stored point again. --shard K/N
+    /// runs the points i with i mod N = K - 1 into DIR/study-K-of-N.sqlite; `merge` joins
+    /// the shards. Once all points are stored: results.csv, results.json,
+    /// step_vs_payload.png/.svg and the Pareto front (pareto.json, pareto.png/.svg).
+    Study {
+        /// Study file (or a problem file with a [study] section).
+        file: PathBuf,
+        /// Output folder for the store and the exports.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Continue the study stored in DIR (refused if DIR holds another study).
+        #[arg(long)]
+        resume: bool,
+        /// Run only slice K of N (1 <= K <= N).
+        #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+        shard: Option<activeweave::study::Shard>,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_name = "T", value_parser = clap::value_parser!(u16).range(1..))]
+        threads: Option<u16>,
+        /// Compute at most N points in this run (the others stay for --resume).
+        #[arg(long, value_name = "N")]
+        limit: Option<usize>,
+    },
+    /// Join the shard stores of one study into OUT/study.sqlite (refuses stores of
+    /// different studies) and export it when complete.
+    Merge {
+        /// Shard stores (study-K-of-N.sqlite).
+        #[arg(required = true)]
+        stores: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(short, long, value_name = "OUT")]
+        out: PathBuf,
+    },
     /// Solve the equilibrium of a raw bar & hinge model (JSON; schema in docs/model-format.md).
     ///
     /// Loads (and gravity on lumped masses) are ramped from zero over load increments with
@@ -232,6 +273,11 @@ enum Command {
 /// `--schedule` values: the schedule parser's exact message on error.
 fn parse_schedule(s: &str) -> Result<activeweave::robot::Schedule, String> {
     s.parse().map_err(|e: activeweave::robot::ScheduleError| e.to_string())
+}
+
+/// `--shard` values.
+fn parse_shard(s: &str) -> Result<activeweave::study::Shard, String> {
+    s.parse().map_err(|e: activeweave::study::StudyError| e.to_string())
 }
 
 /// Runs the parsed command; `Ok(false)` when a check (check-gradients) failed.
@@ -258,6 +304,17 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
             json: json.json.as_deref(),
             out: out.as_deref(),
         })),
+        Command::Study { file, out, resume, shard, threads, limit } => {
+            done(study::run(study::StudyArgs {
+                file: &file,
+                out: &out,
+                resume,
+                shard: shard.unwrap_or_default(),
+                threads: threads.map(usize::from),
+                limit,
+            }))
+        }
+        Command::Merge { stores, out } => done(merge::run(&stores, &out)),
         Command::Solve { file, json, vtk } => {
             done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
         }

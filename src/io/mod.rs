@@ -18,5 +18,5 @@ pub mod vtk;
 pub use error::IoError;
 pub use json::{read_json, to_json_string, write_json};
 pub use plot::{bar_chart, ensure_plot_fonts, line_plot, path_plot, BarStack, PlotSpec, Series};
-pub use table::{csv_string, write_csv};
+pub use table::{csv_string, quote as csv_field, write_csv};
 pub use vtk::{vtk_string, write_vtk, VtkData, VtkMesh};

@@ -6,6 +6,7 @@
 //! All data are validated, and axis ranges computed, before any file is created.
 //!
 //! - [`line_plot`]: markers and lines per [`Series`], legend, optional log y axis;
+//! - [`scatter_plot`]: the same with some series faded to pale markers;
 //! - [`bar_chart`]: one stacked bar per category from [`BarStack`] layers;
 //! - [`path_plot`]: trajectories in a plane with equal scales on both axes;
 //! - [`robot_views`]: three orthographic views of shapes with their SMAs (PNG).
@@ -25,7 +26,7 @@ use super::error::IoError;
 pub use bars::bar_chart;
 pub use canvas::ensure_plot_fonts;
 pub use views::{robot_views, ViewSegments, ViewShape};
-pub use xy::{line_plot, path_plot};
+pub use xy::{line_plot, path_plot, scatter_plot};
 
 /// Smallest accepted figure size (px): below it, labels no longer fit.
 pub const MIN_SIZE_PX: (u32, u32) = (200, 150);

@@ -45,7 +45,7 @@ pub fn csv_string(header: &[&str], rows: &[Vec<f64>]) -> Result<String, IoError>
 }
 
 /// RFC 4180 quoting: only when needed, with inner quotes doubled.
-fn quote(field: &str) -> String {
+pub fn quote(field: &str) -> String {
     let needs =
         field.contains([',', '"', '\n', '\r']) || field.starts_with(' ') || field.ends_with(' ');
     if needs {

@@ -1,5 +1,6 @@
-//! x-y charts: [`line_plot`] (markers and lines, optional log y) and [`path_plot`]
-//! (trajectories in a plane, equal scales on both axes).
+//! x-y charts: [`line_plot`] (markers and lines, optional log y), [`scatter_plot`] (line
+//! plot with some series faded to markers) and [`path_plot`] (trajectories in a plane, equal
+//! scales on both axes).
 
 use std::path::Path;
 
@@ -26,6 +27,30 @@ use crate::io::error::IoError;
 pub fn line_plot(path: &Path, spec: &PlotSpec, series: &[Series]) -> Result<(), IoError> {
     let target = Target::check(path, spec)?;
     let figure = XyFigure::prepare(spec, series, spec.log_y, false)?;
+    render(path, target, &figure)
+}
+
+/// [`line_plot`] with the series whose `faded` entry is true drawn as pale markers without
+/// lines, behind the others (e.g. dominated points under a Pareto front).
+///
+/// Errors as [`line_plot`], and [`IoError::LengthMismatch`] when `faded` does not have one
+/// entry per series.
+pub fn scatter_plot(
+    path: &Path,
+    spec: &PlotSpec,
+    series: &[Series],
+    faded: &[bool],
+) -> Result<(), IoError> {
+    if faded.len() != series.len() {
+        return Err(IoError::LengthMismatch {
+            array: "faded".into(),
+            expected: series.len(),
+            found: faded.len(),
+        });
+    }
+    let target = Target::check(path, spec)?;
+    let mut figure = XyFigure::prepare(spec, series, spec.log_y, false)?;
+    figure.faded = faded.to_vec();
     render(path, target, &figure)
 }
 
@@ -57,6 +82,8 @@ struct XyFigure<'s> {
     y: (f64, f64),
     log_y: bool,
     equal_aspect: bool,
+    /// Series drawn pale, markers only (empty: none).
+    faded: Vec<bool>,
 }
 
 impl<'s> XyFigure<'s> {
@@ -89,7 +116,7 @@ impl<'s> XyFigure<'s> {
         };
         let x = padded(x)?;
         let y = if log_y { log_padded(y)? } else { padded(y)? };
-        Ok(Self { spec, curves, x, y, log_y, equal_aspect })
+        Ok(Self { spec, curves, x, y, log_y, equal_aspect, faded: Vec::new() })
     }
 }
 
@@ -132,9 +159,17 @@ impl Figure for XyFigure<'_> {
         draw_axes(&mut chart, self.spec, &|v| x.label(*v), &|v| y.label(*v), true)?;
 
         let marker = if self.equal_aspect { 2 } else { 3 };
-        for (i, curve) in self.curves.iter().enumerate() {
+        let faded = |i: usize| self.faded.get(i).copied().unwrap_or(false);
+        let order = (0..self.curves.len()).filter(|&i| faded(i)).chain((0..self.curves.len()).filter(|&i| !faded(i)));
+        for i in order {
+            let curve = &self.curves[i];
             let c = color(i);
             for run in &curve.runs {
+                if faded(i) {
+                    let pale = c.mix(0.3);
+                    chart.draw_series(run.iter().map(|&p| Circle::new(p, marker, pale.filled())))?;
+                    continue;
+                }
                 chart.draw_series(LineSeries::new(run.iter().copied(), c.stroke_width(2)))?;
                 chart.draw_series(run.iter().map(|&p| Circle::new(p, marker, c.filled())))?;
             }
@@ -143,9 +178,10 @@ impl Figure for XyFigure<'_> {
                     .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
                     .label(curve.name)
                     .legend(move |(px, py)| {
+                        let (line, dot) = if faded(i) { (0, c.mix(0.3)) } else { (2, c.to_rgba()) };
                         EmptyElement::at((px, py))
-                            + PathElement::new(vec![(-10, 0), (10, 0)], c.stroke_width(2))
-                            + Circle::new((0, 0), marker, c.filled())
+                            + PathElement::new(vec![(-10, 0), (10, 0)], c.stroke_width(line))
+                            + Circle::new((0, 0), marker, dot.filled())
                     });
             }
         }
