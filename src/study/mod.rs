@@ -70,7 +70,7 @@ pub enum StudyError {
         len: usize,
     },
     /// A path that goes into a value that is not a table or array.
-    #[error("override `{path}`: `{at}` is a {found}, not a {wanted}")]
+    #[error("override `{path}`: `{at}` is {found}, not {wanted}")]
     NotContainer {
         /// The path.
         path: String,
@@ -82,7 +82,7 @@ pub enum StudyError {
         wanted: &'static str,
     },
     /// A value of another type than the key holds.
-    #[error("override `{path}`: a {found} cannot replace a {wanted}")]
+    #[error("override `{path}`: {found} cannot replace {wanted}")]
     WrongType {
         /// The path.
         path: String,

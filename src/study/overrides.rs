@@ -49,16 +49,16 @@ fn parse_path(path: &str) -> Result<Vec<Step>, StudyError> {
     Ok(steps)
 }
 
-/// The type name of a value, for messages.
+/// The type of a value with its article, for messages (`a float`, `an integer`).
 pub fn type_name(v: &Value) -> &'static str {
     match v {
-        Value::String(_) => "string",
-        Value::Number(n) if n.is_f64() => "float",
-        Value::Number(_) => "integer",
-        Value::Bool(_) => "boolean",
-        Value::Null => "unset optional value",
-        Value::Array(_) => "array",
-        Value::Object(_) => "table",
+        Value::String(_) => "a string",
+        Value::Number(n) if n.is_f64() => "a float",
+        Value::Number(_) => "an integer",
+        Value::Bool(_) => "a boolean",
+        Value::Null => "an unset optional value",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "a table",
     }
 }
 
@@ -106,9 +106,9 @@ fn locate<'v>(
             (step, v) => {
                 return Err(StudyError::NotContainer {
                     path: path.to_string(),
-                    at,
+                    at: done.clone(),
                     found: type_name(v),
-                    wanted: if matches!(step, Step::Key(_)) { "table" } else { "array" },
+                    wanted: if matches!(step, Step::Key(_)) { "a table" } else { "an array" },
                 })
             }
         };
@@ -147,7 +147,7 @@ fn robot_aliases(root: &Value, steps: &[Step]) -> Vec<Vec<Step>> {
 /// float (`payload = 10`) and anything may set an unset optional value.
 fn compatible(old: &Value, new: &Value) -> bool {
     old.is_null()
-        || (type_name(old) == "float" && type_name(new) == "integer")
+        || (type_name(old) == "a float" && type_name(new) == "an integer")
         || type_name(old) == type_name(new)
 }
 
@@ -171,7 +171,7 @@ pub fn apply_override(root: &mut Value, path: &str, value: &toml::Value) -> Resu
                     });
                 }
                 *slot = match (type_name(slot), value.as_f64()) {
-                    ("float", Some(x)) => serde_json::json!(x),
+                    ("a float", Some(x)) => serde_json::json!(x),
                     _ => value.clone(),
                 };
                 return Ok(());
