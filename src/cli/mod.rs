@@ -1,6 +1,7 @@
 //! Command-line interface: argument definitions and one function per subcommand.
 
 mod check_gradients;
+mod fidelity;
 mod modes;
 mod optimize;
 mod output;
@@ -254,6 +255,22 @@ enum Command {
         #[arg(short, long, value_name = "OUT")]
         out: PathBuf,
     },
+    /// Speed against accuracy: the [[study.fidelity]] knobs of each study file, one at a
+    /// time, with step, eigen ratio, time and the error against the finest setting.
+    ///
+    /// One store per file in DIR (resumed when rerun); every point form-finds its robot
+    /// anew so that its time is its full cost. Writes DIR/fidelity.md (docs/fidelity.md).
+    Fidelity {
+        /// Study files with [[study.fidelity]] axes (problems/studies/fidelity_*.toml).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out/fidelity", value_name = "DIR")]
+        out: PathBuf,
+        /// Worker threads (default 1, so that the times compare).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+        threads: u16,
+    },
     /// Solve the equilibrium of a raw bar & hinge model (JSON; schema in docs/model-format.md).
     ///
     /// Loads (and gravity on lumped masses) are ramped from zero over load increments with
@@ -315,6 +332,9 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
             }))
         }
         Command::Merge { stores, out } => done(merge::run(&stores, &out)),
+        Command::Fidelity { files, out, threads } => {
+            done(fidelity::run(&files, &out, usize::from(threads)))
+        }
         Command::Solve { file, json, vtk } => {
             done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
         }

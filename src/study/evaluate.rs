@@ -128,6 +128,7 @@ impl<'s> RobotEvaluator<'s> {
         if let Some(p) = design.spec.payloads.first().filter(|_| design.spec.payloads.len() == 1) {
             best.load.payload = *p;
         }
+        self.form_findings.fetch_add(1, Ordering::Relaxed);
         let robot = best.assemble_robot().map_err(|e| e.to_string())?;
         let mut out = self.walk_point(point, &best, robot)?;
         out.optimization = Some(serde_json::json!({

@@ -11,11 +11,12 @@
 //! - [`evaluate`]: the robot evaluator (walks and optimizations);
 //! - [`pareto`]: non-dominated filter and 2-D hypervolume;
 //! - [`export`]: CSV, JSON and plots of a finished store;
-//! - [`fidelity`]: the speed/accuracy table.
+//! - [`fidelity`]: the speed/accuracy table of the fidelity axes.
 //!
 //! Above `robot`, `design` and `scene`; below `cli`.
 
 pub mod evaluate;
+pub mod fidelity;
 pub mod export;
 
 pub mod output;

@@ -151,6 +151,30 @@ fn compatible(old: &Value, new: &Value) -> bool {
         || type_name(old) == type_name(new)
 }
 
+/// [`apply_override`], except that a missing last key of an existing table is added (a
+/// section the problem leaves out, e.g. `gait.friction`); the returned error is what to
+/// report if the problem then refuses the key as unknown.
+pub fn apply_or_insert(
+    root: &mut Value,
+    path: &str,
+    value: &toml::Value,
+) -> Result<Option<StudyError>, StudyError> {
+    match apply_override(root, path, value) {
+        Err(e @ StudyError::UnknownKey { .. }) => {
+            let steps = parse_path(path)?;
+            let Some((Step::Key(last), parent)) = steps.split_last() else { return Err(e) };
+            for candidate in robot_aliases(root, parent) {
+                if let Ok(Value::Object(t)) = locate(root, &candidate, path) {
+                    t.insert(last.clone(), serde_json::to_value(value)?);
+                    return Ok(Some(e));
+                }
+            }
+            Err(e)
+        }
+        r => r.map(|()| None),
+    }
+}
+
 /// Replaces the value at `path` in `root` by `value` (an integer becomes a float where the
 /// key holds a float). Errors: a malformed path, a key or index that does not exist, or a
 /// value of another type.

@@ -15,7 +15,7 @@
 //! order, grid keys in alphabetical order; left out when only `pareto` or `fidelity` points
 //! are declared), then `list x grid x epsilons`, then the fidelity axes. Every override is checked against the problem before anything runs.
 
-use super::overrides::{apply_override, modal_overrides, MODES_PREFIX};
+use super::overrides::{apply_or_insert, modal_overrides, MODES_PREFIX};
 use super::StudyError;
 use crate::scene::Problem;
 use serde::{Deserialize, Serialize};
@@ -49,14 +49,33 @@ pub struct ParetoSpec {
     pub epsilons: Vec<f64>,
 }
 
-/// A knob of the fidelity table.
+/// A knob of the fidelity table: one key and its `values`, or named `settings` that set
+/// several keys each (e.g. `gait.model` with its friction coefficients).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FidelityAxis {
-    /// Key path, e.g. `robot.refinement`.
+    /// Key path, e.g. `robot.refinement` (with `settings`: the knob's name).
     pub key: String,
-    /// Its settings, coarsest first; the last is the finest (the reference of the errors).
+    /// Its values, coarsest first; the last is the finest (the reference of the errors).
+    #[serde(default)]
     pub values: Vec<Value>,
+    /// Instead of `values`: tables of key paths and values, coarsest first.
+    #[serde(default)]
+    pub settings: Vec<BTreeMap<String, Value>>,
+}
+
+impl FidelityAxis {
+    /// The overrides of each setting, coarsest first.
+    pub fn overrides(&self) -> Vec<Vec<(String, Value)>> {
+        if self.settings.is_empty() {
+            self.values.iter().map(|v| vec![(self.key.clone(), v.clone())]).collect()
+        } else {
+            self.settings
+                .iter()
+                .map(|t| t.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
+                .collect()
+        }
+    }
 }
 
 /// The two objectives of the Pareto front (both maximized unless named in `minimize`).
@@ -211,12 +230,7 @@ impl Study {
         let points = expand(&section, path, problem.optimize.is_some())?;
         let study = Self { path: path.to_path_buf(), hash: hash(&base, &study_value)?, base, section, points };
         for p in &study.points {
-            study.tree_at(p)?;
-            modal_overrides(&p.overrides).map_err(|reason| StudyError::Invalid {
-                path: path.to_path_buf(),
-                key: "study".into(),
-                reason,
-            })?;
+            study.check_point(p)?;
         }
         Ok(study)
     }
@@ -241,13 +255,41 @@ impl Study {
         }
     }
 
+    /// The problem tree with the point's overrides applied, and the errors to report for
+    /// the keys it added (see [`apply_or_insert`]).
+    fn tree_with_inserts(
+        &self,
+        point: &PointSpec,
+    ) -> Result<(serde_json::Value, Vec<StudyError>), StudyError> {
+        let mut tree = self.base.clone();
+        let mut inserted = Vec::new();
+        for (k, v) in point.overrides.iter().filter(|(k, _)| !k.starts_with(MODES_PREFIX)) {
+            inserted.extend(apply_or_insert(&mut tree, k, v)?);
+        }
+        Ok((tree, inserted))
+    }
+
     /// The problem tree with the point's overrides applied.
     pub fn tree_at(&self, point: &PointSpec) -> Result<serde_json::Value, StudyError> {
-        let mut tree = self.base.clone();
-        for (k, v) in point.overrides.iter().filter(|(k, _)| !k.starts_with(MODES_PREFIX)) {
-            apply_override(&mut tree, k, v)?;
+        Ok(self.tree_with_inserts(point)?.0)
+    }
+
+    /// Checks a point's overrides: every path names a key of the problem format.
+    fn check_point(&self, point: &PointSpec) -> Result<(), StudyError> {
+        let (tree, inserted) = self.tree_with_inserts(point)?;
+        if let Some(first) = inserted.into_iter().next() {
+            if let Err(e) = serde_json::from_value::<Problem>(tree) {
+                if e.to_string().contains("unknown field") {
+                    return Err(first);
+                }
+            }
         }
-        Ok(tree)
+        modal_overrides(&point.overrides).map_err(|reason| StudyError::Invalid {
+            path: self.path.clone(),
+            key: "study".into(),
+            reason,
+        })?;
+        Ok(())
     }
 
     /// The problem of a point (overrides applied, validated).
@@ -296,8 +338,11 @@ fn expand(s: &StudySection, path: &Path, has_optimize: bool) -> Result<Vec<Point
     if let Some((k, _)) = s.grid.iter().find(|(_, v)| v.is_empty()) {
         return Err(invalid(&format!("study.grid.{k}"), "needs at least one value"));
     }
-    if let Some(a) = s.fidelity.iter().find(|a| a.values.is_empty()) {
-        return Err(invalid("study.fidelity", &format!("`{}` needs at least one value", a.key)));
+    if let Some(a) = s.fidelity.iter().find(|a| a.values.is_empty() == a.settings.is_empty()) {
+        return Err(invalid(
+            "study.fidelity",
+            &format!("`{}` needs either values or settings (one of them, not empty)", a.key),
+        ));
     }
     if (s.optimize || s.pareto.is_some()) && !has_optimize {
         let key = if s.optimize { "study.optimize" } else { "study.pareto" };
@@ -346,8 +391,8 @@ fn expand(s: &StudySection, path: &Path, has_optimize: bool) -> Result<Vec<Point
         }
     }
     for axis in &s.fidelity {
-        for v in &axis.values {
-            push(format!("fidelity:{}", axis.key), vec![(axis.key.clone(), v.clone())], None);
+        for o in axis.overrides() {
+            push(format!("fidelity:{}", axis.key), o, None);
         }
     }
     Ok(points)
