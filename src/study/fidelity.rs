@@ -36,6 +36,14 @@ fn relative(q: Option<f64>, reference: Option<f64>) -> Option<f64> {
     (r != 0.0).then(|| ((q - r) / r).abs())
 }
 
+/// A setting's text: the value of a one-key setting, else `key=value` pairs.
+fn setting(overrides: &[(String, toml::Value)]) -> String {
+    match overrides {
+        [(_, v)] => v.to_string(),
+        _ => overrides.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", "),
+    }
+}
+
 /// The rows of the fidelity points (groups `fidelity:<key>`), by knob in study order.
 pub fn fidelity_table(rows: &[PointRow]) -> Vec<FidelityRow> {
     let mut knobs: Vec<&str> = Vec::new();
@@ -58,7 +66,7 @@ pub fn fidelity_table(rows: &[PointRow]) -> Vec<FidelityRow> {
             let ratio = o.and_then(|o| o.eigen_ratio);
             out.push(FidelityRow {
                 knob: knob.to_string(),
-                setting: r.point.overrides.iter().map(|(_, v)| v.to_string()).collect::<Vec<_>>().join(", "),
+                setting: setting(&r.point.overrides),
                 step_mm: step,
                 eigen_ratio: ratio,
                 newton_iterations: o.map(|o| o.newton_iterations),
