@@ -72,7 +72,8 @@ fn bench(c: &mut Criterion) {
             p.group = format!("bench{index}");
             index += 1;
             let t = Instant::now();
-            let row = activeweave::study::PointRow { point: p, result: Ok(output.clone()), seconds: 0.0 };
+            let row =
+                activeweave::study::PointRow { point: p, result: Ok(output.clone()), seconds: 0.0 };
             store.insert(&row).expect("insert");
             t.elapsed()
         })

@@ -92,16 +92,16 @@ fn resume_shards_and_threads_give_the_same_exports() {
     let (code, _, err) = activeweave(&["study", &other, "--out", &out("whole"), "--resume"]);
     assert_eq!(code, 2);
     let store = dir.join("whole/study.sqlite").display().to_string();
-    assert!(
-        err.contains(&format!("{store} holds another study (study \"cli test\" ")),
-        "{err}"
-    );
+    assert!(err.contains(&format!("{store} holds another study (study \"cli test\" ")), "{err}");
     assert!(err.contains("shard 1/1: refusing to mix them"), "{err}");
     let (code, _, err) = activeweave(&["study", &file, "--out", &out("whole")]);
     assert_eq!(code, 2);
-    assert!(err.contains(&format!(
-        "{store} already exists: pass --resume to continue that study, or choose another --out"
-    )), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{store} already exists: pass --resume to continue that study, or choose another --out"
+        )),
+        "{err}"
+    );
 }
 
 #[test]

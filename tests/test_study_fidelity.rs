@@ -43,5 +43,10 @@ fn errors_are_zero_at_the_finest_setting_and_fall_with_refinement() {
     // Relative tolerance 1e-6 leaves a step error of the same order (2.5e-6).
     assert!(rows[3].step_error.unwrap() < 1e-5, "{:?}", rows[3]);
     let table = markdown(&rows);
-    assert!(table.lines().nth(4).unwrap().starts_with("| m (two diagonals) | robot.diagonals=\"two\", robot.refinement=3 | 0.4646 | 0.00% |"), "{table}");
+    assert!(
+        table.lines().nth(4).unwrap().starts_with(
+            "| m (two diagonals) | robot.diagonals=\"two\", robot.refinement=3 | 0.4646 | 0.00% |"
+        ),
+        "{table}"
+    );
 }

@@ -28,10 +28,22 @@ fn points_are_list_times_grid_times_payloads_in_order() {
     .unwrap();
     assert_eq!(s.points.len(), 2 * 2 * 3 * 2);
     assert!(s.points.iter().enumerate().all(|(i, p)| p.index == i && p.group == "sweep"));
-    assert_eq!(overrides(&s, 0), "load.gravity=true gait.cycles=2 robot.refinement=1 load.payload=0.0");
-    assert_eq!(overrides(&s, 1), "load.gravity=true gait.cycles=2 robot.refinement=1 load.payload=35.0");
-    assert_eq!(overrides(&s, 2), "load.gravity=true gait.cycles=2 robot.refinement=2 load.payload=0.0");
-    assert_eq!(overrides(&s, 23), "load.gravity=false gait.cycles=3 robot.refinement=3 load.payload=35.0");
+    assert_eq!(
+        overrides(&s, 0),
+        "load.gravity=true gait.cycles=2 robot.refinement=1 load.payload=0.0"
+    );
+    assert_eq!(
+        overrides(&s, 1),
+        "load.gravity=true gait.cycles=2 robot.refinement=1 load.payload=35.0"
+    );
+    assert_eq!(
+        overrides(&s, 2),
+        "load.gravity=true gait.cycles=2 robot.refinement=2 load.payload=0.0"
+    );
+    assert_eq!(
+        overrides(&s, 23),
+        "load.gravity=false gait.cycles=3 robot.refinement=3 load.payload=35.0"
+    );
     let p = s.problem_at(&s.points[23]).unwrap();
     assert_eq!((p.gait.cycles, p.load.payload, p.load.gravity), (3, 35.0, false));
     assert_eq!(p.robot.with_refinement(3), p.robot, "robot.refinement is the generator's");
@@ -74,7 +86,10 @@ fn bad_entries_are_refused_with_exact_messages() {
             "[[study.list]]\n\"actuators[2].mirror\" = false",
             "override `actuators[2].mirror`: index 2 out of range in `actuators` (length 1)",
         ),
-        ("[study.grid]\n\"gait.cycles\" = []", "inline.toml: study.grid.gait.cycles: needs at least one value"),
+        (
+            "[study.grid]\n\"gait.cycles\" = []",
+            "inline.toml: study.grid.gait.cycles: needs at least one value",
+        ),
         (
             "[study.pareto]\nconstraint = \"payload\"\nepsilons = [10]",
             "inline.toml: study.pareto: needs an [optimize] section in the problem",
@@ -88,7 +103,10 @@ fn bad_entries_are_refused_with_exact_messages() {
         assert_eq!(study(section).unwrap_err(), message, "{section}");
     }
     let err = study("paylods = [1]").unwrap_err();
-    assert!(err.starts_with("inline.toml: invalid study file: [study]: unknown field `paylods`"), "{err}");
+    assert!(
+        err.starts_with("inline.toml: invalid study file: [study]: unknown field `paylods`"),
+        "{err}"
+    );
 }
 
 #[test]

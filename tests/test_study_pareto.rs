@@ -67,4 +67,3 @@ proptest! {
         prop_assert!((hypervolume(&p, r) - exact).abs() <= 1e-12 * (1.0 + exact));
     }
 }
-

@@ -50,9 +50,10 @@ impl Evaluator for Fake {
         }
         assert!(!self.panic.contains(&p.index), "fake panic at point {}", p.index);
         let get = |key: &str| {
-            p.overrides.iter().find(|(k, _)| k == key).and_then(|(_, v)| {
-                v.as_float().or(v.as_integer().map(|i| i as f64))
-            })
+            p.overrides
+                .iter()
+                .find(|(k, _)| k == key)
+                .and_then(|(_, v)| v.as_float().or(v.as_integer().map(|i| i as f64)))
         };
         let payload = get("load.payload").unwrap_or(20.0);
         let length = get("actuators[0].installed_length").unwrap_or(0.035);
@@ -145,10 +146,7 @@ fn shards_merged_equal_the_unsharded_run() {
     let out = dir.join("twice.sqlite");
     assert_eq!(
         Store::merge(&twice, &out).unwrap_err().to_string(),
-        format!(
-            "point 0 is stored in both {0} and {0}: merge each shard once",
-            paths[0].display()
-        )
+        format!("point 0 is stored in both {0} and {0}: merge each shard once", paths[0].display())
     );
     assert!(!out.exists());
 }
@@ -243,5 +241,9 @@ fn a_failing_point_is_stored_as_failed_and_the_study_goes_on() {
     assert_eq!(rows.iter().filter(|r| r.result.is_ok()).count(), 19);
     let text = export_csv(&store);
     let line = text.lines().nth(4).unwrap();
-    assert!(line.starts_with("3,sweep,") && line.ends_with(",failed,,,,,,,,,,,,,false,fake failure at point 3"), "{line}");
+    assert!(
+        line.starts_with("3,sweep,")
+            && line.ends_with(",failed,,,,,,,,,,,,,false,fake failure at point 3"),
+        "{line}"
+    );
 }

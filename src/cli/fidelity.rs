@@ -19,7 +19,8 @@ pub fn run(files: &[PathBuf], out: &Path, threads: usize) -> anyhow::Result<()> 
     );
     for file in files {
         let study = Study::read(file)?;
-        let stem = file.file_stem().map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
+        let stem =
+            file.file_stem().map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
         let path = out.join(format!("{stem}.sqlite"));
         let store = Store::create_or_resume(&path, &study.store_meta("1/1"), true)?;
         let evaluator = RobotEvaluator::unshared(&study);

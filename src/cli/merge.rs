@@ -13,7 +13,12 @@ pub fn run(stores: &[PathBuf], out: &Path) -> anyhow::Result<()> {
     let merged = Store::merge(stores, &path)?;
     let meta = merged.meta()?;
     let stored = merged.finished()?.len();
-    outln!("merged {} stores into {}: {stored} of {} points", stores.len(), path.display(), meta.point_count);
+    outln!(
+        "merged {} stores into {}: {stored} of {} points",
+        stores.len(),
+        path.display(),
+        meta.point_count
+    );
     if stored == meta.point_count {
         export_store(&merged, out)?;
     } else {

@@ -2,12 +2,12 @@
 
 mod check_gradients;
 mod fidelity;
+mod merge;
 mod modes;
 mod optimize;
 mod output;
 mod path;
 mod run;
-mod merge;
 mod solve;
 mod study;
 mod sweep;

@@ -53,7 +53,8 @@ pub fn export_store(store: &Store, out: &Path) -> anyhow::Result<()> {
 }
 
 fn print_summary(s: &RunSummary, form_findings: usize) {
-    let overhead = if s.point_seconds > 0.0 { 100.0 * s.store_seconds / s.point_seconds } else { 0.0 };
+    let overhead =
+        if s.point_seconds > 0.0 { 100.0 * s.store_seconds / s.point_seconds } else { 0.0 };
     outln!(
         "computed {} points ({} failed) in {:.2} s; {} were stored before; {} of the shard's {} remain",
         s.computed,
@@ -79,8 +80,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<()> {
     let store = Store::create_or_resume(&path, &study.store_meta(&a.shard.to_string()), a.resume)?;
     outln!("study \"{}\": {} points, store {}", study.name(), study.points.len(), path.display());
     let evaluator = RobotEvaluator::new(&study);
-    let options =
-        RunOptions { shard: a.shard, threads: a.threads, limit: a.limit, progress: true };
+    let options = RunOptions { shard: a.shard, threads: a.threads, limit: a.limit, progress: true };
     let summary = run_study(&study.points, &evaluator, &store, &options)?;
     print_summary(&summary, evaluator.form_findings());
     for row in store.rows()? {

@@ -80,8 +80,14 @@ impl<'s> RobotEvaluator<'s> {
     }
 
     /// Walks `problem` and collects the outputs.
-    fn walk_point(&self, point: &PointSpec, problem: &Problem, robot: Robot) -> Result<PointOutput, String> {
-        let w = walk(&robot, &problem.gait, &problem.solver.equilibrium).map_err(|e| e.to_string())?;
+    fn walk_point(
+        &self,
+        point: &PointSpec,
+        problem: &Problem,
+        robot: Robot,
+    ) -> Result<PointOutput, String> {
+        let w =
+            walk(&robot, &problem.gait, &problem.solver.equilibrium).map_err(|e| e.to_string())?;
         let apex = robot.weave.node("apex").ok();
         let eigen_ratio = if point.modes { Some(eigen_ratio(point, &robot)?) } else { None };
         Ok(PointOutput {
@@ -112,7 +118,11 @@ impl<'s> RobotEvaluator<'s> {
     }
 
     /// Optimizes the point's problem (its epsilon bound applied) and walks the best design.
-    fn optimize_point(&self, point: &PointSpec, mut problem: Problem) -> Result<PointOutput, String> {
+    fn optimize_point(
+        &self,
+        point: &PointSpec,
+        mut problem: Problem,
+    ) -> Result<PointOutput, String> {
         let spec = problem.optimize.as_mut().ok_or("the problem has no [optimize] section")?;
         if let Some(eps) = point.epsilon {
             match eps.kind {

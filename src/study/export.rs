@@ -11,8 +11,8 @@ use super::spec::{FrontSpec, PointSpec};
 use super::store::PointRow;
 use super::StudyError;
 use crate::check::short;
-use crate::io::plot::{line_plot, scatter_plot, PlotSpec, Series};
 use crate::io::csv_field;
+use crate::io::plot::{line_plot, scatter_plot, PlotSpec, Series};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -106,7 +106,8 @@ pub fn csv(rows: &[PointRow], front: &[usize]) -> String {
     let num = |v: Option<f64>| v.map_or_else(String::new, short);
     for r in rows {
         let p = &r.point;
-        let eps = p.epsilon.map_or_else(String::new, |e| format!("{:?}>={}", e.kind, short(e.value)));
+        let eps =
+            p.epsilon.map_or_else(String::new, |e| format!("{:?}>={}", e.kind, short(e.value)));
         let mut cells = vec![
             p.index.to_string(),
             csv_field(&p.group),
@@ -117,11 +118,25 @@ pub fn csv(rows: &[PointRow], front: &[usize]) -> String {
         match &r.result {
             Ok(o) => {
                 cells.push("ok".into());
-                cells.extend(["step_mm", "payload_multiple", "payload_n", "loaded_height_mm", "eigen_ratio", "max_wire_stress_mpa", "newton_iterations"].map(|n| num(o.scalar(n))));
+                cells.extend(
+                    [
+                        "step_mm",
+                        "payload_multiple",
+                        "payload_n",
+                        "loaded_height_mm",
+                        "eigen_ratio",
+                        "max_wire_stress_mpa",
+                        "newton_iterations",
+                    ]
+                    .map(|n| num(o.scalar(n))),
+                );
                 cells.push(o.newton_increments.to_string());
-                let ends: Vec<String> = o.design.ends.iter().map(|e| format!("{} - {}", e[0], e[1])).collect();
+                let ends: Vec<String> =
+                    o.design.ends.iter().map(|e| format!("{} - {}", e[0], e[1])).collect();
                 cells.push(csv_field(&ends.join("; ")));
-                cells.push(csv_field(&o.design.prestretch.iter().map(|&v| short(v)).collect::<Vec<_>>().join("; ")));
+                cells.push(csv_field(
+                    &o.design.prestretch.iter().map(|&v| short(v)).collect::<Vec<_>>().join("; "),
+                ));
                 cells.push(short(o.design.load_centre[0]));
                 cells.push(short(o.design.load_centre[1]));
                 cells.push(front.contains(&p.index).to_string());
@@ -231,7 +246,8 @@ pub fn export(
         let path = dir.join("pareto.json");
         write(&path, &(serde_json::to_string_pretty(f)? + "\n"))?;
         files.push(path);
-        let on: Vec<(f64, f64)> = f.points.iter().map(|p| (p.objectives[0], p.objectives[1])).collect();
+        let on: Vec<(f64, f64)> =
+            f.points.iter().map(|p| (p.objectives[0], p.objectives[1])).collect();
         let off: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| !on_front.contains(&r.point.index))

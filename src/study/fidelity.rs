@@ -59,7 +59,8 @@ pub fn fidelity_table(rows: &[PointRow]) -> Vec<FidelityRow> {
         let group = format!("fidelity:{knob}");
         let axis: Vec<&PointRow> = rows.iter().filter(|r| r.point.group == group).collect();
         let finest = axis.last().and_then(|r| r.result.as_ref().ok());
-        let (ref_step, ref_ratio) = (finest.map(|o| o.step_m * 1e3), finest.and_then(|o| o.eigen_ratio));
+        let (ref_step, ref_ratio) =
+            (finest.map(|o| o.step_m * 1e3), finest.and_then(|o| o.eigen_ratio));
         for r in axis {
             let o = r.result.as_ref().ok();
             let step = o.map(|o| o.step_m * 1e3);
@@ -86,7 +87,8 @@ pub fn markdown(rows: &[FidelityRow]) -> String {
         "| knob | setting | step (mm) | step error | eigen ratio | ratio error | Newton iterations | time (s) |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
-    let num = |v: Option<f64>, digits: usize| v.map_or_else(|| "-".into(), |v| format!("{v:.digits$}"));
+    let num =
+        |v: Option<f64>, digits: usize| v.map_or_else(|| "-".into(), |v| format!("{v:.digits$}"));
     let pct = |v: Option<f64>| v.map_or_else(|| "-".into(), |v| format!("{:.2}%", 100.0 * v));
     for r in rows {
         let step = match &r.failure {

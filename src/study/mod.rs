@@ -16,8 +16,8 @@
 //! Above `robot`, `design` and `scene`; below `cli`.
 
 pub mod evaluate;
-pub mod fidelity;
 pub mod export;
+pub mod fidelity;
 
 pub mod output;
 pub mod overrides;

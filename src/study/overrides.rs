@@ -71,7 +71,8 @@ fn locate<'v>(
     let mut here = root;
     let mut done = String::new();
     for step in steps {
-        let at = if done.is_empty() { "at the top level".to_string() } else { format!("in `{done}`") };
+        let at =
+            if done.is_empty() { "at the top level".to_string() } else { format!("in `{done}`") };
         here = match (step, here) {
             (Step::Key(k), Value::Object(t)) => {
                 let mut known: Vec<&str> = t.keys().map(String::as_str).collect();
@@ -133,8 +134,7 @@ fn robot_aliases(root: &Value, steps: &[Step]) -> Vec<Vec<Step>> {
         return out;
     }
     let kind = robot.keys().next().cloned().unwrap_or_default();
-    for inner in [vec![Step::Key(kind.clone())], vec![Step::Key(kind), Step::Key("weave".into())]]
-    {
+    for inner in [vec![Step::Key(kind.clone())], vec![Step::Key(kind), Step::Key("weave".into())]] {
         let mut s = vec![steps[0].clone()];
         s.extend(inner);
         s.extend_from_slice(&steps[1..]);
@@ -205,17 +205,17 @@ pub fn apply_override(root: &mut Value, path: &str, value: &toml::Value) -> Resu
             }
         }
     }
-    Err(first_error.unwrap_or_else(|| StudyError::BadPath {
-        path: path.to_string(),
-        reason: "no key".into(),
-    }))
+    Err(first_error
+        .unwrap_or_else(|| StudyError::BadPath { path: path.to_string(), reason: "no key".into() }))
 }
 
 /// Prefix of the modal pseudo-keys.
 pub const MODES_PREFIX: &str = "modes.";
 
 /// The modal settings of a point's `modes.*` overrides.
-pub fn modal_overrides(overrides: &[(String, toml::Value)]) -> Result<(EigenSolver, Option<usize>), String> {
+pub fn modal_overrides(
+    overrides: &[(String, toml::Value)],
+) -> Result<(EigenSolver, Option<usize>), String> {
     let mut solver = EigenSolver::Auto;
     let mut count = None;
     for (k, v) in overrides {

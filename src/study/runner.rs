@@ -112,7 +112,8 @@ pub fn run_study(
 ) -> Result<RunSummary, StudyError> {
     let clock = Instant::now();
     let done = store.finished()?;
-    let shard: Vec<&PointSpec> = points.iter().filter(|p| options.shard.contains(p.index)).collect();
+    let shard: Vec<&PointSpec> =
+        points.iter().filter(|p| options.shard.contains(p.index)).collect();
     let already = shard.iter().filter(|p| done.contains(&p.index)).count();
     let todo: Vec<&PointSpec> = shard
         .iter()
@@ -137,7 +138,8 @@ pub fn run_study(
     let pool = builder.build().map_err(|e| StudyError::BadThreads(e.to_string()))?;
     let stop = AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::channel::<PointRow>();
-    let mut summary = RunSummary { shard_points: shard.len(), already_stored: already, ..Default::default() };
+    let mut summary =
+        RunSummary { shard_points: shard.len(), already_stored: already, ..Default::default() };
     let mut first_error = None;
     std::thread::scope(|scope| {
         let stop = &stop;
@@ -154,7 +156,11 @@ pub fn run_study(
                         evaluator.evaluate(p)
                     }))
                     .unwrap_or_else(|e| Err(format!("panicked: {}", panic_message(&*e))));
-                    let row = PointRow { point: (*p).clone(), result, seconds: t.elapsed().as_secs_f64() };
+                    let row = PointRow {
+                        point: (*p).clone(),
+                        result,
+                        seconds: t.elapsed().as_secs_f64(),
+                    };
                     if tx.send(row).is_err() {
                         stop.store(true, Ordering::Relaxed);
                     }

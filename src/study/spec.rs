@@ -202,8 +202,10 @@ impl Study {
         let toml_error = |message: String| StudyError::Toml { path: path.to_path_buf(), message };
         let mut table: toml::Table = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
         let study_value = table.remove("study").unwrap_or(Value::Table(Default::default()));
-        let section: StudySection =
-            study_value.clone().try_into().map_err(|e: toml::de::Error| toml_error(format!("[study]: {}", e.message())))?;
+        let section: StudySection = study_value
+            .clone()
+            .try_into()
+            .map_err(|e: toml::de::Error| toml_error(format!("[study]: {}", e.message())))?;
         let problem = match table.remove("problem") {
             Some(Value::String(file)) => {
                 if let Some(key) = table.keys().next() {
@@ -228,7 +230,13 @@ impl Study {
         };
         let base = serde_json::to_value(&problem)?;
         let points = expand(&section, path, problem.optimize.is_some())?;
-        let study = Self { path: path.to_path_buf(), hash: hash(&base, &study_value)?, base, section, points };
+        let study = Self {
+            path: path.to_path_buf(),
+            hash: hash(&base, &study_value)?,
+            base,
+            section,
+            points,
+        };
         for p in &study.points {
             study.check_point(p)?;
         }
@@ -294,11 +302,8 @@ impl Study {
 
     /// The problem of a point (overrides applied, validated).
     pub fn problem_at(&self, point: &PointSpec) -> Result<Problem, StudyError> {
-        let problem: Problem =
-            serde_json::from_value(self.tree_at(point)?).map_err(|e| StudyError::Toml {
-                path: self.path.clone(),
-                message: e.to_string(),
-            })?;
+        let problem: Problem = serde_json::from_value(self.tree_at(point)?)
+            .map_err(|e| StudyError::Toml { path: self.path.clone(), message: e.to_string() })?;
         problem.validate()?;
         Ok(problem)
     }

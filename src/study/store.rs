@@ -142,7 +142,11 @@ impl Store {
 
     /// Creates the store, or with `resume` opens the existing one and checks that it holds
     /// the same study and shard.
-    pub fn create_or_resume(path: &Path, meta: &StoreMeta, resume: bool) -> Result<Self, StudyError> {
+    pub fn create_or_resume(
+        path: &Path,
+        meta: &StoreMeta,
+        resume: bool,
+    ) -> Result<Self, StudyError> {
         if !(resume && path.exists()) {
             return Self::create(path, meta);
         }
@@ -234,9 +238,10 @@ impl Store {
 
     /// Every stored point, by index.
     pub fn rows(&self) -> Result<Vec<PointRow>, StudyError> {
-        let mut stmt = self.sql(
-            self.conn.prepare("SELECT inputs, status, error, outputs, seconds FROM points ORDER BY idx"),
-        )?;
+        let mut stmt = self
+            .sql(self.conn.prepare(
+                "SELECT inputs, status, error, outputs, seconds FROM points ORDER BY idx",
+            ))?;
         let raw = self.sql(stmt.query_map([], |r| {
             Ok((
                 r.get::<_, String>(0)?,

@@ -160,14 +160,17 @@ impl Figure for XyFigure<'_> {
 
         let marker = if self.equal_aspect { 2 } else { 3 };
         let faded = |i: usize| self.faded.get(i).copied().unwrap_or(false);
-        let order = (0..self.curves.len()).filter(|&i| faded(i)).chain((0..self.curves.len()).filter(|&i| !faded(i)));
+        let order = (0..self.curves.len())
+            .filter(|&i| faded(i))
+            .chain((0..self.curves.len()).filter(|&i| !faded(i)));
         for i in order {
             let curve = &self.curves[i];
             let c = color(i);
             for run in &curve.runs {
                 if faded(i) {
                     let pale = c.mix(0.3);
-                    chart.draw_series(run.iter().map(|&p| Circle::new(p, marker, pale.filled())))?;
+                    chart
+                        .draw_series(run.iter().map(|&p| Circle::new(p, marker, pale.filled())))?;
                     continue;
                 }
                 chart.draw_series(LineSeries::new(run.iter().copied(), c.stroke_width(2)))?;
