@@ -7,7 +7,9 @@
 //! Run: `cargo bench --bench study` (numbers in docs/performance.md).
 
 use activeweave::scene::DEFAULT_PROBLEM;
-use activeweave::study::{run_study, Evaluator, RobotEvaluator, RunOptions, Store, Study};
+use activeweave::study::{
+    run_study, Evaluator, RobotEvaluator, RunOptions, Store, StoreMeta, Study,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -25,7 +27,7 @@ fn fresh_store(study: &Study, name: &str) -> (Store, PathBuf) {
     for suffix in ["", "-wal", "-shm"] {
         let _ = std::fs::remove_file(format!("{}{suffix}", path.display()));
     }
-    (Store::create(&path, &study.store_meta("1/1")).expect("store"), path)
+    (Store::create(&path, &StoreMeta::of(study, "1/1")).expect("store"), path)
 }
 
 fn run(study: &Study, threads: usize) -> activeweave::study::RunSummary {

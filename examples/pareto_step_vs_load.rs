@@ -11,7 +11,7 @@
 //! Run: `cargo run --release --example pareto_step_vs_load [optimized]`
 
 use activeweave::study::export::export;
-use activeweave::study::{run_study, RobotEvaluator, RunOptions, Store, Study};
+use activeweave::study::{run_study, RobotEvaluator, RunOptions, Store, StoreMeta, Study};
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {
@@ -25,7 +25,8 @@ fn main() -> anyhow::Result<()> {
     let out = Path::new("out/pareto_example").join(if optimized { "optimized" } else { "grid" });
     std::fs::create_dir_all(&out)?;
     // A rerun continues the stored study (and refuses one of another study).
-    let store = Store::create_or_resume(&out.join("study.sqlite"), &study.store_meta("1/1"), true)?;
+    let store =
+        Store::create_or_resume(&out.join("study.sqlite"), &StoreMeta::of(&study, "1/1"), true)?;
     let evaluator = RobotEvaluator::new(&study);
     let options = RunOptions { progress: true, ..Default::default() };
     let summary = run_study(&study.points, &evaluator, &store, &options)?;

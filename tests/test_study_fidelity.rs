@@ -7,7 +7,7 @@
 mod common;
 use activeweave::scene::DEFAULT_PROBLEM;
 use activeweave::study::fidelity::{fidelity_table, markdown};
-use activeweave::study::{run_study, RobotEvaluator, RunOptions, Store, Study};
+use activeweave::study::{run_study, RobotEvaluator, RunOptions, Store, StoreMeta, Study};
 use common::cli::scratch;
 use std::path::Path;
 
@@ -24,7 +24,7 @@ fn errors_are_zero_at_the_finest_setting_and_fall_with_refinement() {
     );
     let study = Study::from_toml(&text, Path::new("fidelity.toml")).unwrap();
     let dir = scratch("study-fidelity");
-    let store = Store::create(&dir.join("f.sqlite"), &study.store_meta("1/1")).unwrap();
+    let store = Store::create(&dir.join("f.sqlite"), &StoreMeta::of(&study, "1/1")).unwrap();
     let evaluator = RobotEvaluator::unshared(&study);
     run_study(&study.points, &evaluator, &store, &RunOptions::default()).unwrap();
     assert_eq!(evaluator.form_findings(), 5, "every point form-found anew");

@@ -9,7 +9,8 @@ mod common;
 use activeweave::scene::DEFAULT_PROBLEM;
 use activeweave::study::export::csv;
 use activeweave::study::{
-    run_study, Evaluator, PointOutput, PointSpec, RunOptions, Shard, Store, Study, StudyError,
+    run_study, Evaluator, PointOutput, PointSpec, RunOptions, Shard, Store, StoreMeta, Study,
+    StudyError,
 };
 use common::cli::scratch;
 use std::path::Path;
@@ -83,7 +84,7 @@ fn export_csv(store: &Store) -> String {
 fn limit_then_resume_equals_an_uninterrupted_run_and_computes_no_point_twice() {
     let s = grid_study();
     let dir = scratch("study-resume");
-    let meta = s.store_meta("1/1");
+    let meta = StoreMeta::of(&s, "1/1");
 
     let whole = Store::create(&dir.join("whole.sqlite"), &meta).unwrap();
     let fake = Fake::default();
@@ -124,14 +125,14 @@ fn limit_then_resume_equals_an_uninterrupted_run_and_computes_no_point_twice() {
 fn shards_merged_equal_the_unsharded_run() {
     let s = grid_study();
     let dir = scratch("study-shards");
-    let whole = Store::create(&dir.join("whole.sqlite"), &s.store_meta("1/1")).unwrap();
+    let whole = Store::create(&dir.join("whole.sqlite"), &StoreMeta::of(&s, "1/1")).unwrap();
     run_study(&s.points, &Fake::default(), &whole, &full(1)).unwrap();
     let mut paths = Vec::new();
     let mut sizes = Vec::new();
     for k in 1..=4 {
         let shard = Shard { k, n: 4 };
         let path = dir.join(format!("shard{k}.sqlite"));
-        let store = Store::create(&path, &s.store_meta(&shard.to_string())).unwrap();
+        let store = Store::create(&path, &StoreMeta::of(&s, &shard.to_string())).unwrap();
         let r = run_study(&s.points, &Fake::default(), &store, &options(2, None, shard)).unwrap();
         sizes.push(r.computed);
         assert!(store.finished().unwrap().iter().all(|i| i % 4 == k - 1));
@@ -155,9 +156,9 @@ fn shards_merged_equal_the_unsharded_run() {
 fn results_do_not_depend_on_the_thread_count() {
     let s = grid_study();
     let dir = scratch("study-threads");
-    let one = Store::create(&dir.join("one.sqlite"), &s.store_meta("1/1")).unwrap();
+    let one = Store::create(&dir.join("one.sqlite"), &StoreMeta::of(&s, "1/1")).unwrap();
     run_study(&s.points, &Fake::default(), &one, &full(1)).unwrap();
-    let two = Store::create(&dir.join("two.sqlite"), &s.store_meta("1/1")).unwrap();
+    let two = Store::create(&dir.join("two.sqlite"), &StoreMeta::of(&s, "1/1")).unwrap();
     run_study(&s.points, &Fake { sleep_ms: 1, ..Default::default() }, &two, &full(2)).unwrap();
     assert_eq!(export_csv(&one), export_csv(&two));
 }
@@ -168,8 +169,8 @@ fn a_store_of_another_study_is_refused_with_the_exact_message() {
     let b = study("payloads = [0, 10]");
     let dir = scratch("study-other");
     let path = dir.join("study.sqlite");
-    Store::create(&path, &a.store_meta("1/1")).unwrap();
-    let err = Store::create_or_resume(&path, &b.store_meta("1/1"), true).unwrap_err();
+    Store::create(&path, &StoreMeta::of(&a, "1/1")).unwrap();
+    let err = Store::create_or_resume(&path, &StoreMeta::of(&b, "1/1"), true).unwrap_err();
     assert!(matches!(err, StudyError::OtherStudy { .. }));
     assert_eq!(
         err.to_string(),
@@ -182,10 +183,10 @@ fn a_store_of_another_study_is_refused_with_the_exact_message() {
         )
     );
     // Another shard of the same study is refused too, and so is merging two studies.
-    let err = Store::create_or_resume(&path, &a.store_meta("2/3"), true).unwrap_err();
+    let err = Store::create_or_resume(&path, &StoreMeta::of(&a, "2/3"), true).unwrap_err();
     assert!(err.to_string().contains("shard 1/1); this one is"), "{err}");
     let other = dir.join("other.sqlite");
-    Store::create(&other, &b.store_meta("1/1")).unwrap();
+    Store::create(&other, &StoreMeta::of(&b, "1/1")).unwrap();
     let err = Store::merge(&[path.clone(), other.clone()], &dir.join("m.sqlite")).unwrap_err();
     assert!(err.to_string().starts_with(&format!("{} holds another study", other.display())));
     assert_ne!(a.hash, b.hash);
@@ -197,7 +198,7 @@ fn a_reader_sees_consistent_rows_while_the_study_writes() {
     let s = grid_study();
     let dir = scratch("study-wal");
     let path = dir.join("study.sqlite");
-    let store = Store::create(&path, &s.store_meta("1/1")).unwrap();
+    let store = Store::create(&path, &StoreMeta::of(&s, "1/1")).unwrap();
     let done = std::sync::atomic::AtomicBool::new(false);
     let snapshots = std::thread::scope(|scope| {
         let reader = scope.spawn(|| {
@@ -231,7 +232,7 @@ fn a_reader_sees_consistent_rows_while_the_study_writes() {
 fn a_failing_point_is_stored_as_failed_and_the_study_goes_on() {
     let s = grid_study();
     let dir = scratch("study-fail");
-    let store = Store::create(&dir.join("study.sqlite"), &s.store_meta("1/1")).unwrap();
+    let store = Store::create(&dir.join("study.sqlite"), &StoreMeta::of(&s, "1/1")).unwrap();
     let fake = Fake { fail: vec![3], panic: vec![7], ..Default::default() };
     let r = run_study(&s.points, &fake, &store, &full(2)).unwrap();
     assert_eq!((r.computed, r.failed, r.remaining), (21, 2, 0));

@@ -5,7 +5,7 @@
 
 use super::output::{ensure_dir, outln};
 use activeweave::study::fidelity::{fidelity_table, markdown};
-use activeweave::study::{run_study, RobotEvaluator, RunOptions, Store, Study};
+use activeweave::study::{run_study, RobotEvaluator, RunOptions, Store, StoreMeta, Study};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 
@@ -22,7 +22,7 @@ pub fn run(files: &[PathBuf], out: &Path, threads: usize) -> anyhow::Result<()> 
         let stem =
             file.file_stem().map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
         let path = out.join(format!("{stem}.sqlite"));
-        let store = Store::create_or_resume(&path, &study.store_meta("1/1"), true)?;
+        let store = Store::create_or_resume(&path, &StoreMeta::of(&study, "1/1"), true)?;
         let evaluator = RobotEvaluator::unshared(&study);
         let options = RunOptions { threads: Some(threads), progress: true, ..Default::default() };
         run_study(&study.points, &evaluator, &store, &options)?;

@@ -4,7 +4,9 @@
 use super::output::{ensure_dir, outln};
 use activeweave::check::short;
 use activeweave::study::export::export;
-use activeweave::study::{run_study, RobotEvaluator, RunOptions, RunSummary, Shard, Store, Study};
+use activeweave::study::{
+    run_study, RobotEvaluator, RunOptions, RunSummary, Shard, Store, StoreMeta, Study,
+};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `study`.
@@ -77,7 +79,8 @@ pub fn run(a: StudyArgs) -> anyhow::Result<()> {
     let study = Study::read(a.file)?;
     ensure_dir(a.out)?;
     let path = store_path(a.out, a.shard);
-    let store = Store::create_or_resume(&path, &study.store_meta(&a.shard.to_string()), a.resume)?;
+    let store =
+        Store::create_or_resume(&path, &StoreMeta::of(&study, &a.shard.to_string()), a.resume)?;
     outln!("study \"{}\": {} points, store {}", study.name(), study.points.len(), path.display());
     let evaluator = RobotEvaluator::new(&study);
     let options = RunOptions { shard: a.shard, threads: a.threads, limit: a.limit, progress: true };

@@ -30,7 +30,7 @@ pub use evaluate::RobotEvaluator;
 pub use output::{PointDesign, PointOutput};
 pub use runner::{run_study, Evaluator, RunOptions, RunSummary, Shard};
 pub use spec::{PointSpec, Study};
-pub use store::{PointRow, Store};
+pub use store::{PointRow, Store, StoreMeta};
 
 use std::path::PathBuf;
 use thiserror::Error;

@@ -252,17 +252,6 @@ impl Study {
         }
     }
 
-    /// What a store of shard `shard` (`K/N`) of this study records about it.
-    pub fn store_meta(&self, shard: &str) -> super::store::StoreMeta {
-        super::store::StoreMeta {
-            study_hash: self.hash.clone(),
-            study_name: self.name(),
-            shard: shard.to_string(),
-            point_count: self.points.len(),
-            front: self.section.front.clone(),
-        }
-    }
-
     /// The problem tree with the point's overrides applied, and the errors to report for
     /// the keys it added (see [`apply_or_insert`]).
     fn tree_with_inserts(

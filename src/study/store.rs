@@ -10,7 +10,7 @@
 //! second computation of the same point is an error, not a silent overwrite.
 
 use super::output::PointOutput;
-use super::spec::{FrontSpec, PointSpec};
+use super::spec::{FrontSpec, PointSpec, Study};
 use super::StudyError;
 use rusqlite::{params, Connection, OptionalExtension};
 use serde::Serialize;
@@ -57,6 +57,17 @@ pub struct StoreMeta {
 }
 
 impl StoreMeta {
+    /// What a store of shard `shard` (`K/N`) of `study` records about it.
+    pub fn of(study: &Study, shard: &str) -> Self {
+        Self {
+            study_hash: study.hash.clone(),
+            study_name: study.name(),
+            shard: shard.to_string(),
+            point_count: study.points.len(),
+            front: study.section.front.clone(),
+        }
+    }
+
     fn describe(&self) -> String {
         format!(
             "study \"{}\" {}, shard {}",
