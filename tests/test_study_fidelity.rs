@@ -45,7 +45,7 @@ fn errors_are_zero_at_the_finest_setting_and_fall_with_refinement() {
     let table = markdown(&rows);
     assert!(
         table.lines().nth(4).unwrap().starts_with(
-            "| m (two diagonals) | robot.diagonals=\"two\", robot.refinement=3 | 0.4646 | 0.00% |"
+            "| m (two diagonals) | robot.diagonals=\"two\", robot.refinement=3 | 0.4646 | 0 |"
         ),
         "{table}"
     );

@@ -81,7 +81,7 @@ pub fn fidelity_table(rows: &[PointRow]) -> Vec<FidelityRow> {
     out
 }
 
-/// The table as markdown (errors in percent).
+/// The table as markdown (errors in percent, below 0.01 % as relative errors).
 pub fn markdown(rows: &[FidelityRow]) -> String {
     let mut s = String::from(
         "| knob | setting | step (mm) | step error | eigen ratio | ratio error | Newton iterations | time (s) |\n\
@@ -89,7 +89,17 @@ pub fn markdown(rows: &[FidelityRow]) -> String {
     );
     let num =
         |v: Option<f64>, digits: usize| v.map_or_else(|| "-".into(), |v| format!("{v:.digits$}"));
-    let pct = |v: Option<f64>| v.map_or_else(|| "-".into(), |v| format!("{:.2}%", 100.0 * v));
+    // Percent from 0.01 %, below as a plain relative error (e.g. 2.5e-6), 0 as 0.
+    let pct = |v: Option<f64>| {
+        v.map_or_else(
+            || "-".into(),
+            |v| match v {
+                0.0 => "0".into(),
+                v if v < 1e-4 => format!("{v:.1e}"),
+                v => format!("{:.2}%", 100.0 * v),
+            },
+        )
+    };
     for r in rows {
         let step = match &r.failure {
             Some(e) => format!("failed: {}", e.replace('|', "/")),
