@@ -203,6 +203,19 @@ fn sweep_series(rows: &[PointRow], name: &str) -> Vec<Series> {
         .collect()
 }
 
+/// An axis label for an output scalar's name.
+fn axis_label(name: &str) -> String {
+    match name {
+        "step_mm" => "step per cycle (mm)".into(),
+        "payload_multiple" => "payload (x self-weight)".into(),
+        "payload_n" => "payload (N)".into(),
+        "loaded_height_mm" => "loaded apex height (mm)".into(),
+        "eigen_ratio" => "stiff/flexible eigenvalue ratio".into(),
+        "max_wire_stress_mpa" => "hot wire stress (MPa)".into(),
+        other => other.into(),
+    }
+}
+
 /// Writes the exports of `rows` into `dir`.
 pub fn export(
     rows: &[PointRow],
@@ -257,9 +270,9 @@ pub fn export(
             })
             .collect();
         let plot = PlotSpec::new(
-            &format!("{name}: Pareto front (hypervolume {})", short(f.hypervolume)),
-            &f.objectives[0],
-            &f.objectives[1],
+            &format!("{name}: Pareto front (hypervolume {:.4e})", f.hypervolume),
+            &axis_label(&f.objectives[0]),
+            &axis_label(&f.objectives[1]),
         );
         let series = [Series::new("dominated", off), Series::new("front", on)];
         for ext in ["png", "svg"] {
