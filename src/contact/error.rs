@@ -86,6 +86,23 @@ pub enum ContactError {
         /// The limit, m.
         limit: f64,
     },
+    /// The rigid tray is malformed.
+    #[error("invalid tray: {0}")]
+    Tray(String),
+    /// The rigid tray tilted beyond its slope limit: it rests on too few nodes to hold the
+    /// payload's moment (a flat tray on a single apex node) and falls off.
+    #[error(
+        "the tray tipped at lambda = {lambda:.6}: slope {slope:.3} exceeds {limit} (it rests on \
+         too few nodes to hold the payload's moment)"
+    )]
+    TrayTipped {
+        /// Ramp parameter of the increment.
+        lambda: f64,
+        /// Its slope `max(|a|, |b|)`.
+        slope: f64,
+        /// The limit.
+        limit: f64,
+    },
     /// The conic step failed for another reason.
     #[error("the conic step (Clarabel) failed: {0}")]
     Program(String),

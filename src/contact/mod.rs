@@ -7,7 +7,8 @@
 //! second-order cone program with it, both solved by Clarabel. Normal forces of the
 //! friction term are lagged and iterated to a fixed point. Reactions are the conic
 //! program's dual variables, reported per node with the node's state (separated, sticking,
-//! sliding). Theory: `docs/theory.md`, "Contact and friction".
+//! sliding). A rigid loading tray ([`RigidTray`]) adds its height and two tilts to the
+//! unknowns of the same programs. Theory: `docs/theory.md`, "Contact and friction".
 
 mod constrained;
 mod error;
@@ -18,13 +19,16 @@ mod polish;
 mod program;
 mod settings;
 mod solve;
+mod tray;
 
 pub use error::{ContactDiagnostics, ContactError};
 pub use obstacle::{FrictionLaw, Obstacle};
 pub use settings::ContactSettings;
 pub use solve::{
-    solve_contact, ContactEquilibrium, ContactProblem, ContactStats, ContactStatus, NodeContact,
+    solve_contact, solve_contact_with_tray, ContactEquilibrium, ContactProblem, ContactStats,
+    ContactStatus, NodeContact,
 };
+pub use tray::{RigidTray, TrayState};
 
 #[cfg(test)]
 mod tests;

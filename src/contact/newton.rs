@@ -24,9 +24,10 @@
 
 use super::obstacle::Obstacle;
 use super::pairs::{project, Mode, Pair};
-use super::polish::{node_block_slots, polish, PolishInput};
+use super::polish::{node_block_slots, polish, PolishInput, TrayPolish};
 use super::program::{Program, StepError, StepInput};
 use super::settings::ContactSettings;
+use super::tray::TrayData;
 use crate::model::element::ElementError;
 use crate::model::{Assembler, Model, TangentKind};
 use crate::solve::linear::{Factorization, TangentSolver};
@@ -44,6 +45,10 @@ pub(super) enum FailKind {
     },
     Infeasible(String),
     Element(ElementError),
+    /// The tray's slope exceeds its limit.
+    Tipped {
+        slope: f64,
+    },
 }
 
 /// A failed attempt.
@@ -70,6 +75,9 @@ pub(super) struct Converged {
     pub modified: usize,
     /// Steps whose interior-point solution was polished on its active set.
     pub polished: usize,
+    /// Tray pose and tray nodes' normal forces (empty without a tray).
+    pub tray_pose: [f64; 3],
+    pub tray_normal: Vec<f64>,
 }
 
 /// The fixed data of one attempt.
@@ -84,6 +92,8 @@ pub(super) struct Attempt<'a> {
     /// together; the stopping test then also asks `max|N - N_lagged| <= fixed_point_tolerance
     /// max N`).
     pub update_lagged: bool,
+    /// The rigid tray and its start pose, if any.
+    pub tray: Option<(&'a TrayData, [f64; 3])>,
 }
 
 /// Workspaces of the Newton iterations with contact.
@@ -123,9 +133,10 @@ impl<'s> ContactNewton<'s> {
         })
     }
 
-    /// Merit `Pi(x) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode.
-    fn merit(&self, at: &Attempt, lagged: &[f64], x: &[f64]) -> Option<f64> {
-        let e = self.asm.energy(at.model, x).ok()?.total();
+    /// Merit `Pi(x) + Pi_t(t) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode.
+    fn merit(&self, at: &Attempt, lagged: &[f64], x: &[f64], t: &[f64; 3]) -> Option<f64> {
+        let tray = at.tray.map_or(0.0, |(tr, _)| tr.potential(at.lambda, t));
+        let e = self.asm.energy(at.model, x).ok()?.total() + tray;
         let d: f64 = self
             .pairs
             .iter()
@@ -174,7 +185,15 @@ impl<'s> ContactNewton<'s> {
     pub fn solve(&mut self, at: &Attempt, x: &mut [f64]) -> Result<Converged, Box<Failure>> {
         let s = self.settings;
         let l = self.length_scale;
-        let program = Program::new(&self.asm, &self.pairs, at.modes);
+        let program = Program::new(&self.asm, &self.pairs, at.modes, at.tray.map(|t| t.0));
+        let tray = at.tray.map(|t| t.0);
+        let mut t = at.tray.map_or([0.0; 3], |t| t.1);
+        let mut t_trial = t;
+        let mut tray_normal = vec![0.0; tray.map_or(0, |tr| tr.tray.nodes.len())];
+        let dofs = self.asm.dofs();
+        let zf: Vec<bool> =
+            (0..dofs.dof_count() / 3).map(|i| dofs.free_index(3 * i + 2).is_some()).collect();
+        let z_free = |i: usize| zf[i];
         let friction = at.modes.contains(&Mode::Friction);
         let np = self.pairs.len();
         let mut normal = vec![0.0; np];
@@ -189,6 +208,9 @@ impl<'s> ContactNewton<'s> {
         let mut lagged = at.lagged.to_vec();
         let mut lag_change = 0.0_f64;
         let mut pen = project(&self.pairs, at.obstacles, x, at.lambda);
+        if let Some(tr) = tray {
+            pen = pen.max(tr.project(x, &t, &z_free));
+        }
         let mut worst = 0;
         let fail = |kind, reason: String, it, res: &Vec<f64>, pen, worst| {
             Box::new(Failure {
@@ -209,6 +231,9 @@ impl<'s> ContactNewton<'s> {
                 }
             };
             self.contact_force(&normal, &tangential);
+            if let Some(tr) = tray {
+                tr.add_forces(&t, &tray_normal, &mut self.force);
+            }
             let (mut res, mut node) = (0.0_f64, 0);
             for &d in &free {
                 let v = (self.grad[d] - self.force[d]).abs();
@@ -217,16 +242,27 @@ impl<'s> ContactNewton<'s> {
                 }
             }
             worst = node;
+            if let Some(tr) = tray {
+                let rt = tr.residual(at.lambda, x, &tray_normal, l);
+                res = rt.iter().fold(res, |m, v| m.max(v.abs()));
+            }
             residuals.push(res);
             let ftol = s.relative_tolerance * scale + s.absolute_tolerance + self.roundoff_floor;
             for (g, p) in gaps.iter_mut().zip(&self.pairs) {
                 *g = p.gap(at.obstacles, x, at.lambda);
             }
-            let separated_force = gaps
+            let mut separated_force = gaps
                 .iter()
                 .zip(&normal)
                 .filter(|(g, _)| **g > s.contact_distance * l)
                 .fold(0.0_f64, |m, (_, n)| m.max(n.abs()));
+            if let Some(tr) = tray {
+                for (&i, n) in tr.tray.nodes.iter().zip(&tray_normal) {
+                    if tr.gap(x, &t, i) > s.contact_distance * l {
+                        separated_force = separated_force.max(n.abs());
+                    }
+                }
+            }
             let nmax = normal.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             if !res.is_finite() {
                 let r = "the residual is not finite".to_string();
@@ -249,6 +285,8 @@ impl<'s> ContactNewton<'s> {
                     program_iterations,
                     modified,
                     polished: polished_steps,
+                    tray_pose: t,
+                    tray_normal,
                 });
             }
             if it == s.max_iterations {
@@ -272,12 +310,20 @@ impl<'s> ContactNewton<'s> {
                 length_scale: l,
                 tolerance: s.program_tolerance,
                 max_iterations: s.program_max_iterations,
+                tray: tray.map(|tr| (tr, t, at.lambda)),
             };
             let step = match program.solve(&self.pairs, &inp) {
                 Ok(v) => v,
                 Err(StepError::Infeasible(w)) => {
                     let r = w.clone();
                     return Err(fail(FailKind::Infeasible(w), r, it, &residuals, pen, worst));
+                }
+                Err(StepError::Unbounded) if tray.is_some() => {
+                    // the structure's tangent is positive definite: only the tray's linear
+                    // potential can run away (its moment exceeds what the contacts hold)
+                    let slope = f64::INFINITY;
+                    let r = "the step program is unbounded: the tray tips".to_string();
+                    return Err(fail(FailKind::Tipped { slope }, r, it, &residuals, pen, worst));
                 }
                 Err(StepError::Unbounded) => {
                     let k = FailKind::Unbounded { node: worst, displacement: f64::INFINITY };
@@ -305,14 +351,22 @@ impl<'s> ContactNewton<'s> {
                 length_scale: l,
                 stick_slip: s.contact_distance * l,
                 gap_tolerance: s.penetration_tolerance * l,
+                tray: tray.map(|tr| TrayPolish {
+                    tray: tr,
+                    x,
+                    pose: t,
+                    lambda: at.lambda,
+                    step: step.tray_step,
+                    normal: &step.tray_normal,
+                }),
             };
             let polished = polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin);
-            let (step_d, step_normal, step_tangential) = match polished {
+            let (step_d, step_normal, step_tangential, step_t, step_tn) = match polished {
                 Some(p) => {
                     polished_steps += 1;
                     p
                 }
-                None => (step.d, step.normal, step.tangential),
+                None => (step.d, step.normal, step.tangential, step.tray_step, step.tray_normal),
             };
             let (dmax, dnode) = step_d.iter().zip(&free).fold((0.0_f64, 0), |b, (v, &d)| {
                 if v.abs() > b.0 {
@@ -330,6 +384,18 @@ impl<'s> ContactNewton<'s> {
             let mut pred: f64 = free.iter().zip(&step_d).map(|(&d, u)| self.grad[d] * u).sum();
             let mut pred_scale: f64 =
                 free.iter().zip(&step_d).map(|(&d, u)| (self.grad[d] * u).abs()).sum();
+            if let Some(tr) = tray {
+                let g = tr.load_gradient(at.lambda);
+                (0..3).for_each(|k| {
+                    pred += g[k] * step_t[k];
+                    pred_scale += (g[k] * step_t[k]).abs();
+                });
+                if !(step_t[0].abs() <= s.max_displacement * l) {
+                    let k = FailKind::Unbounded { node: dnode, displacement: step_t[0].abs() };
+                    let r = "the tray's step runs away".to_string();
+                    return Err(fail(k, r, it, &residuals, pen, dnode));
+                }
+            }
             trial.copy_from_slice(x);
             for (&d, u) in free.iter().zip(&step_d) {
                 trial[d] += u;
@@ -344,7 +410,7 @@ impl<'s> ContactNewton<'s> {
                     pred_scale += n.abs() * (after + before);
                 }
             }
-            let phi0 = match self.merit(at, &lagged, x) {
+            let phi0 = match self.merit(at, &lagged, x, &t) {
                 Some(v) => v,
                 None => {
                     let r = "the merit is not finite".to_string();
@@ -367,7 +433,8 @@ impl<'s> ContactNewton<'s> {
                 for (&d, u) in free.iter().zip(&step_d) {
                     trial[d] += alpha * u;
                 }
-                if let Some(phi) = self.merit(at, &lagged, &trial) {
+                (0..3).for_each(|k| t_trial[k] = t[k] + alpha * step_t[k]);
+                if let Some(phi) = self.merit(at, &lagged, &trial, &t_trial) {
                     if phi <= phi0 + 1e-4 * alpha * pred.min(0.0) + allowance {
                         accepted = true;
                         break;
@@ -381,9 +448,19 @@ impl<'s> ContactNewton<'s> {
             }
             full_step = alpha == 1.0;
             x.copy_from_slice(&trial);
+            t = t_trial;
             pen = project(&self.pairs, at.obstacles, x, at.lambda);
+            if let Some(tr) = tray {
+                pen = pen.max(tr.project(x, &t, &z_free));
+                let slope = TrayData::slope(&t);
+                if slope > tr.tray.max_slope {
+                    let r = format!("the tray tipped (slope {slope:.3})");
+                    return Err(fail(FailKind::Tipped { slope }, r, it, &residuals, pen, worst));
+                }
+            }
             normal = step_normal;
             tangential = step_tangential;
+            tray_normal = step_tn;
             if at.update_lagged {
                 lag_change = 0.0;
                 for (l, n) in lagged.iter_mut().zip(&normal) {

@@ -21,6 +21,7 @@
 
 use super::constrained::{solve_constrained, NodeConstraints};
 use super::pairs::{Mode, Pair};
+use super::tray::TrayData;
 use crate::model::Assembler;
 use crate::solve::linear::TangentSolver;
 use nalgebra::{Matrix2, Vector2, Vector3};
@@ -80,14 +81,73 @@ pub(super) struct PolishInput<'a> {
     pub length_scale: f64,
     pub stick_slip: f64,
     pub gap_tolerance: f64,
+    /// The rigid tray, if any.
+    pub tray: Option<TrayPolish<'a>>,
+}
+
+/// The tray's part of the polish: its pose at the iterate and the interior-point step.
+pub(super) struct TrayPolish<'a> {
+    pub tray: &'a TrayData,
+    pub x: &'a [f64],
+    pub pose: [f64; 3],
+    pub lambda: f64,
+    /// Interior-point tray step and tray normal forces.
+    pub step: [f64; 3],
+    pub normal: &'a [f64],
 }
 
 /// A constraint row: pair, kind (0 normal, 1 and 2 sticking along `e_f`, `e_l`), its
 /// entries over the free DOFs and its right-hand side.
 type Row = (usize, u8, Vec<(usize, f64)>, f64);
 
-/// The polished step: `(d, normal forces, friction forces)`.
-pub(super) type Polished = (Vec<f64>, Vec<f64>, Vec<Vector3<f64>>);
+/// The polished step: `(d, normal forces, friction forces, tray step, tray normal forces)`.
+pub(super) type Polished = (Vec<f64>, Vec<f64>, Vec<Vector3<f64>>, [f64; 3], Vec<f64>);
+
+/// A constraint row on one node for the grouping: node, free index per component, the
+/// row's vector and its right-hand side.
+type NodeRow = (usize, [Option<usize>; 3], Vector3<f64>, f64);
+
+/// Groups the rows by node and solves the constrained step; the multiplier of every row.
+fn solve_rows(
+    asm: &Assembler,
+    lin: &mut TangentSolver,
+    values: &[f64],
+    shift: f64,
+    rho: &[f64],
+    rows: &[NodeRow],
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut groups: Vec<(usize, NodeConstraints, Vec<usize>)> = Vec::new();
+    for (ri, (node, free, w, rhs)) in rows.iter().enumerate() {
+        let comps: Vec<usize> = (0..3).filter(|&c| free[c].is_some()).collect();
+        if comps.is_empty() {
+            continue;
+        }
+        let vec: Vec<f64> = comps.iter().map(|&c| w[c]).collect();
+        let g = match groups.iter().position(|g| g.0 == *node) {
+            Some(g) => g,
+            None => {
+                let f = comps.iter().filter_map(|&c| free[c]).collect();
+                groups.push((*node, NodeConstraints { free: f, rows: Vec::new() }, Vec::new()));
+                groups.len() - 1
+            }
+        };
+        groups[g].1.rows.push((vec, *rhs));
+        groups[g].2.push(ri);
+    }
+    let (mut ncs, mut owners) = (Vec::with_capacity(groups.len()), Vec::new());
+    for (_, nc, o) in groups {
+        ncs.push(nc);
+        owners.push(o);
+    }
+    let (d, nus) = solve_constrained(asm, lin, values, shift, rho, &ncs)?;
+    let mut nu = vec![0.0; rows.len()];
+    for (o, n) in owners.iter().zip(&nus) {
+        for (&ri, v) in o.iter().zip(n) {
+            nu[ri] = *v;
+        }
+    }
+    Some((d, nu))
+}
 
 fn slip_of(p: &Pair, d: &[f64], s: [f64; 2]) -> [f64; 2] {
     let mut out = s;
@@ -169,43 +229,110 @@ pub(super) fn polish(
             }
         }
     }
-    // group the rows by node
-    let mut groups: Vec<(usize, NodeConstraints, Vec<usize>)> = Vec::new();
-    for (ri, r) in rows.iter().enumerate() {
-        let p = &inp.pairs[r.0];
-        let w = match r.1 {
-            0 => p.normal,
-            1 => p.basis[0],
-            _ => p.basis[1],
-        };
-        let comps: Vec<usize> = (0..3).filter(|&c| p.free[c].is_some()).collect();
-        if comps.is_empty() {
-            continue;
+    let mut node_rows: Vec<NodeRow> = rows
+        .iter()
+        .map(|r| {
+            let p = &inp.pairs[r.0];
+            let w = match r.1 {
+                0 => p.normal,
+                1 => p.basis[0],
+                _ => p.basis[1],
+            };
+            (p.node, p.free, w, r.3)
+        })
+        .collect();
+    let Some(tp) = &inp.tray else {
+        let (d, nu) = solve_rows(asm, lin, values, shift, &rho, &node_rows)?;
+        return finish_polish(inp, &rows, d, nu, &sliding, &stuck, None);
+    };
+    // the tray: its active rows `g_k + dg/dx . d_k + dg/dt . dt = 0` are per-node rows for a
+    // given dt, so the step and the multipliers are affine in dt: solve at dt = 0 and at
+    // each unit tray step, then fix dt by the tray's stationarity
+    // `dPi_t/dt = sum_k N_k(dt) dg_k/dt` (a 1x1 or 3x3 system)
+    let tr = tp.tray;
+    let nv = if tr.tray.tilts { 3 } else { 1 };
+    let gx = Vector3::from(TrayData::node_gradient(&tp.pose));
+    let free_of = |i: usize| {
+        [0, 1, 2].map(|c| inp.free.binary_search(&(3 * i + c)).ok())
+    };
+    let base = node_rows.len();
+    let mut active = Vec::new();
+    for (k, &i) in tr.tray.nodes.iter().enumerate() {
+        let fr = free_of(i);
+        let gt = tr.tray_gradient(tp.x, i);
+        let gap = tr.gap(tp.x, &tp.pose, i);
+        let dx: f64 = (0..3).filter_map(|c| fr[c].map(|f| gx[c] * inp.d[f])).sum();
+        let slack = gap + dx + (0..3).map(|j| gt[j] * tp.step[j]).sum::<f64>();
+        if tp.normal[k] / f > slack / l {
+            active.push((k, gt, gap));
+            node_rows.push((i, fr, gx, -gap));
         }
-        let vec: Vec<f64> = comps.iter().map(|&c| w[c]).collect();
-        let g = match groups.iter().position(|g| g.0 == p.node) {
-            Some(g) => g,
-            None => {
-                let free = comps.iter().filter_map(|&c| p.free[c]).collect();
-                groups.push((p.node, NodeConstraints { free, rows: Vec::new() }, Vec::new()));
-                groups.len() - 1
-            }
-        };
-        groups[g].1.rows.push((vec, r.3));
-        groups[g].2.push(ri);
     }
-    let (mut ncs, mut owners) = (Vec::with_capacity(groups.len()), Vec::new());
-    for (_, nc, o) in groups {
-        ncs.push(nc);
-        owners.push(o);
+    let scales = [l, 1.0, 1.0];
+    let (d0, nu0) = solve_rows(asm, lin, values, shift, &rho, &node_rows)?;
+    let mut dd = Vec::with_capacity(nv);
+    for j in 0..nv {
+        for (a, (_, gt, gap)) in active.iter().enumerate() {
+            node_rows[base + a].3 = -gap - gt[j] * scales[j];
+        }
+        let (dj, nuj) = solve_rows(asm, lin, values, shift, &rho, &node_rows)?;
+        let ddj: Vec<f64> = dj.iter().zip(&d0).map(|(a, b)| (a - b) / scales[j]).collect();
+        let dnu: Vec<f64> = nuj.iter().zip(&nu0).map(|(a, b)| (a - b) / scales[j]).collect();
+        dd.push((ddj, dnu));
     }
-    let (d, nus) = solve_constrained(asm, lin, values, shift, &rho, &ncs)?;
-    let mut nu = vec![0.0; rows.len()];
-    for (o, n) in owners.iter().zip(&nus) {
-        for (&ri, v) in o.iter().zip(n) {
-            nu[ri] = *v;
+    let g = tr.load_gradient(tp.lambda);
+    let mut m = nalgebra::DMatrix::<f64>::zeros(nv, nv);
+    let mut rhs = nalgebra::DVector::<f64>::zeros(nv);
+    for i in 0..nv {
+        rhs[i] = g[i] - active.iter().enumerate().map(|(a, r)| r.1[i] * nu0[base + a]).sum::<f64>();
+        for (j, (_, dnu)) in dd.iter().enumerate() {
+            m[(i, j)] = active.iter().enumerate().map(|(a, r)| r.1[i] * dnu[base + a]).sum();
         }
     }
+    let dt = m.lu().solve(&rhs)?;
+    if !dt.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let mut d = d0;
+    let mut nu = nu0;
+    for (j, (ddj, dnu)) in dd.iter().enumerate() {
+        d.iter_mut().zip(ddj).for_each(|(a, b)| *a += b * dt[j]);
+        nu.iter_mut().zip(dnu).for_each(|(a, b)| *a += b * dt[j]);
+    }
+    let mut step = [0.0; 3];
+    (0..nv).for_each(|j| step[j] = dt[j]);
+    let mut tray_normal = vec![0.0; tr.tray.nodes.len()];
+    for (a, (k, _, _)) in active.iter().enumerate() {
+        tray_normal[*k] = nu[base + a];
+    }
+    let force_tol = 1e-9 * f;
+    for (k, &i) in tr.tray.nodes.iter().enumerate() {
+        if tray_normal[k] < -force_tol {
+            return None;
+        }
+        let fr = free_of(i);
+        let gt = tr.tray_gradient(tp.x, i);
+        let dx: f64 = (0..3).filter_map(|c| fr[c].map(|ff| gx[c] * d[ff])).sum();
+        let gap = tr.gap(tp.x, &tp.pose, i) + dx + (0..3).map(|j| gt[j] * step[j]).sum::<f64>();
+        if gap < -inp.gap_tolerance {
+            return None;
+        }
+    }
+    nu.truncate(base);
+    finish_polish(inp, &rows, d, nu, &sliding, &stuck, Some((step, tray_normal)))
+}
+
+/// The forces of the polished step from the multipliers, and its consistency checks.
+fn finish_polish(
+    inp: &PolishInput,
+    rows: &[Row],
+    d: Vec<f64>,
+    nu: Vec<f64>,
+    sliding: &[bool],
+    stuck: &[bool],
+    tray: Option<([f64; 3], Vec<f64>)>,
+) -> Option<Polished> {
+    let f = inp.force_scale;
     let np = inp.pairs.len();
     let (mut normal, mut tangential) = (vec![0.0; np], vec![Vector3::zeros(); np]);
     for (r, n) in rows.iter().zip(&nu) {
@@ -252,5 +379,6 @@ pub(super) fn polish(
             }
         }
     }
-    Some((d, normal, tangential))
+    let (ts, tn) = tray.unwrap_or(([0.0; 3], Vec::new()));
+    Some((d, normal, tangential, ts, tn))
 }

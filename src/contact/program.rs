@@ -29,6 +29,7 @@
 //! quadratic objectives*, arXiv:2405.12762.)
 
 use super::pairs::{Mode, Pair};
+use super::tray::TrayData;
 use crate::model::{node_position, Assembler};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -67,6 +68,8 @@ pub(super) struct StepInput<'a> {
     pub length_scale: f64,
     pub tolerance: f64,
     pub max_iterations: u32,
+    /// The rigid tray, its pose and the ramp parameter (its loads), if any.
+    pub tray: Option<(&'a TrayData, [f64; 3], f64)>,
 }
 
 /// The solution of one step.
@@ -79,6 +82,9 @@ pub(super) struct StepOutput {
     pub tangential: Vec<Vector3<f64>>,
     /// Interior-point iterations.
     pub iterations: u32,
+    /// Tray step `[dh, da, db]` and the tray nodes' normal forces (empty without a tray).
+    pub tray_step: [f64; 3],
+    pub tray_normal: Vec<f64>,
 }
 
 /// The pattern of the program for fixed pairs and modes; values are filled per step.
@@ -87,13 +93,18 @@ pub(super) struct Program {
     /// Full DOF index of every free DOF.
     free: Vec<usize>,
     nvar: usize,
+    /// Tray variables (`0`, `1`: height only, `3`: height and tilts) and tray rows.
+    tray_vars: usize,
+    tray_row: usize,
+    tray_nodes: usize,
+    /// Triplets of A without the tray rows.
+    triplets: (Vec<usize>, Vec<usize>, Vec<f64>),
     p_colptr: Vec<usize>,
     p_rowval: Vec<usize>,
     /// For each stored entry of P, its slot in the assembler's value array.
     p_src: Vec<usize>,
     /// Positions in P's value array of the diagonal of the free-DOF block.
     p_diag: Vec<usize>,
-    a: CscMatrix<f64>,
     cones: Vec<SupportedConeT<f64>>,
     gap_rows: Vec<usize>,
     tangential: Vec<Tangential>,
@@ -101,13 +112,17 @@ pub(super) struct Program {
 }
 
 impl Program {
-    /// The pattern for `pairs` in the given `modes` on the assembler's free DOFs.
-    pub fn new(asm: &Assembler, pairs: &[Pair], modes: &[Mode]) -> Self {
+    /// The pattern for `pairs` in the given `modes` on the assembler's free DOFs, with the
+    /// rigid `tray`'s variables and rows if any.
+    pub fn new(asm: &Assembler, pairs: &[Pair], modes: &[Mode], tray: Option<&TrayData>) -> Self {
         let nf = asm.dofs().free_count();
         let friction = modes.iter().filter(|m| **m == Mode::Friction).count();
         let stuck = modes.iter().filter(|m| **m == Mode::Stuck).count();
-        let nvar = nf + 3 * friction;
-        let (n_zero, n_nonneg) = (friction + 2 * stuck, pairs.len() + 2 * friction);
+        let tray_vars = tray.map_or(0, |t| if t.tray.tilts { 3 } else { 1 });
+        let tray_nodes = tray.map_or(0, |t| t.tray.nodes.len());
+        let nvar = nf + tray_vars + 3 * friction;
+        let (n_zero, n_nonneg) =
+            (friction + 2 * stuck, pairs.len() + 2 * friction + tray_nodes);
         let m = n_zero + n_nonneg + 4 * friction;
         // P: upper triangle of the free-DOF block, empty columns for t, p, q
         let s = asm.symbolic();
@@ -142,7 +157,8 @@ impl Program {
         };
         let mut scalars: Vec<(usize, usize, f64)> = Vec::new();
         let (mut zero_row, mut nonneg_row, mut soc_row) = (0, n_zero, n_zero + n_nonneg);
-        let mut var = nf;
+        let tray_row = n_zero + n_nonneg - tray_nodes;
+        let mut var = nf + tray_vars;
         let mut gap_rows = Vec::with_capacity(pairs.len());
         let mut tangential = Vec::with_capacity(pairs.len());
         for (p, mode) in pairs.iter().zip(modes) {
@@ -189,7 +205,6 @@ impl Program {
                 v.push(w);
             }
         }
-        let a = CscMatrix::new_from_triplets(m, nvar, ri, cj, v);
         let mut cones = Vec::new();
         if n_zero > 0 {
             cones.push(SupportedConeT::ZeroConeT(n_zero));
@@ -202,11 +217,14 @@ impl Program {
             nf,
             free: asm.dofs().free_dofs().to_vec(),
             nvar,
+            tray_vars,
+            tray_row,
+            tray_nodes,
+            triplets: (ri, cj, v),
             p_colptr,
             p_rowval,
             p_src,
             p_diag,
-            a,
             cones,
             gap_rows,
             tangential,
@@ -246,6 +264,37 @@ impl Program {
                 }
             }
         }
+        let (mut ri, mut cj, mut v) = self.triplets.clone();
+        if let Some((tray, t, lambda)) = inp.tray {
+            // g_i + dg/dx_i . d_i + dg/dt . dt >= 0 (linearized at the iterate)
+            let gx = TrayData::node_gradient(&t);
+            let dofs_free = |i: usize, c: usize| self.free.binary_search(&(3 * i + c)).ok();
+            for (k, &i) in tray.tray.nodes.iter().enumerate() {
+                let row = self.tray_row + k;
+                for (c, w) in gx.iter().enumerate() {
+                    if let (Some(col), true) = (dofs_free(i, c), *w != 0.0) {
+                        ri.push(row);
+                        cj.push(col);
+                        v.push(-w);
+                    }
+                }
+                let gt = tray.tray_gradient(inp.x, i);
+                for (j, w) in gt.iter().enumerate().take(self.tray_vars) {
+                    let scale = if j == 0 { 1.0 } else { 1.0 / l };
+                    if *w != 0.0 {
+                        ri.push(row);
+                        cj.push(self.nf + j);
+                        v.push(-w * scale);
+                    }
+                }
+                b[row] = tray.gap(inp.x, &t, i) / l;
+            }
+            let g = tray.load_gradient(lambda);
+            for j in 0..self.tray_vars {
+                q[self.nf + j] = if j == 0 { g[0] / f } else { g[j] / (f * l) };
+            }
+        }
+        let a = CscMatrix::new_from_triplets(self.m, self.nvar, ri, cj, v);
         let tol = inp.tolerance;
         let settings = DefaultSettings {
             verbose: false,
@@ -263,7 +312,7 @@ impl Program {
             equilibrate_max_iter: 50,
             ..DefaultSettings::default()
         };
-        let mut solver = DefaultSolver::new(&p, &q, &self.a, &b, &self.cones, settings)
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &self.cones, settings)
             .map_err(|e| StepError::Other(e.to_string()))?;
         solver.solve();
         let sol = &solver.solution;
@@ -301,6 +350,18 @@ impl Program {
                 }
             })
             .collect();
-        Ok(StepOutput { d, normal, tangential, iterations: sol.iterations })
+        let mut tray_step = [0.0; 3];
+        for (j, s) in tray_step.iter_mut().enumerate().take(self.tray_vars) {
+            *s = if j == 0 { z[self.nf] * l } else { z[self.nf + j] };
+        }
+        let tray_normal = (0..self.tray_nodes).map(|k| f * y[self.tray_row + k]).collect();
+        Ok(StepOutput {
+            d,
+            normal,
+            tangential,
+            iterations: sol.iterations,
+            tray_step,
+            tray_normal,
+        })
     }
 }

@@ -24,6 +24,7 @@ use super::newton::{Attempt, ContactNewton, Converged, FailKind, Failure};
 use super::obstacle::Obstacle;
 use super::pairs::{build_pairs, Mode};
 use super::settings::ContactSettings;
+use super::tray::{RigidTray, TrayData, TrayState};
 use crate::model::assembly::EnergyParts;
 use crate::model::{node_position, Assembler, Model, ModelParameters};
 use crate::solve::newton::roundoff_floor;
@@ -110,7 +111,8 @@ pub struct ContactEquilibrium {
     pub positions: Vec<f64>,
     /// Support reactions at the prescribed DOFs (zero elsewhere), N.
     pub reactions: Vec<f64>,
-    /// Contact forces (normal plus friction) on the nodes, flattened, N.
+    /// Contact forces (normal plus friction) of the obstacles on the nodes, flattened, N
+    /// (the rigid tray's are in [`Self::tray`]).
     pub contact_forces: Vec<f64>,
     /// Every node-obstacle pair.
     pub contacts: Vec<NodeContact>,
@@ -118,6 +120,9 @@ pub struct ContactEquilibrium {
     pub energy: EnergyParts,
     /// How the solve went.
     pub stats: ContactStats,
+    /// The rigid tray at the equilibrium ([`solve_contact_with_tray`]), if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tray: Option<TrayState>,
 }
 
 impl ContactEquilibrium {
@@ -155,6 +160,17 @@ pub fn solve_contact(
     problem: &ContactProblem,
     settings: &ContactSettings,
 ) -> Result<ContactEquilibrium, ContactError> {
+    solve_contact_with_tray(problem, None, settings)
+}
+
+/// [`solve_contact`] with a rigid loading tray resting on the structure: its height and
+/// tilts are unknowns of the same programs ([`RigidTray`]); it starts level, touching the
+/// highest of its nodes.
+pub fn solve_contact_with_tray(
+    problem: &ContactProblem,
+    tray: Option<&RigidTray>,
+    settings: &ContactSettings,
+) -> Result<ContactEquilibrium, ContactError> {
     let st = &problem.statics;
     let model = st.model;
     model.validate()?;
@@ -166,6 +182,14 @@ pub fn solve_contact(
     for (index, ob) in problem.obstacles.iter().enumerate() {
         ob.validate(model.node_count()).map_err(|what| ContactError::Obstacle { index, what })?;
     }
+    if let Some(t) = tray {
+        t.validate(model.node_count()).map_err(ContactError::Tray)?;
+    }
+    // a tray without weight or payload carries nothing (and would float off)
+    let weightless = tray.map(|t| t.weight + t.payload == 0.0).unwrap_or(false);
+    let tray_data = tray.map(|t| TrayData::new(t, &st.x0));
+    let tray = tray_data.clone().filter(|_| !weightless);
+    let mut pose = tray.as_ref().map_or([0.0; 3], |t| t.level_pose(&st.x0));
     let dofs = st.supports.dof_map(model);
     let pairs = build_pairs(problem.obstacles, &dofs, model.node_count());
     let length_scale = model_size(&st.x0);
@@ -200,9 +224,11 @@ pub fn solve_contact(
             &mut trial,
             &lagged,
             &mut stats,
+            tray.as_ref().map(|t| (t, pose)),
         ) {
             Ok(conv) => {
                 x = trial;
+                pose = conv.tray_pose;
                 lambda = next;
                 stats.increments += 1;
                 lagged = Some(conv.normal.clone());
@@ -229,7 +255,17 @@ pub fn solve_contact(
     let Some(conv) = last else {
         return Err(ContactError::Settings("the ramp made no increment".into()));
     };
-    finish(&mut nw, model, problem, x, conv, stats)
+    let tray_state = match (&tray, &tray_data) {
+        (Some(t), _) => Some(t.state(&x, &conv.tray_pose, &conv.tray_normal)),
+        (None, Some(t)) => {
+            let pose = t.level_pose(&x);
+            Some(t.state(&x, &pose, &vec![0.0; t.tray.nodes.len()]))
+        }
+        _ => None,
+    };
+    let mut eq = finish(&mut nw, model, problem, x, conv, stats, tray.as_ref())?;
+    eq.tray = tray_state;
+    Ok(eq)
 }
 
 enum IncrementError {
@@ -247,6 +283,9 @@ fn classify(f: Box<Failure>, lambda: f64, limit: f64) -> IncrementError {
             IncrementError::Hard(ContactError::Infeasible { lambda, what })
         }
         FailKind::Element(e) => IncrementError::Hard(ContactError::Element(e)),
+        FailKind::Tipped { slope } => {
+            IncrementError::Hard(ContactError::TrayTipped { lambda, slope, limit: f64::NAN })
+        }
     }
 }
 
@@ -262,6 +301,7 @@ fn increment(
     x: &mut [f64],
     lagged: &Option<Vec<f64>>,
     stats: &mut ContactStats,
+    tray: Option<(&TrayData, [f64; 3])>,
 ) -> Result<Converged, IncrementError> {
     let s = nw.settings;
     let limit = s.max_displacement * nw.length_scale;
@@ -276,6 +316,7 @@ fn increment(
             lagged: lag,
             modes: &modes,
             update_lagged: joint,
+            tray,
         };
         let out = nw.solve(&at, x);
         if let Ok(c) = &out {
@@ -284,7 +325,13 @@ fn increment(
             stats.modified_tangent_steps += c.modified;
             stats.polished_steps += c.polished;
         }
-        out.map_err(|f| classify(f, lambda, limit))
+        out.map_err(|f| match classify(f, lambda, limit) {
+            IncrementError::Hard(ContactError::TrayTipped { lambda, slope, .. }) => {
+                let limit = tray.map_or(f64::NAN, |t| t.0.tray.max_slope);
+                IncrementError::Hard(ContactError::TrayTipped { lambda, slope, limit })
+            }
+            e => e,
+        })
     };
     let np = nw.pairs.len();
     if !friction {
@@ -331,13 +378,25 @@ fn finish(
     x: Vec<f64>,
     conv: Converged,
     mut stats: ContactStats,
+    tray: Option<&TrayData>,
 ) -> Result<ContactEquilibrium, ContactError> {
     let s = nw.settings;
+    // the obstacles' forces only (the tray's are in `ContactEquilibrium::tray`)
     let contact_forces = nw.contact_forces(&conv.normal, &conv.tangential);
+    let mut grad_tray = vec![0.0; model.dof_count()];
+    if let Some(t) = tray {
+        t.add_forces(&conv.tray_pose, &conv.tray_normal, &mut grad_tray);
+    }
     let mut grad = vec![0.0; model.dof_count()];
     nw.asm.gradient(model, &x, &mut grad)?;
     let reactions = (0..model.dof_count())
-        .map(|d| if nw.asm.dofs().is_fixed(d) { grad[d] - contact_forces[d] } else { 0.0 })
+        .map(|d| {
+            if nw.asm.dofs().is_fixed(d) {
+                grad[d] - contact_forces[d] - grad_tray[d]
+            } else {
+                0.0
+            }
+        })
         .collect();
     let energy = nw.asm.energy(model, &x)?;
     let tol = s.contact_distance * nw.length_scale;
@@ -372,5 +431,13 @@ fn finish(
     stats.residual = conv.residual;
     stats.force_scale = conv.force_scale;
     stats.penetration = conv.penetration;
-    Ok(ContactEquilibrium { positions: x, reactions, contact_forces, contacts, energy, stats })
+    Ok(ContactEquilibrium {
+        positions: x,
+        reactions,
+        contact_forces,
+        contacts,
+        energy,
+        stats,
+        tray: None,
+    })
 }

@@ -131,7 +131,7 @@ pub(crate) fn resolve(
         .collect()
 }
 
-fn foot_motion(feet: &[Foot], x0: &[f64], x1: &[f64]) -> Vec<[f64; 2]> {
+pub(crate) fn foot_motion(feet: &[Foot], x0: &[f64], x1: &[f64]) -> Vec<[f64; 2]> {
     feet.iter()
         .map(|f| [x1[3 * f.node] - x0[3 * f.node], x1[3 * f.node + 1] - x0[3 * f.node + 1]])
         .collect()

@@ -9,8 +9,8 @@
 
 use super::supports::Foot;
 use crate::contact::{
-    solve_contact, ContactEquilibrium, ContactError, ContactProblem, ContactSettings,
-    ContactStatus, FrictionLaw, NodeContact, Obstacle,
+    solve_contact_with_tray, ContactEquilibrium, ContactError, ContactProblem, ContactSettings,
+    ContactStatus, FrictionLaw, NodeContact, Obstacle, RigidTray,
 };
 use crate::model::Model;
 use crate::solve::{StaticProblem, Supports};
@@ -81,12 +81,25 @@ pub fn friction_step(
     previous: Option<&[NodeContact]>,
     settings: &ContactSettings,
 ) -> Result<FrictionStep, ContactError> {
+    friction_step_with_tray(from, to, x0, feet, previous, None, settings)
+}
+
+/// [`friction_step`] with a rigid loading tray on the robot (its loads constant).
+pub fn friction_step_with_tray(
+    from: &Model,
+    to: &Model,
+    x0: &[f64],
+    feet: &[FrictionFoot],
+    previous: Option<&[NodeContact]>,
+    tray: Option<&RigidTray>,
+    settings: &ContactSettings,
+) -> Result<FrictionStep, ContactError> {
     let supports = Supports::none();
     let obstacles = [frictional_ground(feet)];
     let statics =
         StaticProblem { model: to, supports: &supports, start: from.parameters(), x0: x0.to_vec() };
     let problem = ContactProblem { statics, obstacles: &obstacles, previous };
-    let equilibrium = solve_contact(&problem, settings)?;
+    let equilibrium = solve_contact_with_tray(&problem, tray, settings)?;
     let feet = feet
         .iter()
         .map(|f| {

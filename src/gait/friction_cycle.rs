@@ -22,10 +22,10 @@
 //! docs/friction.md).
 
 use super::cycle::{heated_model, CycleResult, GaitError};
-use super::friction::{friction_step, FrictionFoot, FrictionHalves, FrictionStep};
+use super::friction::{friction_step_with_tray, FrictionFoot, FrictionHalves, FrictionStep};
 use super::motion::{FootFrame, PlanarMotion};
 use super::supports::{Foot, Slip};
-use crate::contact::{ContactEquilibrium, ContactSettings, NodeContact};
+use crate::contact::{ContactEquilibrium, ContactSettings, NodeContact, RigidTray};
 use crate::model::Model;
 use crate::solve::{Equilibrium, SolveStats};
 
@@ -68,13 +68,30 @@ pub fn friction_cycle(
     previous: Option<&[NodeContact]>,
     settings: &ContactSettings,
 ) -> Result<CycleResult, GaitError> {
+    friction_cycle_with_tray(model, x_relaxed, feet, frame, heated, previous, None, settings)
+}
+
+/// [`friction_cycle`] with a rigid loading tray on the robot.
+#[allow(clippy::too_many_arguments)]
+pub fn friction_cycle_with_tray(
+    model: &Model,
+    x_relaxed: &[f64],
+    feet: &[FrictionFoot],
+    frame: &FootFrame,
+    heated: &[usize],
+    previous: Option<&[NodeContact]>,
+    tray: Option<&RigidTray>,
+    settings: &ContactSettings,
+) -> Result<CycleResult, GaitError> {
     let hot = heated_model(model, heated)?;
     let contact = |half| move |source| GaitError::Contact { half, source };
-    let heat: FrictionStep = friction_step(model, &hot, x_relaxed, feet, previous, settings)
-        .map_err(contact("heating"))?;
+    let heat: FrictionStep =
+        friction_step_with_tray(model, &hot, x_relaxed, feet, previous, tray, settings)
+            .map_err(contact("heating"))?;
     let x_hot = &heat.equilibrium.positions;
-    let cool = friction_step(&hot, model, x_hot, feet, Some(heat.contacts()), settings)
-        .map_err(contact("cooling"))?;
+    let cool =
+        friction_step_with_tray(&hot, model, x_hot, feet, Some(heat.contacts()), tray, settings)
+            .map_err(contact("cooling"))?;
     let x_cold = &cool.equilibrium.positions;
     let plain: Vec<Foot> = feet.iter().map(|f| f.foot.clone()).collect();
     let halves = FrictionHalves {

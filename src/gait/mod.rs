@@ -6,14 +6,17 @@ pub mod friction;
 pub mod friction_cycle;
 pub mod motion;
 pub mod supports;
+pub mod tray;
 
 pub use cycle::{
     actuation_cycle, relax_on_ground, CycleResult, GaitError, GaitSettings, StickSlipRule,
 };
 pub use friction::{
-    friction_step, frictional_ground, FootState, FrictionFoot, FrictionHalves, FrictionStep,
+    friction_step, friction_step_with_tray, frictional_ground, FootState, FrictionFoot,
+    FrictionHalves, FrictionStep,
 };
-pub use friction_cycle::{as_equilibrium, friction_cycle};
+pub use friction_cycle::{as_equilibrium, friction_cycle, friction_cycle_with_tray};
+pub use tray::{actuation_cycle_with_tray, relax_on_ground_with_tray, tray_equilibrium};
 pub use motion::{FootFrame, PlanarMotion};
 pub use supports::{ground_supports, minimum_slip, Foot, Slip};
 

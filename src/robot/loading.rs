@@ -28,13 +28,31 @@ pub struct LoadSpec {
     /// Include self-weight (default true).
     pub gravity: bool,
     /// Offset of the payload's centre from the tray nodes' centre in the ground plane
-    /// (x, y), m (default 0: spread evenly; module notes).
+    /// (x, y), m (default 0: spread evenly; module notes). With `tray = "rigid"`: the
+    /// payload's position on the tray from its reference point.
     pub centre: [f64; 2],
+    /// `"nodes"` (default): point loads on the tray nodes; `"rigid"`: a rigid tray on them
+    /// by unilateral contact ([`super::tray`]).
+    pub tray: super::tray::TrayKind,
+    /// Mass of the rigid tray itself, kg (default 0: the corner's tray mass is already
+    /// lumped on its `tray` nodes by the generator). Only with `tray = "rigid"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tray_mass: Option<f64>,
+    /// Whether the rigid tray may tilt (default true; false: a level, guided plate).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tray_tilts: Option<bool>,
 }
 
 impl Default for LoadSpec {
     fn default() -> Self {
-        Self { payload: 20.0, gravity: true, centre: [0.0; 2] }
+        Self {
+            payload: 20.0,
+            gravity: true,
+            centre: [0.0; 2],
+            tray: super::tray::TrayKind::Nodes,
+            tray_mass: None,
+            tray_tilts: None,
+        }
     }
 }
 
@@ -94,7 +112,8 @@ pub struct LoadSummary {
 /// Accepted payloads, multiples of the self-weight (the paper crushes the corner at 1300).
 pub const PAYLOAD_RANGE: crate::check::Range = crate::check::Range::closed(0.0, 1e6);
 
-/// Replaces the forces of `model` by self-weight (if asked) and the payload on `tray`.
+/// Replaces the forces of `model` by self-weight (if asked) and the payload on `tray` (with
+/// `spec.tray = "rigid"` the payload is left to the rigid tray: [`super::tray::rigid_tray`]).
 pub fn apply_loads(
     model: &mut Model,
     tray: &[usize],
@@ -107,6 +126,7 @@ pub fn apply_loads(
             reason: "the robot has no tray nodes".into(),
         });
     }
+    super::tray::validate_tray(spec)?;
     model.clear_forces();
     let g = Vector3::new(0.0, 0.0, -STANDARD_GRAVITY);
     if spec.gravity {
@@ -119,6 +139,9 @@ pub fn apply_loads(
         crate::check::Range::closed(-1.0, 1.0)
             .check(&format!("load.centre[{a}]"), c)
             .map_err(RobotError::OutOfRange)?;
+    }
+    if spec.tray == super::tray::TrayKind::Rigid {
+        return Ok(LoadSummary { mass, self_weight: weight, payload_multiple: spec.payload, payload });
     }
     let q: Vec<[f64; 2]> = tray.iter().map(|&t| [model.nodes[t].x, model.nodes[t].y]).collect();
     let (w, _) = tray_weights(&q, spec.centre)

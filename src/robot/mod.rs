@@ -11,6 +11,7 @@ pub mod modes;
 pub mod path;
 pub mod schedule;
 pub mod sweep;
+pub mod tray;
 pub mod walk;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
@@ -20,6 +21,7 @@ pub use modes::{payload_direction, rest_modes, RobotModes, StiffRule};
 pub use path::{integrate, steering_pair, Path, PathError, PathRecord, Pose};
 pub use schedule::{PathSpec, Schedule, ScheduleError, ScheduleItem, Which};
 pub use sweep::{step_vs_payload, SweepPoint};
+pub use tray::{rigid_tray, TrayKind};
 pub use walk::{
     friction_settings, walk, FootFriction, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec,
     Stepper, Walk,
@@ -44,6 +46,14 @@ pub enum RobotError {
         stage: &'static str,
         /// Solver error.
         source: SolveError,
+    },
+    /// A contact solve with the rigid tray failed.
+    #[error("{stage}: {source}")]
+    Contact {
+        /// Which stage.
+        stage: &'static str,
+        /// Contact solver error.
+        source: crate::contact::ContactError,
     },
     /// A gait that cannot run on this robot (unknown foot, a half cycle that failed).
     #[error(transparent)]
@@ -85,6 +95,11 @@ pub struct Robot {
     pub load: LoadSpec,
     /// Load summary.
     pub loads: LoadSummary,
+    /// The rigid loading tray (`load.tray = "rigid"`), else `None` (point loads).
+    pub tray: Option<crate::contact::RigidTray>,
+    /// Settings of the contact solves (`[solver.contact]`; the gait's SMA ramp sets
+    /// `increments`).
+    pub contact: crate::contact::ContactSettings,
 }
 
 /// The feet of a weave: every node set named `foot_<name>`; those whose name starts with
@@ -129,7 +144,10 @@ impl Robot {
             rest.positions.chunks(3).map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).collect();
         let installed = install(&mut model, &weave, &rest.positions, actuators)?;
         let loads = apply_loads(&mut model, weave.set("tray")?, load)?;
+        let tray = rigid_tray(weave.set("tray")?, load, loads.payload)?;
         Ok(Self {
+            tray,
+            contact: crate::contact::ContactSettings::default(),
             weave,
             model,
             rest,
@@ -154,6 +172,7 @@ impl Robot {
     pub fn with_load(&self, load: &LoadSpec) -> Result<Self, RobotError> {
         let mut robot = self.clone();
         robot.loads = apply_loads(&mut robot.model, self.weave.set("tray")?, load)?;
+        robot.tray = rigid_tray(self.weave.set("tray")?, load, robot.loads.payload)?;
         robot.load = load.clone();
         Ok(robot)
     }

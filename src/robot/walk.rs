@@ -5,9 +5,10 @@
 
 pub use super::friction::{FootFriction, FrictionSpec, FrictionSpecError, GaitModel};
 use super::{Robot, RobotError};
-use crate::contact::ContactSettings;
+use crate::contact::{ContactSettings, RigidTray};
 use crate::gait::{
-    actuation_cycle, friction_cycle, relax_on_ground, CycleResult, GaitSettings, PlanarMotion,
+    actuation_cycle, actuation_cycle_with_tray, friction_cycle_with_tray, relax_on_ground,
+    relax_on_ground_with_tray, tray_equilibrium, CycleResult, GaitSettings, PlanarMotion,
     StickSlipRule,
 };
 use crate::solve::{Equilibrium, NewtonSettings};
@@ -173,6 +174,7 @@ pub struct Stepper<'r> {
     contact: ContactSettings,
     settings: GaitSettings,
     newton: NewtonSettings,
+    tray: Option<RigidTray>,
 }
 
 /// Settings of the contact solves of a friction cycle: the defaults, with the SMA ramp of
@@ -202,7 +204,11 @@ impl<'r> Stepper<'r> {
             robot,
             rule: StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() },
             friction,
-            contact: friction_settings(gait),
+            contact: ContactSettings {
+                increments: gait.actuation_increments.max(1),
+                ..robot.contact.clone()
+            },
+            tray: robot.tray.clone(),
             settings: GaitSettings {
                 newton: newton.clone(),
                 actuation_increments: gait.actuation_increments,
@@ -215,8 +221,16 @@ impl<'r> Stepper<'r> {
     /// minimum-slip placement: where the first cycle starts.
     pub fn loaded(&self) -> Result<(Equilibrium, crate::gait::Slip), RobotError> {
         let r = self.robot;
+        let stage = "relaxed shape under load";
+        if let Some(tray) = &self.tray {
+            let settings = ContactSettings { increments: 1, ..self.contact.clone() };
+            let (eq, slip) =
+                relax_on_ground_with_tray(&r.model, &r.rest.positions, &r.feet, tray, &settings)
+                    .map_err(|source| RobotError::Contact { stage, source })?;
+            return Ok((tray_equilibrium(&eq), slip));
+        }
         relax_on_ground(&r.model, &r.rest.positions, &r.feet, &self.newton)
-            .map_err(|source| RobotError::Solve { stage: "relaxed shape under load", source })
+            .map_err(|source| RobotError::Solve { stage, source })
     }
 
     /// The gait model of the stepper.
@@ -246,6 +260,18 @@ impl<'r> Stepper<'r> {
     ) -> Result<CycleResult, RobotError> {
         let r = self.robot;
         let Some(friction) = &self.friction else {
+            if let Some(tray) = &self.tray {
+                return Ok(actuation_cycle_with_tray(
+                    &r.model,
+                    start,
+                    &r.feet,
+                    &r.frame,
+                    &self.rule,
+                    heated,
+                    tray,
+                    &self.contact,
+                )?);
+            }
             return Ok(actuation_cycle(
                 &r.model,
                 start,
@@ -259,7 +285,16 @@ impl<'r> Stepper<'r> {
         let h = r.frame.heading(start);
         let feet = friction.laws(&r.feet, [h.x, h.y]);
         let contacts = previous.and_then(|c| c.friction.as_ref()).map(|f| &f.end_contacts[..]);
-        Ok(friction_cycle(&r.model, start, &feet, &r.frame, heated, contacts, &self.contact)?)
+        Ok(friction_cycle_with_tray(
+            &r.model,
+            start,
+            &feet,
+            &r.frame,
+            heated,
+            contacts,
+            self.tray.as_ref(),
+            &self.contact,
+        )?)
     }
 }
 

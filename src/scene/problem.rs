@@ -90,6 +90,9 @@ pub struct SolverSpec {
     pub form_finding: NewtonSettings,
     /// Loading and actuation.
     pub equilibrium: NewtonSettings,
+    /// Contact solves (gait model `friction`, the rigid tray); `increments` is set by
+    /// `gait.actuation_increments` in the gait's solves.
+    pub contact: crate::contact::ContactSettings,
 }
 
 impl Default for SolverSpec {
@@ -97,6 +100,7 @@ impl Default for SolverSpec {
         Self {
             form_finding: NewtonSettings { increments: 4, ..Default::default() },
             equilibrium: NewtonSettings::default(),
+            contact: crate::contact::ContactSettings::default(),
         }
     }
 }
@@ -169,12 +173,14 @@ impl Problem {
     /// Builds the robot this problem describes: generator, form-finding, placement, SMAs and
     /// the load case.
     pub fn assemble_robot(&self) -> Result<crate::robot::Robot, crate::robot::RobotError> {
-        crate::robot::Robot::assemble(
+        let mut robot = crate::robot::Robot::assemble(
             self.robot.build()?,
             &self.actuators,
             &self.load,
             &self.solver.form_finding,
-        )
+        )?;
+        robot.contact = self.solver.contact.clone();
+        Ok(robot)
     }
 
     /// Range checks that serde cannot express.
@@ -187,6 +193,12 @@ impl Problem {
             .equilibrium
             .validate_at("solver.equilibrium")
             .map_err(SceneError::OutOfRange)?;
+        self.solver
+            .contact
+            .validate()
+            .map_err(|e| SceneError::OutOfRange(format!("solver.{e}")))?;
+        crate::robot::tray::validate_tray(&self.load)
+            .map_err(|e| SceneError::OutOfRange(e.to_string()))?;
         use crate::robot::loading::PAYLOAD_RANGE;
         for (i, p) in self.sweep.payloads.iter().enumerate() {
             PAYLOAD_RANGE

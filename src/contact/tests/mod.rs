@@ -22,3 +22,4 @@ fn add_bars(model: &mut Model, pairs: &[(usize, usize)], k: f64) {
         model.bars.push(bar(&x, p, q, k));
     }
 }
+mod tray;

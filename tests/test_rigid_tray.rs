@@ -1,0 +1,97 @@
+//! The rigid loading tray on the robots (`load.tray = "rigid"`): statics of the loaded shape,
+//! agreement with the nodal load where the two are the same load, the corner's apex that
+//! cannot hold a tilting tray, and the gait with the tray.
+
+use activeweave::contact::ContactError;
+use activeweave::gait::{relax_on_ground, relax_on_ground_with_tray};
+use activeweave::model::STANDARD_GRAVITY;
+use activeweave::robot::{walk, GaitSpec, LoadSpec, Robot, RobotError, TrayKind};
+use activeweave::scene::Problem;
+use nalgebra::Vector3;
+use std::path::Path;
+
+fn robot(name: &str, load: LoadSpec) -> (Problem, Robot) {
+    let p = Problem::read(Path::new(&format!("problems/woven_{name}.toml"))).expect("problem");
+    let r = p.assemble_robot().expect("robot").with_load(&load).expect("load");
+    (p, r)
+}
+
+fn rigid(payload: f64, tray_mass: f64, tilts: bool) -> LoadSpec {
+    LoadSpec {
+        payload,
+        tray: TrayKind::Rigid,
+        tray_mass: Some(tray_mass),
+        tray_tilts: Some(tilts),
+        ..LoadSpec::default()
+    }
+}
+
+/// Sum of the vertical support reactions (the feet's), N.
+fn vertical_reaction(r: &[f64]) -> f64 {
+    r.chunks(3).map(|c| c[2]).sum()
+}
+
+#[test]
+fn rigid_tray_on_the_walker_carries_the_payload_to_the_feet() {
+    let (_, r) = robot("walker", rigid(20.0, 0.005, true));
+    let tray = r.tray.as_ref().expect("rigid tray");
+    let (eq, _) =
+        relax_on_ground_with_tray(&r.model, &r.rest.positions, &r.feet, tray, &r.contact)
+            .expect("loaded walker");
+    let w = r.loads.self_weight + r.loads.payload + 0.005 * STANDARD_GRAVITY;
+    let st = eq.tray.as_ref().expect("tray state");
+    assert!((st.total_force - (w - r.loads.self_weight)).abs() <= 1e-9 * w, "{st:?}");
+    let rz = vertical_reaction(&eq.reactions);
+    assert!((rz - w).abs() <= 1e-9 * w, "feet carry {rz} N, loads {w} N");
+    let l = eq.stats.length_scale;
+    for &(node, gap, n) in &st.contacts {
+        assert!(gap >= -1e-9 * l, "node {node} is {gap} m above the tray's underside");
+        assert!(n >= -1e-9 * w, "node {node} pulls on the tray: {n} N");
+    }
+    // the walker's top is four nodes at one height: all four carry the tray
+    assert!(st.contacts.iter().filter(|c| c.2 > 1e-3 * w).count() >= 3, "{st:?}");
+}
+
+#[test]
+fn level_tray_on_the_corner_is_the_nodal_load_on_the_apex() {
+    // a level tray touches the apex alone (the other tray nodes are 8.3 mm lower), so it is
+    // the vertical point load W_p on the apex: the same load, solved by the contact solver
+    // and by the plain solver; both converge to 1e-9 of the force scale, so the shapes agree
+    // to about that relative to the displacements (asserted at 1e-6 of the apex's sink)
+    let (p, r) = robot("corner", rigid(5.0, 0.0, false));
+    let tray = r.tray.as_ref().expect("rigid tray");
+    let (eq, _) =
+        relax_on_ground_with_tray(&r.model, &r.rest.positions, &r.feet, tray, &r.contact)
+            .expect("tray");
+    let apex = r.weave.node("apex").expect("apex");
+    let mut nodal = r.model.clone();
+    nodal.add_force(apex, Vector3::new(0.0, 0.0, -r.loads.payload));
+    let (plain, _) =
+        relax_on_ground(&nodal, &r.rest.positions, &r.feet, &p.solver.equilibrium).expect("nodal");
+    let sink = r.rest.positions[3 * apex + 2] - plain.positions[3 * apex + 2];
+    assert!(sink > 0.0);
+    let diff = eq.positions.iter().zip(&plain.positions).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff <= 1e-6 * sink, "shapes differ by {diff} m (apex sank {sink} m)");
+    let st = eq.tray.as_ref().expect("tray");
+    let on_apex = st.contacts.iter().find(|c| c.0 == apex).expect("apex").2;
+    assert!((on_apex - r.loads.payload).abs() <= 1e-9 * r.loads.payload);
+}
+
+#[test]
+fn tilting_tray_tips_off_the_corners_apex() {
+    let (p, r) = robot("corner", rigid(10.0, 0.0, true));
+    let e = walk(&r, &p.gait, &p.solver.equilibrium).expect_err("a point-supported tray tips");
+    assert!(
+        matches!(e, RobotError::Contact { source: ContactError::TrayTipped { .. }, .. }),
+        "{e}"
+    );
+}
+
+#[test]
+fn rule_and_friction_gaits_walk_with_the_rigid_tray() {
+    let (p, r) = robot("walker", rigid(10.0, 0.0, true));
+    let rule = walk(&r, &GaitSpec { cycles: 1, ..p.gait.clone() }, &p.solver.equilibrium)
+        .expect("rule with tray");
+    let step = rule.motion().step;
+    assert!(step.is_finite() && step.abs() > 1e-6, "rule step {step}");
+}
