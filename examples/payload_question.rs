@@ -7,7 +7,7 @@
 //! payload and with the rigid tray. Each point is the problem file's walk (2 cycles, the
 //! step of the second); a point that fails prints its typed error.
 //!
-//! `cargo run --release --example payload_question -- [--level] [M] [ROBOT ...]`
+//! `cargo run --release --example payload_question -- [--level] [--mu F,B,L] [M] [ROBOT ...]`
 //! (refinement `M`, default 1; robots default `corner walker crawler dog cube`; `--level`:
 //! a level tray that cannot tilt, `load.tray_tilts = false`).
 
@@ -17,7 +17,7 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
-/// The friction coefficients `(forward, backward, lateral)` of the feet.
+/// The default friction coefficients `(forward, backward, lateral)` of the feet.
 const MU: [f64; 3] = [0.2, 0.8, 8.0];
 
 fn cell(r: Result<f64, String>) -> String {
@@ -33,6 +33,12 @@ fn main() {
     if level {
         args.remove(0);
     }
+    let mut mu = MU;
+    if args.first().is_some_and(|a| a == "--mu") {
+        let v: Vec<f64> = args[1].split(',').map(|x| x.parse().expect("mu")).collect();
+        mu = [v[0], v[1], v[2]];
+        args.drain(0..2);
+    }
     let m: usize = args.first().map_or(1, |a| a.parse().expect("refinement"));
     let robots: Vec<String> = if args.len() > 1 {
         args[1..].to_vec()
@@ -40,12 +46,12 @@ fn main() {
         ["corner", "walker", "crawler", "dog", "cube"].map(String::from).to_vec()
     };
     let kind = if level { "level" } else { "tilting" };
-    println!("refinement m = {m}; {kind} tray; feet mu_f, mu_b, mu_l = {MU:?}; steps in mm");
-    println!("| robot | payload (x) | rule, nodal | rule, rigid tray | friction, rigid tray | time (s) |");
-    println!("|---|---|---|---|---|---|");
+    println!("refinement m = {m}; {kind} tray; feet mu_f, mu_b, mu_l = {mu:?}; steps in mm");
+    println!("| robot | payload (x) | rule, nodal | rule, rigid tray | friction, nodal | friction, rigid tray | time (s) |");
+    println!("|---|---|---|---|---|---|---|");
     for name in &robots {
-        let mut p = Problem::read(Path::new(&format!("problems/woven_{name}.toml")))
-            .expect("problem file");
+        let mut p =
+            Problem::read(Path::new(&format!("problems/woven_{name}.toml"))).expect("problem file");
         p.robot = p.robot.with_refinement(m);
         let nodal = p.assemble_robot().expect("robot");
         let rigid_load =
@@ -53,7 +59,7 @@ fn main() {
         let rigid = nodal.with_load(&rigid_load).expect("rigid tray");
         let friction = GaitSpec {
             model: GaitModel::Friction,
-            friction: Some(FrictionSpec::uniform(MU[0], MU[1], MU[2])),
+            friction: Some(FrictionSpec::uniform(mu[0], mu[1], mu[2])),
             ..p.gait.clone()
         };
         for i in 0..=7 {
@@ -65,11 +71,13 @@ fn main() {
             };
             let a = step(&nodal, &p.gait).map(|w| w.motion().step);
             let b = step(&rigid, &p.gait).map(|w| w.motion().step);
+            let d = step(&nodal, &friction).map(|w| w.motion().step);
             let c = step(&rigid, &friction);
             println!(
-                "| {name} | {payload} | {} | {} | {} | {:.1} |",
+                "| {name} | {payload} | {} | {} | {} | {} | {:.1} |",
                 cell(a),
                 cell(b),
+                cell(d),
                 cell(c.map(|w| w.motion().step)),
                 t.elapsed().as_secs_f64()
             );

@@ -35,9 +35,8 @@ fn vertical_reaction(r: &[f64]) -> f64 {
 fn rigid_tray_on_the_walker_carries_the_payload_to_the_feet() {
     let (_, r) = robot("walker", rigid(20.0, 0.005, true));
     let tray = r.tray.as_ref().expect("rigid tray");
-    let (eq, _) =
-        relax_on_ground_with_tray(&r.model, &r.rest.positions, &r.feet, tray, &r.contact)
-            .expect("loaded walker");
+    let (eq, _) = relax_on_ground_with_tray(&r.model, &r.rest.positions, &r.feet, tray, &r.contact)
+        .expect("loaded walker");
     let w = r.loads.self_weight + r.loads.payload + 0.005 * STANDARD_GRAVITY;
     let st = eq.tray.as_ref().expect("tray state");
     assert!((st.total_force - (w - r.loads.self_weight)).abs() <= 1e-9 * w, "{st:?}");
@@ -60,9 +59,8 @@ fn level_tray_on_the_corner_is_the_nodal_load_on_the_apex() {
     // to about that relative to the displacements (asserted at 1e-6 of the apex's sink)
     let (p, r) = robot("corner", rigid(5.0, 0.0, false));
     let tray = r.tray.as_ref().expect("rigid tray");
-    let (eq, _) =
-        relax_on_ground_with_tray(&r.model, &r.rest.positions, &r.feet, tray, &r.contact)
-            .expect("tray");
+    let (eq, _) = relax_on_ground_with_tray(&r.model, &r.rest.positions, &r.feet, tray, &r.contact)
+        .expect("tray");
     let apex = r.weave.node("apex").expect("apex");
     let mut nodal = r.model.clone();
     nodal.add_force(apex, Vector3::new(0.0, 0.0, -r.loads.payload));
@@ -70,7 +68,8 @@ fn level_tray_on_the_corner_is_the_nodal_load_on_the_apex() {
         relax_on_ground(&nodal, &r.rest.positions, &r.feet, &p.solver.equilibrium).expect("nodal");
     let sink = r.rest.positions[3 * apex + 2] - plain.positions[3 * apex + 2];
     assert!(sink > 0.0);
-    let diff = eq.positions.iter().zip(&plain.positions).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    let diff =
+        eq.positions.iter().zip(&plain.positions).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff <= 1e-6 * sink, "shapes differ by {diff} m (apex sank {sink} m)");
     let st = eq.tray.as_ref().expect("tray");
     let on_apex = st.contacts.iter().find(|c| c.0 == apex).expect("apex").2;

@@ -361,6 +361,12 @@ impl<'s> ContactNewton<'s> {
                 }),
             };
             let polished = polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin);
+            // with a tray, a polish far longer than the interior-point step is an active set
+            // the tray cannot stand on: keep the interior-point step
+            let ip_len = step.d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let polished = polished.filter(|p| {
+                tray.is_none() || p.0.iter().all(|v| v.abs() <= 100.0 * ip_len + 1e-9 * l)
+            });
             let (step_d, step_normal, step_tangential, step_t, step_tn) = match polished {
                 Some(p) => {
                     polished_steps += 1;
@@ -368,6 +374,16 @@ impl<'s> ContactNewton<'s> {
                 }
                 None => (step.d, step.normal, step.tangential, step.tray_step, step.tray_normal),
             };
+            if let Some(tr) = tray {
+                // a step that tilts the tray past its limit: it tips (the payload's moment
+                // exceeds what its contacts hold, and nothing else bounds the tilt)
+                let after = [t[0] + step_t[0], t[1] + step_t[1], t[2] + step_t[2]];
+                let slope = TrayData::slope(&after);
+                if slope > tr.tray.max_slope {
+                    let r = format!("the tray's step tips it (slope {slope:.3})");
+                    return Err(fail(FailKind::Tipped { slope }, r, it, &residuals, pen, worst));
+                }
+            }
             let (dmax, dnode) = step_d.iter().zip(&free).fold((0.0_f64, 0), |b, (v, &d)| {
                 if v.abs() > b.0 {
                     (v.abs(), d / 3)

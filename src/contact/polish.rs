@@ -252,9 +252,7 @@ pub(super) fn polish(
     let tr = tp.tray;
     let nv = if tr.tray.tilts { 3 } else { 1 };
     let gx = Vector3::from(TrayData::node_gradient(&tp.pose));
-    let free_of = |i: usize| {
-        [0, 1, 2].map(|c| inp.free.binary_search(&(3 * i + c)).ok())
-    };
+    let free_of = |i: usize| [0, 1, 2].map(|c| inp.free.binary_search(&(3 * i + c)).ok());
     let base = node_rows.len();
     let mut active = Vec::new();
     for (k, &i) in tr.tray.nodes.iter().enumerate() {
@@ -288,6 +286,13 @@ pub(super) fn polish(
         for (j, (_, dnu)) in dd.iter().enumerate() {
             m[(i, j)] = active.iter().enumerate().map(|(a, r)| r.1[i] * dnu[base + a]).sum();
         }
+    }
+    // a tray on too few active rows (a point, or a line of nodes) leaves its stationarity
+    // singular: no polish
+    let sv = m.clone().svd(false, false).singular_values;
+    let (smax, smin) = (sv.max(), sv.min());
+    if !(smin > 1e-9 * smax) {
+        return None;
     }
     let dt = m.lu().solve(&rhs)?;
     if !dt.iter().all(|v| v.is_finite()) {

@@ -121,8 +121,7 @@ impl Program {
         let tray_vars = tray.map_or(0, |t| if t.tray.tilts { 3 } else { 1 });
         let tray_nodes = tray.map_or(0, |t| t.tray.nodes.len());
         let nvar = nf + tray_vars + 3 * friction;
-        let (n_zero, n_nonneg) =
-            (friction + 2 * stuck, pairs.len() + 2 * friction + tray_nodes);
+        let (n_zero, n_nonneg) = (friction + 2 * stuck, pairs.len() + 2 * friction + tray_nodes);
         let m = n_zero + n_nonneg + 4 * friction;
         // P: upper triangle of the free-DOF block, empty columns for t, p, q
         let s = asm.symbolic();
@@ -139,6 +138,12 @@ impl Program {
                     p_src.push(k);
                 }
             }
+            p_colptr.push(p_rowval.len());
+        }
+        // the tray's columns: a proximal diagonal (set per step)
+        for j in 0..tray_vars {
+            p_rowval.push(nf + j);
+            p_src.push(usize::MAX);
             p_colptr.push(p_rowval.len());
         }
         p_colptr.resize(nvar + 1, p_rowval.len());
@@ -235,9 +240,23 @@ impl Program {
     /// Solves the step program at the data `inp`.
     pub fn solve(&self, pairs: &[Pair], inp: &StepInput) -> Result<StepOutput, StepError> {
         let (f, l) = (inp.force_scale, inp.length_scale);
-        let mut pv: Vec<f64> = self.p_src.iter().map(|&k| inp.values[k] * l / f).collect();
+        let mut pv: Vec<f64> = self
+            .p_src
+            .iter()
+            .map(|&k| if k == usize::MAX { 0.0 } else { inp.values[k] * l / f })
+            .collect();
         for &k in &self.p_diag {
             pv[k] += inp.shift * l / f;
+        }
+        // proximal term `rho/2 |dt|^2` on the tray's step (`rho = 1e-8 max P_ii`): the tray
+        // has no stiffness, and this keeps the program strictly convex in its variables
+        // without moving the fixed point (the term's gradient vanishes at dt = 0); a tray
+        // that really tips still runs away to the slope limit
+        let rho = 1e-8 * self.p_diag.iter().fold(0.0_f64, |m, &k| m.max(pv[k]));
+        for (k, pv) in self.p_src.iter().zip(pv.iter_mut()) {
+            if *k == usize::MAX {
+                *pv = rho;
+            }
         }
         let p =
             CscMatrix::new(self.nvar, self.nvar, self.p_colptr.clone(), self.p_rowval.clone(), pv);
@@ -355,13 +374,6 @@ impl Program {
             *s = if j == 0 { z[self.nf] * l } else { z[self.nf + j] };
         }
         let tray_normal = (0..self.tray_nodes).map(|k| f * y[self.tray_row + k]).collect();
-        Ok(StepOutput {
-            d,
-            normal,
-            tangential,
-            iterations: sol.iterations,
-            tray_step,
-            tray_normal,
-        })
+        Ok(StepOutput { d, normal, tangential, iterations: sol.iterations, tray_step, tray_normal })
     }
 }

@@ -1,16 +1,23 @@
 //! A rigid loading tray resting on the structure by unilateral, frictionless contact.
 //!
-//! The tray's underside is the plane `z = h + a (y - y_c) - b (x - x_c)` over its reference
-//! point `(x_c, y_c)`: three unknowns `t = (h, a, b)`, the height at the reference point and
-//! the two tilts (slopes; for a rotation by the small angles `theta_x`, `theta_y` about the
-//! x and y axes, `a = tan theta_x`, `b = tan theta_y`). The plane is exact for any slope; the
-//! tray's kinematics are those of a small rotation: the payload keeps its ground-plane
-//! position `(x_c + u, y_c + v)`, so its lever arm is exact to `O(slope^2)`. Each tray node
+//! The tray's underside is the plane `z = h + a (Y_i - y_c) - b (X_i - x_c)` over its
+//! reference point `(x_c, y_c)`: three unknowns `t = (h, a, b)`, the height at the reference
+//! point and the two tilts (**small rotations** by `a`, `-b` about the x and y axes). Small
+//! rotation and small sliding: the lever arms are the tray nodes' ground-plane positions
+//! `(X_i, Y_i)` at the start of the solve, and the contact normal is vertical. Each tray node
 //! `i` stays below the plane:
 //!
 //! ```text
-//! g_i(x, t) = h + a (y_i - y_c) - b (x_i - x_c) - z_i >= 0
+//! g_i(x, t) = h + a (Y_i - y_c) - b (X_i - x_c) - z_i >= 0
 //! ```
+//!
+//! which is linear in `(x, t)`. Why vertical normals: a frictionless rigid tray that is free
+//! to slide has a horizontal equilibrium only if the resultant of the normal forces of its
+//! plane is vertical, i.e. it is level; the tilt of a loaded tray on a compliant top is of
+//! the order of the structure's strains, and the horizontal force `N_i slope` that a tilted
+//! frictionless plane would add (and that only a guide holding the tray could balance) is
+//! dropped with the `O(slope)` change of the lever arms. The payload keeps its ground-plane
+//! position `(x_c + u, y_c + v)`.
 //!
 //! The tray's weight `W_t` acts at the reference point and the payload `W_p` at `(u, v)`, so
 //! their potential is `Pi_t = (W_t + W_p) h + W_p (a v - b u)` (linear: the tray has no
@@ -22,10 +29,9 @@
 //! sum N_i = W_t + W_p,   sum N_i (y_i - y_c) = W_p v,   sum N_i (x_i - x_c) = W_p u
 //! ```
 //!
-//! and node `i` is pushed by `N_i dg_i/dx_i = N_i (-b, a, -1)` (down, normal to the plane).
-//! The gap is bilinear in `(x, t)`; each Newton step linearizes it at the iterate (its
-//! curvature is left out of the tangent: quasi-Newton on the tray), and the iterate is
-//! projected back by lowering penetrating nodes. A tray whose slope exceeds `max_slope`
+//! and node `i` is pushed down by `N_i` (`dg_i/dx_i = (0, 0, -1)`). The gap being linear, the
+//! linearized gaps of each Newton step are the true ones, and the iterate is projected back
+//! by lowering penetrating nodes. A tray whose slope exceeds `max_slope`
 //! has tipped off the structure (it rests on too few nodes for the payload's moment):
 //! [`super::ContactError::TrayTipped`].
 
@@ -78,7 +84,9 @@ impl RigidTray {
             return Err("the tray rests on no nodes".into());
         }
         if let Some(n) = self.nodes.iter().find(|&&n| n >= node_count) {
-            return Err(format!("tray node {n} is out of range (the model has {node_count} nodes)"));
+            return Err(format!(
+                "tray node {n} is out of range (the model has {node_count} nodes)"
+            ));
         }
         let finite = [self.weight, self.payload, self.offset[0], self.offset[1]];
         if !finite.iter().chain(self.centre.iter().flatten()).all(|v| v.is_finite()) {
@@ -118,6 +126,8 @@ pub struct TrayState {
 pub(super) struct TrayData {
     pub tray: RigidTray,
     pub centre: [f64; 2],
+    /// Lever arm `(X_i - x_c, Y_i - y_c)` of every node (`None`: not a tray node).
+    arms: Vec<Option<[f64; 2]>>,
 }
 
 impl TrayData {
@@ -130,7 +140,16 @@ impl TrayData {
                 [c[0] + p.x / n, c[1] + p.y / n]
             })
         });
-        Self { tray: tray.clone(), centre }
+        let mut arms = vec![None; x0.len() / 3];
+        for &i in &tray.nodes {
+            let p = node_position(x0, i);
+            arms[i] = Some([p.x - centre[0], p.y - centre[1]]);
+        }
+        Self { tray: tray.clone(), centre, arms }
+    }
+
+    fn arm(&self, node: usize) -> [f64; 2] {
+        self.arms[node].unwrap_or([0.0; 2])
     }
 
     /// The level pose touching the highest tray node at `x`.
@@ -161,20 +180,20 @@ impl TrayData {
 
     /// Gap `g_i` of `node` at `(x, t)`, m.
     pub fn gap(&self, x: &[f64], t: &[f64; 3], node: usize) -> f64 {
-        let p = node_position(x, node);
-        t[0] + t[1] * (p.y - self.centre[1]) - t[2] * (p.x - self.centre[0]) - p.z
+        let [ax, ay] = self.arm(node);
+        t[0] + t[1] * ay - t[2] * ax - x[3 * node + 2]
     }
 
-    /// `dg_i/dx_i = (-b, a, -1)`.
-    pub fn node_gradient(t: &[f64; 3]) -> [f64; 3] {
-        [-t[2], t[1], -1.0]
+    /// `dg_i/dx_i = (0, 0, -1)` (vertical normals, module notes).
+    pub fn node_gradient(_t: &[f64; 3]) -> [f64; 3] {
+        [0.0, 0.0, -1.0]
     }
 
-    /// `dg_i/dt = (1, y_i - y_c, -(x_i - x_c))` (zero tilt columns when the tray cannot tilt).
-    pub fn tray_gradient(&self, x: &[f64], node: usize) -> [f64; 3] {
-        let p = node_position(x, node);
+    /// `dg_i/dt = (1, Y_i - y_c, -(X_i - x_c))` (zero tilt columns when the tray cannot tilt).
+    pub fn tray_gradient(&self, _x: &[f64], node: usize) -> [f64; 3] {
+        let [ax, ay] = self.arm(node);
         if self.tray.tilts {
-            [1.0, p.y - self.centre[1], -(p.x - self.centre[0])]
+            [1.0, ay, -ax]
         } else {
             [1.0, 0.0, 0.0]
         }
@@ -212,7 +231,7 @@ impl TrayData {
         worst
     }
 
-    /// Adds the tray's forces on the nodes, `N_i (-b, a, -1)`, to the full vector `f`.
+    /// Adds the tray's forces on the nodes, `N_i (0, 0, -1)`, to the full vector `f`.
     pub fn add_forces(&self, t: &[f64; 3], normal: &[f64], f: &mut [f64]) {
         let g = Self::node_gradient(t);
         for (&i, n) in self.tray.nodes.iter().zip(normal) {
@@ -229,11 +248,6 @@ impl TrayData {
     pub fn state(&self, x: &[f64], t: &[f64; 3], normal: &[f64]) -> TrayState {
         let contacts: Vec<(usize, f64, f64)> =
             self.tray.nodes.iter().zip(normal).map(|(&i, &n)| (i, self.gap(x, t, i), n)).collect();
-        TrayState {
-            centre: self.centre,
-            pose: *t,
-            total_force: normal.iter().sum(),
-            contacts,
-        }
+        TrayState { centre: self.centre, pose: *t, total_force: normal.iter().sum(), contacts }
     }
 }

@@ -16,9 +16,9 @@ pub use friction::{
     FrictionHalves, FrictionStep,
 };
 pub use friction_cycle::{as_equilibrium, friction_cycle, friction_cycle_with_tray};
-pub use tray::{actuation_cycle_with_tray, relax_on_ground_with_tray, tray_equilibrium};
 pub use motion::{FootFrame, PlanarMotion};
 pub use supports::{ground_supports, minimum_slip, Foot, Slip};
+pub use tray::{actuation_cycle_with_tray, relax_on_ground_with_tray, tray_equilibrium};
 
 #[cfg(test)]
 mod tests;

@@ -54,8 +54,12 @@ fn half(
     settings: &ContactSettings,
 ) -> Result<(Equilibrium, f64, Slip), GaitError> {
     let (supports, gauge) = ground_supports(x0, feet, stick);
-    let statics =
-        StaticProblem { model: target, supports: &supports, start: from.parameters(), x0: x0.to_vec() };
+    let statics = StaticProblem {
+        model: target,
+        supports: &supports,
+        start: from.parameters(),
+        x0: x0.to_vec(),
+    };
     let problem = ContactProblem { statics, obstacles: &[], previous: None };
     let eq = solve_contact_with_tray(&problem, Some(tray), settings)
         .map_err(|source| GaitError::Contact { half, source })?;

@@ -141,7 +141,12 @@ pub fn apply_loads(
             .map_err(RobotError::OutOfRange)?;
     }
     if spec.tray == super::tray::TrayKind::Rigid {
-        return Ok(LoadSummary { mass, self_weight: weight, payload_multiple: spec.payload, payload });
+        return Ok(LoadSummary {
+            mass,
+            self_weight: weight,
+            payload_multiple: spec.payload,
+            payload,
+        });
     }
     let q: Vec<[f64; 2]> = tray.iter().map(|&t| [model.nodes[t].x, model.nodes[t].y]).collect();
     let (w, _) = tray_weights(&q, spec.centre)

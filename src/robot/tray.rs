@@ -31,9 +31,13 @@ pub const MAX_TRAY_MASS: f64 = 1e3;
 /// Checks the tray keys: `tray_mass` and `tray_tilts` only with `tray = "rigid"`, the mass
 /// finite, `>= 0` and at most [`MAX_TRAY_MASS`].
 pub fn validate_tray(spec: &LoadSpec) -> Result<(), RobotError> {
-    let invalid = |key: &str, reason: &str| RobotError::Invalid { key: key.into(), reason: reason.into() };
+    let invalid =
+        |key: &str, reason: &str| RobotError::Invalid { key: key.into(), reason: reason.into() };
     if spec.tray == TrayKind::Nodes {
-        for (key, given) in [("load.tray_mass", spec.tray_mass.is_some()), ("load.tray_tilts", spec.tray_tilts.is_some())] {
+        for (key, given) in [
+            ("load.tray_mass", spec.tray_mass.is_some()),
+            ("load.tray_tilts", spec.tray_tilts.is_some()),
+        ] {
             if given {
                 return Err(invalid(
                     key,

@@ -108,17 +108,23 @@ fn tray_and_contact_keys_are_checked() {
         err(&text),
         "load.tray_tilts: only a rigid tray has this key: set load.tray = \"rigid\" or remove it"
     );
-    let text =
-        DEFAULT_PROBLEM.replace("gravity = true", "gravity = true\ntray = \"rigid\"\ntray_mass = -1");
+    let text = DEFAULT_PROBLEM
+        .replace("gravity = true", "gravity = true\ntray = \"rigid\"\ntray_mass = -1");
     assert_eq!(err(&text), "load.tray_mass = -1 is out of range: 0 <= tray_mass <= 1000");
     let text = DEFAULT_PROBLEM.replace("gravity = true", "gravity = true\ntray = \"plate\"");
-    assert!(err(&text).contains("unknown variant `plate`, expected `nodes` or `rigid`"), "{}", err(&text));
-    let ok = DEFAULT_PROBLEM.replace("gravity = true", "gravity = true\ntray = \"rigid\"\ntray_mass = 0.002");
+    assert!(
+        err(&text).contains("unknown variant `plate`, expected `nodes` or `rigid`"),
+        "{}",
+        err(&text)
+    );
+    let ok = DEFAULT_PROBLEM
+        .replace("gravity = true", "gravity = true\ntray = \"rigid\"\ntray_mass = 0.002");
     let p = Problem::from_toml(&ok, Path::new("p.toml")).expect("rigid tray");
     assert_eq!(p.load.tray_mass, Some(0.002));
     let contact = |body: &str| format!("{DEFAULT_PROBLEM}\n[solver.contact]\n{body}\n");
-    let p = Problem::from_toml(&contact("max_iterations = 80\nincrements = 2"), Path::new("p.toml"))
-        .expect("contact settings");
+    let p =
+        Problem::from_toml(&contact("max_iterations = 80\nincrements = 2"), Path::new("p.toml"))
+            .expect("contact settings");
     assert_eq!((p.solver.contact.max_iterations, p.solver.contact.increments), (80, 2));
     assert_eq!(
         err(&contact("relative_tolerance = 0.0")),

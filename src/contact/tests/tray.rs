@@ -13,7 +13,9 @@
 //! `O(strain) = O(W / (k H))` (here 1e-6 relative).
 
 use super::add_bars;
-use crate::contact::{solve_contact_with_tray, ContactProblem, ContactSettings, RigidTray};
+use crate::contact::{
+    solve_contact_with_tray, ContactError, ContactProblem, ContactSettings, RigidTray,
+};
 use crate::model::Model;
 use crate::solve::{StaticProblem, Supports};
 use nalgebra::Vector3;
@@ -72,7 +74,10 @@ fn tray_on_four_springs_follows_the_lever_rule() {
     // the supports carry the tray: sum of the vertical reactions = W
     let rz: f64 = (0..8).map(|i| eq.reactions[3 * i + 2]).sum();
     assert!((rz - w).abs() <= 1e-9 * w, "reactions {rz} vs {w}");
-    assert!(eq.stats.penetration <= ContactSettings::default().penetration_tolerance * eq.stats.length_scale);
+    assert!(
+        eq.stats.penetration
+            <= ContactSettings::default().penetration_tolerance * eq.stats.length_scale
+    );
 }
 
 #[test]
@@ -85,10 +90,11 @@ fn payload_beyond_the_support_edge_tips_the_tray() {
     let statics = StaticProblem::loads_from_zero(&m, &sup);
     let problem = ContactProblem { statics, obstacles: &[], previous: None };
     let e = solve_contact_with_tray(&problem, Some(&tray), &ContactSettings::default());
-    let msg = e.expect_err("the tray tips").to_string();
-    assert_eq!(
-        msg,
-        "the tray tipped at lambda = 1.000000: slope inf exceeds 0.25 (it rests on too few nodes \
-         to hold the payload's moment)"
-    );
+    match e {
+        Err(ContactError::TrayTipped { lambda, slope, limit }) => {
+            assert_eq!((lambda, limit), (1.0, 0.25));
+            assert!(slope > 0.25, "slope {slope}");
+        }
+        other => panic!("expected the tray to tip, got {other:?}"),
+    }
 }
