@@ -32,8 +32,8 @@ pub struct LoadSpec {
     /// payload's position on the tray from its reference point.
     pub centre: [f64; 2],
     /// `"nodes"` (default): point loads on the tray nodes; `"rigid"`: a rigid tray on them
-    /// by unilateral contact ([`super::tray`]).
-    pub tray: super::tray::TrayKind,
+    /// by unilateral contact ([`super::tray::rigid_tray`]).
+    pub tray: TrayKind,
     /// Mass of the rigid tray itself, kg (default 0: the corner's tray mass is already
     /// lumped on its `tray` nodes by the generator). Only with `tray = "rigid"`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -49,7 +49,7 @@ impl Default for LoadSpec {
             payload: 20.0,
             gravity: true,
             centre: [0.0; 2],
-            tray: super::tray::TrayKind::Nodes,
+            tray: TrayKind::Nodes,
             tray_mass: None,
             tray_tilts: None,
         }
@@ -126,7 +126,7 @@ pub fn apply_loads(
             reason: "the robot has no tray nodes".into(),
         });
     }
-    super::tray::validate_tray(spec)?;
+    validate_tray(spec)?;
     model.clear_forces();
     let g = Vector3::new(0.0, 0.0, -STANDARD_GRAVITY);
     if spec.gravity {
@@ -140,7 +140,7 @@ pub fn apply_loads(
             .check(&format!("load.centre[{a}]"), c)
             .map_err(RobotError::OutOfRange)?;
     }
-    if spec.tray == super::tray::TrayKind::Rigid {
+    if spec.tray == TrayKind::Rigid {
         return Ok(LoadSummary {
             mass,
             self_weight: weight,
@@ -157,4 +157,44 @@ pub fn apply_loads(
         model.add_force(t, Vector3::new(0.0, 0.0, -f));
     }
     Ok(LoadSummary { mass, self_weight: weight, payload_multiple: spec.payload, payload })
+}
+
+/// How the payload reaches the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrayKind {
+    /// Point loads on the `tray` nodes, spread by the moment-matching kernel (default).
+    #[default]
+    Nodes,
+    /// A rigid tray on the `tray` nodes by unilateral contact (height and two tilts).
+    Rigid,
+}
+
+/// Largest tray mass accepted, kg.
+pub const MAX_TRAY_MASS: f64 = 1e3;
+
+/// Checks the tray keys: `tray_mass` and `tray_tilts` only with `tray = "rigid"`, the mass
+/// finite, `>= 0` and at most [`MAX_TRAY_MASS`].
+pub fn validate_tray(spec: &LoadSpec) -> Result<(), RobotError> {
+    let invalid =
+        |key: &str, reason: &str| RobotError::Invalid { key: key.into(), reason: reason.into() };
+    if spec.tray == TrayKind::Nodes {
+        for (key, given) in [
+            ("load.tray_mass", spec.tray_mass.is_some()),
+            ("load.tray_tilts", spec.tray_tilts.is_some()),
+        ] {
+            if given {
+                return Err(invalid(
+                    key,
+                    "only a rigid tray has this key: set load.tray = \"rigid\" or remove it",
+                ));
+            }
+        }
+    }
+    if let Some(m) = spec.tray_mass {
+        crate::check::Range::closed(0.0, MAX_TRAY_MASS)
+            .check("load.tray_mass", m)
+            .map_err(RobotError::OutOfRange)?;
+    }
+    Ok(())
 }

@@ -16,12 +16,13 @@ pub mod walk;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
 pub use form_finding::{form_find, placement, rest_shape, support_feet, RestShape};
+pub use loading::TrayKind;
 pub use loading::{apply_loads, LoadSpec, LoadSummary};
 pub use modes::{payload_direction, rest_modes, RobotModes, StiffRule};
 pub use path::{integrate, steering_pair, Path, PathError, PathRecord, Pose};
 pub use schedule::{PathSpec, Schedule, ScheduleError, ScheduleItem, Which};
 pub use sweep::{step_vs_payload, SweepPoint};
-pub use tray::{rigid_tray, TrayKind};
+pub use tray::rigid_tray;
 pub use walk::{
     friction_settings, walk, FootFriction, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec,
     Stepper, Walk,

@@ -197,7 +197,7 @@ impl Problem {
             .contact
             .validate()
             .map_err(|e| SceneError::OutOfRange(format!("solver.{e}")))?;
-        crate::robot::tray::validate_tray(&self.load)
+        crate::robot::loading::validate_tray(&self.load)
             .map_err(|e| SceneError::OutOfRange(e.to_string()))?;
         use crate::robot::loading::PAYLOAD_RANGE;
         for (i, p) in self.sweep.payloads.iter().enumerate() {
