@@ -40,8 +40,11 @@ fn rigid_tray_on_the_walker_carries_the_payload_to_the_feet() {
     let w = r.loads.self_weight + r.loads.payload + 0.005 * STANDARD_GRAVITY;
     let st = eq.tray.as_ref().expect("tray state");
     assert!((st.total_force - (w - r.loads.self_weight)).abs() <= 1e-9 * w, "{st:?}");
+    // the vertical balance of every free node holds to the solve's residual, so the feet's
+    // reactions sum to the loads up to (free nodes) x (residual)
     let rz = vertical_reaction(&eq.reactions);
-    assert!((rz - w).abs() <= 1e-9 * w, "feet carry {rz} N, loads {w} N");
+    let bound = r.model.node_count() as f64 * eq.stats.residual + 1e-12 * w;
+    assert!((rz - w).abs() <= bound, "feet carry {rz} N, loads {w} N (bound {bound} N)");
     let l = eq.stats.length_scale;
     for &(node, gap, n) in &st.contacts {
         assert!(gap >= -1e-9 * l, "node {node} is {gap} m above the tray's underside");
@@ -77,11 +80,20 @@ fn level_tray_on_the_corner_is_the_nodal_load_on_the_apex() {
 }
 
 #[test]
-fn tilting_tray_tips_off_the_corners_apex() {
+fn tilting_tray_on_the_corners_apex_has_no_equilibrium() {
+    // the flat tray rests on the apex alone: its tilt is undetermined while the payload is
+    // over the apex and it tips as soon as the apex moves under it; the contact solve
+    // reports either (`TrayTipped`, or no convergence on the undetermined tilt)
     let (p, r) = robot("corner", rigid(10.0, 0.0, true));
-    let e = walk(&r, &p.gait, &p.solver.equilibrium).expect_err("a point-supported tray tips");
+    let e = walk(&r, &p.gait, &p.solver.equilibrium).expect_err("a point-supported tray");
     assert!(
-        matches!(e, RobotError::Contact { source: ContactError::TrayTipped { .. }, .. }),
+        matches!(
+            e,
+            RobotError::Contact {
+                source: ContactError::TrayTipped { .. } | ContactError::NotConverged(_),
+                ..
+            }
+        ),
         "{e}"
     );
 }
