@@ -11,15 +11,18 @@ pub mod modes;
 pub mod path;
 pub mod schedule;
 pub mod sweep;
+pub mod tray;
 pub mod walk;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
 pub use form_finding::{form_find, placement, rest_shape, support_feet, RestShape};
+pub use loading::TrayKind;
 pub use loading::{apply_loads, LoadSpec, LoadSummary};
 pub use modes::{payload_direction, rest_modes, RobotModes, StiffRule};
 pub use path::{integrate, steering_pair, Path, PathError, PathRecord, Pose};
 pub use schedule::{PathSpec, Schedule, ScheduleError, ScheduleItem, Which};
 pub use sweep::{step_vs_payload, SweepPoint};
+pub use tray::rigid_tray;
 pub use walk::{
     friction_settings, walk, FootFriction, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec,
     Stepper, Walk,
@@ -44,6 +47,14 @@ pub enum RobotError {
         stage: &'static str,
         /// Solver error.
         source: SolveError,
+    },
+    /// A contact solve with the rigid tray failed.
+    #[error("{stage}: {source}")]
+    Contact {
+        /// Which stage.
+        stage: &'static str,
+        /// Contact solver error.
+        source: crate::contact::ContactError,
     },
     /// A gait that cannot run on this robot (unknown foot, a half cycle that failed).
     #[error(transparent)]
@@ -88,6 +99,11 @@ pub struct Robot {
     /// The settings the rest shape was form-found with (a design change that moves the
     /// rest shape form-finds again with them).
     pub form_finding: NewtonSettings,
+    /// The rigid loading tray (`load.tray = "rigid"`), else `None` (point loads).
+    pub tray: Option<crate::contact::RigidTray>,
+    /// Settings of the contact solves (`[solver.contact]`; the gait's SMA ramp sets
+    /// `increments`).
+    pub contact: crate::contact::ContactSettings,
 }
 
 /// The feet of a weave: every node set named `foot_<name>`; those whose name starts with
@@ -132,7 +148,10 @@ impl Robot {
             rest.positions.chunks(3).map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).collect();
         let installed = install(&mut model, &weave, &rest.positions, actuators)?;
         let loads = apply_loads(&mut model, weave.set("tray")?, load)?;
+        let tray = rigid_tray(weave.set("tray")?, load, loads.payload)?;
         Ok(Self {
+            tray,
+            contact: crate::contact::ContactSettings::default(),
             weave,
             model,
             rest,
@@ -158,6 +177,7 @@ impl Robot {
     pub fn with_load(&self, load: &LoadSpec) -> Result<Self, RobotError> {
         let mut robot = self.clone();
         robot.loads = apply_loads(&mut robot.model, self.weave.set("tray")?, load)?;
+        robot.tray = rigid_tray(self.weave.set("tray")?, load, robot.loads.payload)?;
         robot.load = load.clone();
         Ok(robot)
     }
@@ -165,7 +185,8 @@ impl Robot {
     /// The same design on another weave (other stiffnesses): form-found again with
     /// [`Robot::form_finding`], the actuators installed again and the load case applied.
     pub fn with_weave(&self, weave: Weave) -> Result<Self, RobotError> {
-        Self::assemble(weave, &self.specs, &self.load, &self.form_finding)
+        let robot = Self::assemble(weave, &self.specs, &self.load, &self.form_finding)?;
+        Ok(Self { contact: self.contact.clone(), ..robot })
     }
 
     /// The same load case with another payload (multiple of the self-weight).

@@ -33,6 +33,15 @@ pub fn gait_gradient(
     parameters: &[Parameter],
     functionals: &[Functional],
 ) -> Result<GaitGradient, SensitivityError> {
+    if robot.tray.is_some() {
+        return Err(crate::robot::RobotError::Invalid {
+            key: "load.tray".into(),
+            reason: "the adjoint covers the payload as point loads on the tray nodes; \
+                     through the rigid tray's contact it is not implemented"
+                .into(),
+        }
+        .into());
+    }
     let w = walk(robot, gait, newton)?;
     let gradient = match gait.model {
         GaitModel::Rule => super::gait::rule_sweep(robot, gait, &w, parameters, functionals)?,
