@@ -1,6 +1,7 @@
 //! Equilibrium solvers: supports, the sparse tangent factorization, Newton-Raphson with line
 //! search, and the load path with adaptive increments and bar-stiffness continuation.
 
+pub mod arc_length;
 pub mod equilibrium;
 pub mod linear;
 pub mod newton;
@@ -8,6 +9,7 @@ pub mod path;
 pub mod settings;
 pub mod supports;
 
+pub use arc_length::{follow_path, LoadPath, PathControl, PathError, PathSettings, PathStop};
 pub use equilibrium::{Diagnostics, Equilibrium, SolveError, SolveStats, StaticProblem};
 pub use path::solve_static;
 pub use settings::NewtonSettings;

@@ -25,7 +25,7 @@ use crate::model::{Assembler, Model, ModelParameters};
 /// path: a bar (or active bar) whose direction reversed went through zero length; a hinge
 /// whose angle jumped by more than pi went through 0 = 2 pi (its panels passed through each
 /// other). Such a step is cut; if it persists at the smallest step the load crushes the model.
-fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
+pub(super) fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
     let dir = |x: &[f64], n: [usize; 2]| {
         crate::model::node_position(x, n[1]) - crate::model::node_position(x, n[0])
     };
@@ -60,16 +60,11 @@ fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
     None
 }
 
-/// Solves a static problem by incremental Newton-Raphson (with the bar-stiffness
-/// continuation when `settings.bar_softening < 1`).
-pub fn solve_static(
-    problem: &StaticProblem,
-    settings: &NewtonSettings,
-) -> Result<Equilibrium, SolveError> {
+/// Checks the model, the supports (at least one) and the length of the start vector.
+pub(super) fn validate_problem(problem: &StaticProblem) -> Result<(), SolveError> {
     let model = problem.model;
     model.validate()?;
     problem.supports.validate(model)?;
-    settings.validate().map_err(SolveError::Settings)?;
     if problem.x0.len() != model.dof_count() {
         return Err(SolveError::StartLength {
             found: problem.x0.len(),
@@ -79,6 +74,18 @@ pub fn solve_static(
     if problem.supports.list.is_empty() {
         return Err(SolveError::NoSupports);
     }
+    Ok(())
+}
+
+/// Solves a static problem by incremental Newton-Raphson (with the bar-stiffness
+/// continuation when `settings.bar_softening < 1`).
+pub fn solve_static(
+    problem: &StaticProblem,
+    settings: &NewtonSettings,
+) -> Result<Equilibrium, SolveError> {
+    let model = problem.model;
+    validate_problem(problem)?;
+    settings.validate().map_err(SolveError::Settings)?;
     let asm = Assembler::new(model, problem.supports.dof_map(model));
     let mut nw = Newton::new(asm, settings, roundoff_floor(model, &problem.x0))?;
     let mut work = model.clone();
