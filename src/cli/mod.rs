@@ -1,6 +1,7 @@
 //! Command-line interface: argument definitions and one function per subcommand.
 
 mod check_gradients;
+mod load_path;
 mod modes;
 mod optimize;
 mod output;
@@ -26,6 +27,7 @@ const EXAMPLES: &str = "Examples:
   activeweave modes problems/woven_dog.toml --plots out/
   activeweave path --schedule \"both*10,left*5,both*10\" --out out/   a steered path
   activeweave solve problems/von_mises_truss.json --json   full result to stdout
+  activeweave solve problems/von_mises_snap.json --path generalized --out out/   snap-through
   activeweave check-gradients --params payload          adjoint vs finite differences
   activeweave <command> --help                 options of one command";
 
@@ -226,6 +228,8 @@ enum Command {
         /// Write the reference and deformed shapes as VTK files for ParaView into this folder.
         #[arg(long, value_name = "DIR")]
         vtk: Option<PathBuf>,
+        #[command(flatten)]
+        path: load_path::PathArgs,
     },
 }
 
@@ -258,9 +262,10 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
             json: json.json.as_deref(),
             out: out.as_deref(),
         })),
-        Command::Solve { file, json, vtk } => {
-            done(solve::run(&file, json.json.as_deref(), vtk.as_deref()))
-        }
+        Command::Solve { file, json, vtk, path } => match path.path {
+            Some(kind) => done(load_path::run(&file, kind, &path)),
+            None => done(solve::run(&file, json.json.as_deref(), vtk.as_deref())),
+        },
         Command::Optimize {
             file,
             method,

@@ -96,7 +96,7 @@ impl PathSettings {
             relative_tolerance: 1e-9,
             absolute_tolerance: 1e-12,
             min_step_ratio: 1e-6,
-            max_step_ratio: 10.0,
+            max_step_ratio: 2.0,
             easy_iterations: 4,
             growth: 1.5,
             singular_ratio: 1e-12,
