@@ -8,7 +8,10 @@
 use super::motion::{FootFrame, PlanarMotion};
 use super::supports::{ground_supports, minimum_slip, Foot, Slip};
 use crate::model::{ActuatorState, Model};
-use crate::solve::{solve_static, Equilibrium, NewtonSettings, SolveError, StaticProblem};
+use crate::solve::{
+    solve_static, solve_through_limit_points, Equilibrium, NewtonSettings, SolveError,
+    StaticProblem,
+};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -157,8 +160,8 @@ fn half_cycle(
         increments: settings.actuation_increments.max(1),
         ..settings.newton.clone()
     };
-    let mut eq =
-        solve_static(&problem, &newton).map_err(|source| GaitError::Solve { half, source })?;
+    let mut eq = solve_through_limit_points(&problem, &newton)
+        .map_err(|source| GaitError::Solve { half, source })?;
     let gauge_reaction = gauge.map_or(0.0, |(f, axis)| eq.reactions[3 * feet[f].node + axis].abs());
     let slip = minimum_slip(x0, &mut eq.positions, feet, stick);
     Ok((eq, gauge_reaction, slip))

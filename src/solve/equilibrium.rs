@@ -53,6 +53,9 @@ pub struct SolveStats {
     /// ([`crate::solve::NewtonSettings::bar_softening`]; 1 when none was used or it fell back to the plain
     /// ramp).
     pub bar_softening: f64,
+    /// Ramp fractions of the limit points passed by path following or snap-through
+    /// ([`crate::solve::solve_through_limit_points`]; empty for a plain ramp).
+    pub limit_points: Vec<f64>,
 }
 
 /// Where and how Newton failed.
@@ -155,6 +158,19 @@ pub enum SolveError {
         imbalance: [f64; 3],
         /// The accepted imbalance, N.
         tolerance: f64,
+    },
+    /// The ramp passes a limit point and no stable state past it was found.
+    #[error(
+        "snap-through at ramp fraction {lambda:.6}: the equilibrium path turns back at a limit \
+         point and no stable state past it was found ({reason})"
+    )]
+    SnapThrough {
+        /// Ramp fraction (load factor) of the limit point.
+        lambda: f64,
+        /// Why the jump past it failed.
+        reason: String,
+        /// Node positions at the limit point, flattened (empty when none was reached).
+        positions: Vec<f64>,
     },
     /// The tangent at the equilibrium is singular or indefinite.
     #[error(

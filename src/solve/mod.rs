@@ -7,10 +7,12 @@ pub mod linear;
 pub mod newton;
 pub mod path;
 pub mod settings;
+pub mod snap;
 pub mod supports;
 
 pub use arc_length::{follow_path, LoadPath, PathControl, PathError, PathSettings, PathStop};
 pub use equilibrium::{Diagnostics, Equilibrium, SolveError, SolveStats, StaticProblem};
 pub use path::solve_static;
 pub use settings::NewtonSettings;
+pub use snap::solve_through_limit_points;
 pub use supports::{parse_dofs, Support, SupportError, Supports};

@@ -1,0 +1,113 @@
+//! A load ramp that passes limit points: [`solve_static`] first; where its Newton does not
+//! converge, the path is followed ([`super::arc_length`], generalized displacement control)
+//! to the end of the ramp, and where the path turns back at a limit point the structure
+//! snaps: from the state at the first limit point (ramp fraction `f`), the ramp `f -> 1` is
+//! solved again by the energy-descent Newton of [`solve_static`] with more iterations, which
+//! settles in a stable equilibrium past the snap (the quasi-static end of the dynamic jump;
+//! where several exist, the one descent reaches). If neither works the error is
+//! [`SolveError::SnapThrough`] with the ramp fraction and the state at the limit point.
+
+use super::arc_length::{follow_path, LoadPath, PathSettings, PathStop};
+use super::equilibrium::{Equilibrium, SolveError, StaticProblem};
+use super::path::solve_static;
+use super::settings::NewtonSettings;
+use crate::model::ModelParameters;
+
+/// Newton iterations allowed for the jump of a snap-through (an increment that moves the
+/// structure across a well of its energy takes many line-searched descent steps).
+const SNAP_ITERATIONS: usize = 400;
+
+/// [`solve_static`], continued through limit points where its Newton stops.
+pub fn solve_through_limit_points(
+    problem: &StaticProblem,
+    settings: &NewtonSettings,
+) -> Result<Equilibrium, SolveError> {
+    let diagnostics = match solve_static(problem, settings) {
+        Err(SolveError::NotConverged(d)) => d,
+        other => return other,
+    };
+    let model = problem.model;
+    let fixed = problem.supports.fixed_mask(model.node_count());
+    let worst = 3 * diagnostics.worst_node + 2;
+    let monitor = if worst < fixed.len() && !fixed[worst] {
+        worst
+    } else {
+        fixed.iter().position(|f| !f).unwrap_or(0)
+    };
+    let path_settings = PathSettings {
+        max_steps: 400,
+        relative_tolerance: settings.path_tolerance.max(settings.relative_tolerance),
+        absolute_tolerance: settings.absolute_tolerance,
+        singular_ratio: settings.singular_ratio,
+        ..PathSettings::generalized(0.02, monitor)
+    };
+    // the path starts at 90 % of the fraction where the ramp stopped: the load-controlled states up to there are
+    // the stable branch (path following from the start may leave it at a bifurcation of a
+    // symmetric structure)
+    let reached = 0.9 * diagnostics.lambda;
+    let mut part = model.clone();
+    let from = ModelParameters::lerp(&problem.start, &model.parameters(), reached);
+    part.set_parameters(&from);
+    let ramp = StaticProblem { model: &part, ..problem.clone() };
+    let x_reached = match reached > 0.0 {
+        true => match solve_static(&ramp, settings) {
+            Ok(eq) => eq.positions,
+            Err(_) => return Err(SolveError::NotConverged(diagnostics)),
+        },
+        false => problem.x0.clone(),
+    };
+    let rest = StaticProblem { start: from, x0: x_reached, ..problem.clone() };
+    let problem = &rest;
+    let fraction = |l: f64| reached + l * (1.0 - reached);
+    let path = follow_path(problem, &path_settings);
+    let end_state = |p: &LoadPath| {
+        let last = p.points.last()?;
+        (p.stop == PathStop::LambdaEnd && last.stable).then(|| p.states.last().cloned())?
+    };
+    if let Some(x) = path.as_ref().ok().and_then(end_state) {
+        let end = StaticProblem { start: model.parameters(), x0: x, ..problem.clone() };
+        if let Ok(mut eq) = solve_static(&end, settings) {
+            eq.stats.limit_points =
+                limit_lambdas(path.as_ref().ok()).into_iter().map(fraction).collect();
+            return Ok(eq);
+        }
+    }
+    let limit = path.as_ref().ok().and_then(|p| {
+        let i = *p.limit_points.first()?;
+        Some((p.points[i].lambda, p.states[i].clone()))
+    });
+    let Some((f, x)) = limit else {
+        return Err(match path {
+            Err(e) => SolveError::SnapThrough {
+                lambda: diagnostics.lambda,
+                reason: format!("no limit point found: {e}"),
+                positions: Vec::new(),
+            },
+            Ok(_) => SolveError::NotConverged(diagnostics),
+        });
+    };
+    let jump = StaticProblem {
+        start: ModelParameters::lerp(&problem.start, &model.parameters(), f),
+        x0: x.clone(),
+        ..problem.clone()
+    };
+    let patient = NewtonSettings {
+        max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
+        ..settings.clone()
+    };
+    match solve_static(&jump, &patient) {
+        Ok(mut eq) => {
+            eq.stats.limit_points = vec![fraction(f)];
+            Ok(eq)
+        }
+        Err(e) => Err(SolveError::SnapThrough {
+            lambda: fraction(f),
+            reason: e.to_string(),
+            positions: x,
+        }),
+    }
+}
+
+fn limit_lambdas(path: Option<&LoadPath>) -> Vec<f64> {
+    path.map_or_else(Vec::new, |p| p.limit_points.iter().map(|&i| p.points[i].lambda).collect())
+}
