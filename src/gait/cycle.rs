@@ -9,8 +9,7 @@ use super::motion::{FootFrame, PlanarMotion};
 use super::supports::{ground_supports, minimum_slip, Foot, Slip};
 use crate::model::{ActuatorState, Model};
 use crate::solve::{
-    solve_static, solve_through_limit_points, Equilibrium, NewtonSettings, SolveError,
-    StaticProblem,
+    solve_through_limit_points, Equilibrium, NewtonSettings, SolveError, StaticProblem,
 };
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -178,7 +177,7 @@ pub fn relax_on_ground(
     let (supports, _) = ground_supports(x0, feet, &[]);
     let mut problem = StaticProblem::loads_from_zero(model, &supports);
     problem.x0 = x0.to_vec();
-    let mut eq = solve_static(&problem, settings)?;
+    let mut eq = solve_through_limit_points(&problem, settings)?;
     let slip = minimum_slip(x0, &mut eq.positions, feet, &[]);
     Ok((eq, slip))
 }
