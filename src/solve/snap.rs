@@ -111,3 +111,31 @@ pub fn solve_through_limit_points(
 fn limit_lambdas(path: Option<&LoadPath>) -> Vec<f64> {
     path.map_or_else(Vec::new, |p| p.limit_points.iter().map(|&i| p.points[i].lambda).collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::arc_length::tests::{l0, load_at, truss, H0};
+
+    #[test]
+    fn a_ramp_that_stops_at_the_limit_point_is_followed_to_the_inverted_branch() {
+        // 100 N on the von Mises truss (limit load 42.9 N); with 3 Newton iterations per
+        // increment the load ramp cannot jump past the limit point and stops there
+        let (m, s) = truss(100.0);
+        let problem = StaticProblem::loads_from_zero(&m, &s);
+        let settings = NewtonSettings { max_iterations: 3, increments: 10, ..Default::default() };
+        let stopped = solve_static(&problem, &settings).unwrap_err();
+        let SolveError::NotConverged(d) = &stopped else { panic!("{stopped}") };
+        assert!((0.4..0.43).contains(&d.lambda), "{stopped}");
+        let eq = solve_through_limit_points(&problem, &settings).unwrap();
+        let z = eq.positions[8];
+        assert!(z < -H0, "{z}");
+        assert!((load_at(z, l0()) - 100.0).abs() < 1e-6, "{z}");
+        // the two limit points of the closed form, as ramp fractions
+        let zs = ((l0()).powf(2.0 / 3.0) - 1.0).sqrt();
+        let fmax = load_at(zs, l0()) / 100.0;
+        assert_eq!(eq.stats.limit_points.len(), 2, "{:?}", eq.stats.limit_points);
+        assert!((eq.stats.limit_points[0] - fmax).abs() < 0.01 * fmax);
+        assert!((eq.stats.limit_points[1] + fmax).abs() < 0.01 * fmax);
+    }
+}

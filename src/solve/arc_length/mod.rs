@@ -254,4 +254,4 @@ pub enum PathError {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -13,11 +13,11 @@ use nalgebra::Vector3;
 
 const K: f64 = 1000.0;
 const A: f64 = 1.0;
-const H0: f64 = 0.5;
+pub(crate) const H0: f64 = 0.5;
 /// The apex z DOF.
 const APEX_Z: usize = 8;
 
-fn truss(load: f64) -> (Model, Supports) {
+pub(crate) fn truss(load: f64) -> (Model, Supports) {
     let mut m = Model::with_nodes(vec![
         Vector3::new(-A, 0.0, 0.0),
         Vector3::new(A, 0.0, 0.0),
@@ -33,7 +33,7 @@ fn truss(load: f64) -> (Model, Supports) {
 }
 
 /// The closed-form load `F(z)` at apex height `z` for rest length `l0`.
-fn load_at(z: f64, l0: f64) -> f64 {
+pub(crate) fn load_at(z: f64, l0: f64) -> f64 {
     let l = (A * A + z * z).sqrt();
     2.0 * K * z * (l0 / l - 1.0)
 }
@@ -43,7 +43,7 @@ fn limit_height(l0: f64) -> f64 {
     ((l0 * A * A).powf(2.0 / 3.0) - A * A).sqrt()
 }
 
-fn l0() -> f64 {
+pub(crate) fn l0() -> f64 {
     (A * A + H0 * H0).sqrt()
 }
 
