@@ -1,7 +1,8 @@
 //! Failure survey of SMA placements on the woven corner: every `STRIDE`-th mirror pair of
 //! grid holes (all pairs, no length filter), the paper's spring, walked at the default 20 x
 //! self-weight with the stick-slip rule, m = 1; failures grouped by named reason.
-//! Run: `cargo run --release --example heating_snap_survey -- [STRIDE]` (default 20).
+//! Run: `cargo run --release --example heating_snap_survey -- [STRIDE] [plain]` (default
+//! 20; `plain` without `limit_points`).
 
 use activeweave::model::{node_position, CoilSpring};
 use activeweave::robot::{install, walk, ActuatorSpec, HoleRef, Robot};
@@ -18,7 +19,9 @@ fn reason(e: &str) -> String {
 fn main() -> anyhow::Result<()> {
     faer::set_global_parallelism(faer::Par::Seq);
     let stride: usize = std::env::args().nth(1).map_or(Ok(20), |s| s.parse())?;
-    let problem = Problem::default_corner();
+    let mut problem = Problem::default_corner();
+    // `-- STRIDE plain`: the load-controlled Newton only (the default of the solver)
+    problem.solver.equilibrium.limit_points = std::env::args().nth(2).as_deref() != Some("plain");
     let base =
         Robot::assemble(problem.robot.build()?, &[], &problem.load, &problem.solver.form_finding)?;
     let x = &base.rest.positions;

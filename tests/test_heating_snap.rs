@@ -7,7 +7,7 @@ use activeweave::gait::GaitError;
 use activeweave::model::CoilSpring;
 use activeweave::robot::{install, walk, ActuatorSpec, HoleRef, Robot, RobotError};
 use activeweave::scene::Problem;
-use activeweave::solve::SolveError;
+use activeweave::solve::{NewtonSettings, SolveError};
 
 fn corner_with(from: HoleRef, to: HoleRef) -> (Robot, Problem) {
     let problem = Problem::default_corner();
@@ -35,7 +35,15 @@ fn the_heating_of_xy55_zx12_stops_at_its_limit_point_with_a_typed_snap_through()
     // that fraction finds the limit point there (the path turns back), and no stable state
     // past it is reached by the patient descent: the error names the fraction and the state
     let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
-    let err = walk(&r, &problem.gait, &problem.solver.equilibrium).unwrap_err();
+    let plain = walk(&r, &problem.gait, &problem.solver.equilibrium).unwrap_err().to_string();
+    assert!(
+        plain.starts_with(
+            "heating half of the cycle: Newton did not converge: reached lambda = 0.8"
+        ),
+        "{plain}"
+    );
+    let settings = NewtonSettings { limit_points: true, ..problem.solver.equilibrium.clone() };
+    let err = walk(&r, &problem.gait, &settings).unwrap_err();
     let RobotError::Gait(GaitError::Solve { half, source }) = &err else {
         panic!("expected a gait solve error, got {err}");
     };

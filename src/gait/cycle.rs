@@ -9,7 +9,8 @@ use super::motion::{FootFrame, PlanarMotion};
 use super::supports::{ground_supports, minimum_slip, Foot, Slip};
 use crate::model::{ActuatorState, Model};
 use crate::solve::{
-    solve_through_limit_points, Equilibrium, NewtonSettings, SolveError, StaticProblem,
+    solve_static, solve_through_limit_points, Equilibrium, NewtonSettings, SolveError,
+    StaticProblem,
 };
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -159,8 +160,8 @@ fn half_cycle(
         increments: settings.actuation_increments.max(1),
         ..settings.newton.clone()
     };
-    let mut eq = solve_through_limit_points(&problem, &newton)
-        .map_err(|source| GaitError::Solve { half, source })?;
+    let mut eq =
+        solve_ramp(&problem, &newton).map_err(|source| GaitError::Solve { half, source })?;
     let gauge_reaction = gauge.map_or(0.0, |(f, axis)| eq.reactions[3 * feet[f].node + axis].abs());
     let slip = minimum_slip(x0, &mut eq.positions, feet, stick);
     Ok((eq, gauge_reaction, slip))
@@ -177,9 +178,21 @@ pub fn relax_on_ground(
     let (supports, _) = ground_supports(x0, feet, &[]);
     let mut problem = StaticProblem::loads_from_zero(model, &supports);
     problem.x0 = x0.to_vec();
-    let mut eq = solve_through_limit_points(&problem, settings)?;
+    let mut eq = solve_ramp(&problem, settings)?;
     let slip = minimum_slip(x0, &mut eq.positions, feet, &[]);
     Ok((eq, slip))
+}
+
+/// [`solve_through_limit_points`] with `settings.limit_points`, else [`solve_static`].
+fn solve_ramp(
+    problem: &StaticProblem,
+    settings: &NewtonSettings,
+) -> Result<Equilibrium, SolveError> {
+    if settings.limit_points {
+        solve_through_limit_points(problem, settings)
+    } else {
+        solve_static(problem, settings)
+    }
 }
 
 /// `model` with the actuators `heated` hot (the others as they are).

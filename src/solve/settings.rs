@@ -43,6 +43,10 @@ pub struct NewtonSettings {
     /// the plain ramp if either stage fails). 1 disables it. For paths that start from a
     /// flat, stress-free sheet (form-finding: `0.01`, docs/performance.md).
     pub bar_softening: f64,
+    /// Where the load ramp of a gait half cycle or of the relaxed shape stops, follow the
+    /// path through the limit point and the snap ([`crate::solve::solve_through_limit_points`]);
+    /// off by default: a failing ramp then costs up to ~15 x more.
+    pub limit_points: bool,
 }
 
 impl Default for NewtonSettings {
@@ -62,6 +66,7 @@ impl Default for NewtonSettings {
             singular_ratio: 1e-12,
             check_every_increment: false,
             bar_softening: 1.0,
+            limit_points: false,
         }
     }
 }

@@ -119,11 +119,17 @@ mod tests {
 
     #[test]
     fn a_ramp_that_stops_at_the_limit_point_is_followed_to_the_inverted_branch() {
-        // 100 N on the von Mises truss (limit load 42.9 N); with 3 Newton iterations per
+        // 100 N on the von Mises truss (limit load 42.9 N); with 2 Newton iterations (no line search) per
         // increment the load ramp cannot jump past the limit point and stops there
         let (m, s) = truss(100.0);
         let problem = StaticProblem::loads_from_zero(&m, &s);
-        let settings = NewtonSettings { max_iterations: 3, increments: 10, ..Default::default() };
+        let settings = NewtonSettings {
+            max_iterations: 2,
+            max_backtracks: 0,
+            chord_steps: 0,
+            increments: 10,
+            ..Default::default()
+        };
         let stopped = solve_static(&problem, &settings).unwrap_err();
         let SolveError::NotConverged(d) = &stopped else { panic!("{stopped}") };
         assert!((0.4..0.43).contains(&d.lambda), "{stopped}");
