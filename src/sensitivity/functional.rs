@@ -14,6 +14,8 @@
 //! Each is written through its partials in `d`, `h0`, `h1`, chained with
 //! `dh/dv = (I - h h^T) / |v|`.
 
+use super::cluster::cluster_size;
+pub(crate) use super::cluster::Grouping;
 use super::eigen::StabilityMargin;
 use super::tangent_derivative::DerivativeError;
 use crate::gait::FootFrame;
@@ -293,15 +295,6 @@ pub(crate) fn flexible(model: &Model, x: &[f64]) -> Result<StabilityMargin, Deri
     flexible_cluster(model, x, Grouping::Tolerance(MARGIN_CLUSTER))
 }
 
-/// Which of the lowest elastic eigenvalues form the cluster.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Grouping {
-    /// Neighbours within this relative gap of each other.
-    Tolerance(f64),
-    /// This many (at least one, at most all).
-    Count(usize),
-}
-
 /// [`flexible`] with the cluster grouped by `grouping`: dense up to
 /// [`super::partial_flexible::PARTIAL_FLEXIBLE_DOFS`], partial (sparse) above.
 pub(crate) fn flexible_cluster(
@@ -392,20 +385,6 @@ fn lowest_elastic(
     })
 }
 
-/// How many of the ascending eigenvalues `lambda` form the lowest cluster by `grouping`.
-pub(crate) fn cluster_size(lambda: &[f64], grouping: Grouping) -> usize {
-    let floor = 1e-12 * lambda.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    match grouping {
-        Grouping::Tolerance(tolerance) => {
-            1 + lambda
-                .windows(2)
-                .take_while(|w| (w[1] - w[0]).abs() <= tolerance * w[0].abs().max(floor))
-                .count()
-        }
-        Grouping::Count(c) => c.clamp(1, lambda.len().max(1)),
-    }
-}
-
 pub(crate) fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
@@ -488,5 +467,45 @@ mod tests {
                 assert!((fd - adj).abs() <= 1e-6 * fd.abs().max(1e-3), "{f:?}: {adj} vs {fd}");
             }
         }
+    }
+
+    /// The partial path gives the dense path's flexible cluster and its derivative (the
+    /// corner with its SMAs at m = 2, 1059 DOFs, below the switch so that both run).
+    #[test]
+    fn partial_flexible_cluster_equals_the_dense_one() {
+        let text = crate::scene::DEFAULT_PROBLEM.replacen("refinement = 1 ", "refinement = 2 ", 1);
+        let problem =
+            crate::scene::Problem::from_toml(&text, std::path::Path::new("m2.toml")).unwrap();
+        let robot = problem.assemble_robot().unwrap();
+        let (model, x) = (&robot.model, &robot.rest.positions);
+        assert!(model.dof_count() < crate::sensitivity::partial_flexible::PARTIAL_FLEXIBLE_DOFS);
+        let grouping = super::Grouping::Tolerance(1e-6);
+        let dense = super::flexible_cluster(model, x, grouping).unwrap();
+        let partial =
+            crate::sensitivity::partial_flexible::flexible_partial(model, x, grouping).unwrap();
+        assert_eq!(dense.values.len(), partial.values.len());
+        for (a, b) in dense.values.iter().zip(&partial.values) {
+            assert!((a - b).abs() <= 1e-8 * a.abs(), "{a} vs {b}");
+        }
+        let (a, b) = (dense.next.unwrap(), partial.next.unwrap());
+        assert!((a - b).abs() <= 1e-8 * a, "next {a} vs {b}");
+        // a change of every bar's and the SMAs' stiffness, and a state change
+        let mut parameters: Vec<(crate::sensitivity::tangent_derivative::Parameter, f64)> = (0
+            ..model.bars.len())
+            .map(|i| {
+                (
+                    crate::sensitivity::tangent_derivative::Parameter::BarStiffness(i),
+                    1.0 + (i % 3) as f64,
+                )
+            })
+            .collect();
+        parameters.push((crate::sensitivity::tangent_derivative::Parameter::ActuatorRate(0), 50.0));
+        let du: Vec<f64> = (0..x.len()).map(|i| 1e-3 * ((i * 7919) % 13) as f64 / 13.0).collect();
+        let change = crate::sensitivity::eigen::TangentChange::explicit(parameters).with_state(du);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let d_dense = mean(&dense.derivative(model, x, &change).unwrap().values);
+        let d_partial = mean(&partial.derivative(model, x, &change).unwrap().values);
+        assert!(d_dense.abs() > 0.0);
+        assert!((d_dense - d_partial).abs() <= 1e-7 * d_dense.abs(), "{d_dense} vs {d_partial}");
     }
 }

@@ -38,6 +38,7 @@
 //!   tracked by MAC and the flexible cluster with its cluster matrices `dM/dp = Phi^T K' Phi`.
 
 pub mod check;
+mod cluster;
 pub mod contact;
 pub mod design;
 pub mod eigen;

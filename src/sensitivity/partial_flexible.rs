@@ -9,8 +9,8 @@
 //! are dropped and the cluster grouped as on the dense path. The eigenvalue derivative only
 //! needs the cluster's vectors, so it is the same on both paths.
 
+use super::cluster::{cluster_size, Grouping};
 use super::eigen::StabilityMargin;
-use super::functional::Grouping;
 use super::tangent_derivative::DerivativeError;
 use crate::modal::{eigenpairs, EigenSolver, ModalSettings};
 use crate::model::Model;
@@ -42,7 +42,7 @@ pub(crate) fn flexible_partial(
         )));
     }
     let lambda = &pairs.values[rigid..];
-    let cluster = super::functional::cluster_size(lambda, grouping);
+    let cluster = cluster_size(lambda, grouping);
     if cluster >= lambda.len() {
         return Err(DerivativeError::Eigen(format!(
             "the flexible cluster fills all {} elastic modes computed: no gap above it",
@@ -54,45 +54,4 @@ pub(crate) fn flexible_partial(
         vectors: pairs.vectors.subcols(rigid, cluster).to_owned(),
         next: Some(lambda[cluster]),
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::flexible_partial;
-    use crate::scene::Problem;
-    use crate::sensitivity::eigen::TangentChange;
-    use crate::sensitivity::functional::{flexible_cluster, Grouping};
-    use crate::sensitivity::tangent_derivative::Parameter as Element;
-
-    /// The partial path gives the dense path's flexible cluster and its derivative (the
-    /// corner with its SMAs at m = 2, 1059 DOFs, below the switch so that both run).
-    #[test]
-    fn partial_flexible_cluster_equals_the_dense_one() {
-        let text = crate::scene::DEFAULT_PROBLEM.replacen("refinement = 1 ", "refinement = 2 ", 1);
-        let problem = Problem::from_toml(&text, std::path::Path::new("m2.toml")).unwrap();
-        let robot = problem.assemble_robot().unwrap();
-        let (model, x) = (&robot.model, &robot.rest.positions);
-        assert!(model.dof_count() < super::PARTIAL_FLEXIBLE_DOFS);
-        let grouping = Grouping::Tolerance(1e-6);
-        let dense = flexible_cluster(model, x, grouping).unwrap();
-        let partial = flexible_partial(model, x, grouping).unwrap();
-        assert_eq!(dense.values.len(), partial.values.len());
-        for (a, b) in dense.values.iter().zip(&partial.values) {
-            assert!((a - b).abs() <= 1e-8 * a.abs(), "{a} vs {b}");
-        }
-        let (a, b) = (dense.next.unwrap(), partial.next.unwrap());
-        assert!((a - b).abs() <= 1e-8 * a, "next {a} vs {b}");
-        // a change of every bar's and the SMAs' stiffness, and a state change
-        let mut parameters: Vec<(Element, f64)> = (0..model.bars.len())
-            .map(|i| (Element::BarStiffness(i), 1.0 + (i % 3) as f64))
-            .collect();
-        parameters.push((Element::ActuatorRate(0), 50.0));
-        let du: Vec<f64> = (0..x.len()).map(|i| 1e-3 * ((i * 7919) % 13) as f64 / 13.0).collect();
-        let change = TangentChange::explicit(parameters).with_state(du);
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        let d_dense = mean(&dense.derivative(model, x, &change).unwrap().values);
-        let d_partial = mean(&partial.derivative(model, x, &change).unwrap().values);
-        assert!(d_dense.abs() > 0.0);
-        assert!((d_dense - d_partial).abs() <= 1e-7 * d_dense.abs(), "{d_dense} vs {d_partial}");
-    }
 }
