@@ -219,13 +219,38 @@ pub fn actuation_cycle(
     heated: &[usize],
     settings: &GaitSettings,
 ) -> Result<CycleResult, GaitError> {
+    let half = |stage, target: &Model, from: &Model, x0: &[f64], stick: &[usize]| {
+        half_cycle(stage, target, from, x0, feet, stick, settings)
+    };
+    rule_cycle(model, x_relaxed, (feet, frame), rule, heated, &half)
+}
+
+/// One half cycle's solve: `(stage, target, from, x0, stick)` gives the equilibrium, the
+/// gauge reaction and the minimum-slip placement.
+pub(crate) type HalfSolve<'a> = dyn Fn(
+        &'static str,
+        &Model,
+        &Model,
+        &[f64],
+        &[usize],
+    ) -> Result<(Equilibrium, f64, Slip), GaitError>
+    + 'a;
+
+/// A cycle under the stick-slip rule with the half cycles solved by `half` (point loads or
+/// the rigid tray).
+pub(crate) fn rule_cycle(
+    model: &Model,
+    x_relaxed: &[f64],
+    (feet, frame): (&[Foot], &FootFrame),
+    rule: &StickSlipRule,
+    heated: &[usize],
+    half: &HalfSolve<'_>,
+) -> Result<CycleResult, GaitError> {
     let stick_hot = resolve("heating", &rule.heating, feet)?;
     let stick_cold = resolve("cooling", &rule.cooling, feet)?;
     let hot = heated_model(model, heated)?;
-    let (actuated, g1, s1) =
-        half_cycle("heating", &hot, model, x_relaxed, feet, &stick_hot, settings)?;
-    let (relaxed, g2, s2) =
-        half_cycle("cooling", model, &hot, &actuated.positions, feet, &stick_cold, settings)?;
+    let (actuated, g1, s1) = half("heating", &hot, model, x_relaxed, &stick_hot)?;
+    let (relaxed, g2, s2) = half("cooling", model, &hot, &actuated.positions, &stick_cold)?;
     Ok(CycleResult {
         motion: PlanarMotion::between(frame, x_relaxed, &relaxed.positions),
         heating_foot_motion: foot_motion(feet, x_relaxed, &actuated.positions),

@@ -7,8 +7,8 @@
 //! on the `tray` nodes by contact; the placement by minimum slip and the read-out of the
 //! motion are the rule's.
 
-use super::cycle::{foot_motion, heated_model, resolve, CycleResult, GaitError, StickSlipRule};
-use super::motion::{FootFrame, PlanarMotion};
+use super::cycle::{CycleResult, GaitError, StickSlipRule};
+use super::motion::FootFrame;
 use super::supports::{ground_supports, minimum_slip, Foot, Slip};
 use crate::contact::{
     solve_contact_with_tray, ContactEquilibrium, ContactError, ContactProblem, ContactSettings,
@@ -82,23 +82,10 @@ pub fn actuation_cycle_with_tray(
     tray: &RigidTray,
     settings: &ContactSettings,
 ) -> Result<CycleResult, GaitError> {
-    let stick_hot = resolve("heating", &rule.heating, feet)?;
-    let stick_cold = resolve("cooling", &rule.cooling, feet)?;
-    let hot = heated_model(model, heated)?;
-    let (actuated, g1, s1) =
-        half("heating", &hot, model, x_relaxed, feet, &stick_hot, tray, settings)?;
-    let (relaxed, g2, s2) =
-        half("cooling", model, &hot, &actuated.positions, feet, &stick_cold, tray, settings)?;
-    Ok(CycleResult {
-        motion: PlanarMotion::between(frame, x_relaxed, &relaxed.positions),
-        heating_foot_motion: foot_motion(feet, x_relaxed, &actuated.positions),
-        cooling_foot_motion: foot_motion(feet, &actuated.positions, &relaxed.positions),
-        gauge_reaction: g1.max(g2),
-        slips: [s1, s2],
-        friction: None,
-        actuated,
-        relaxed,
-    })
+    let solve = |stage, target: &Model, from: &Model, x0: &[f64], stick: &[usize]| {
+        half(stage, target, from, x0, feet, stick, tray, settings)
+    };
+    super::cycle::rule_cycle(model, x_relaxed, (feet, frame), rule, heated, &solve)
 }
 
 /// [`supported`] for the relaxed shape (support reactions), public for the walk.

@@ -181,28 +181,7 @@ impl Calibration {
     }
 
     fn validate_shear(&self) -> Result<(), WeaveError> {
-        let f = self.weave_shear_factor;
-        if !f.is_finite() {
-            return Err(WeaveError::InvalidParameter {
-                name: "calibration.weave_shear_factor",
-                value: f,
-                reason: "must be a finite number",
-            });
-        }
-        if f < MIN_WEAVE_SHEAR_FACTOR {
-            return Err(WeaveError::ShearFactorBelowFloor {
-                value: f,
-                floor: MIN_WEAVE_SHEAR_FACTOR,
-            });
-        }
-        if f > 1.0 {
-            return Err(WeaveError::InvalidParameter {
-                name: "calibration.weave_shear_factor",
-                value: f,
-                reason: "must not exceed 1 (the isotropic-plate upper bound)",
-            });
-        }
-        Ok(())
+        check_weave_shear_factor(self.weave_shear_factor)
     }
 
     /// The bending multiplier `S` for a ribbon.
@@ -222,6 +201,28 @@ impl Calibration {
             }
         }
     }
+}
+
+/// Checks a weave shear factor: finite, at least [`MIN_WEAVE_SHEAR_FACTOR`], at most 1.
+pub(crate) fn check_weave_shear_factor(f: f64) -> Result<(), WeaveError> {
+    if !f.is_finite() {
+        return Err(WeaveError::InvalidParameter {
+            name: "calibration.weave_shear_factor",
+            value: f,
+            reason: "must be a finite number",
+        });
+    }
+    if f < MIN_WEAVE_SHEAR_FACTOR {
+        return Err(WeaveError::ShearFactorBelowFloor { value: f, floor: MIN_WEAVE_SHEAR_FACTOR });
+    }
+    if f > 1.0 {
+        return Err(WeaveError::InvalidParameter {
+            name: "calibration.weave_shear_factor",
+            value: f,
+            reason: "must not exceed 1 (the isotropic-plate upper bound)",
+        });
+    }
+    Ok(())
 }
 
 /// Stretching bar `K_A = E c t / L` for ribbon material of width `c` (m) over length `L` (m).

@@ -10,7 +10,7 @@
 //!   ([`CalibrationSummary::bending_thickness_exponent`](super::CalibrationSummary)), and
 //!   the ribbons' lumped mass `~ t` (the actuation kit's, [`Weave::fixed_masses`], stays).
 
-use super::calibration::MIN_WEAVE_SHEAR_FACTOR;
+use super::calibration::check_weave_shear_factor;
 use super::{Weave, WeaveError};
 use crate::model::{BarKind, HingeKind};
 
@@ -77,19 +77,7 @@ impl Weave {
     /// The same weave with weave shear factor `factor` (`0.01 <= f <= 1`, as in a problem
     /// file): the shear bars scaled by `factor / f`.
     pub fn with_weave_shear_factor(&self, factor: f64) -> Result<Self, WeaveError> {
-        if !factor.is_finite() || factor > 1.0 {
-            return Err(WeaveError::InvalidParameter {
-                name: "calibration.weave_shear_factor",
-                value: factor,
-                reason: "must be a finite number not above 1 (the isotropic-plate upper bound)",
-            });
-        }
-        if factor < MIN_WEAVE_SHEAR_FACTOR {
-            return Err(WeaveError::ShearFactorBelowFloor {
-                value: factor,
-                floor: MIN_WEAVE_SHEAR_FACTOR,
-            });
-        }
+        check_weave_shear_factor(factor)?;
         let ratio = factor / self.calibration.weave_shear_factor;
         let mut out = self.clone();
         for b in out.model.bars.iter_mut().filter(|b| b.kind == BarKind::Shear) {
