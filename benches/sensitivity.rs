@@ -1,11 +1,14 @@
 //! Cost of the adjoint gradient of the step against the step evaluation itself (issue 10):
 //! for the corner at m = 1, 2, 4 (rest shape assembled once, as an optimizer would):
 //! * `walk`: one evaluation of the step (loading and two cycles);
-//! * `walk_and_gradient`: the same walk plus the adjoint gradient of the seven state
-//!   functionals (step, L1, theta1, theta2, apex height, SMA pull and stress, energy; the two
-//!   eigenvalue functionals need eigen solves of their own) with respect to every parameter
-//!   (free length, installed length, the four face coordinates of the SMA ends, payload,
-//!   load centre x and y);
+//! * `walk_and_step_gradient`: the same walk plus the adjoint gradient of the step alone
+//!   with respect to every parameter of `Parameter::all` (issue 10's target);
+//! * `walk_and_gradient`: the same walk plus the adjoint gradient of the ten state
+//!   functionals (step, L1, theta1, theta2, front and back advance, apex height, SMA pull and
+//!   stress, energy; the two eigenvalue functionals need eigen solves of their own) with
+//!   respect to every parameter (free length with coupled and with fixed coils, installed
+//!   length, wire and coil diameters, the four face coordinates of the SMA ends, payload, load
+//!   centre x and y);
 //! * `central_differences`: the step's gradient by central differences (two walks per
 //!   parameter; one-sided, with one extra walk, at a bound or a kink).
 //!
@@ -36,6 +39,11 @@ fn bench(c: &mut Criterion) {
         let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
         group.bench_with_input(BenchmarkId::new("walk", m), &m, |b, _| {
             b.iter(|| walk(&robot, gait, newton).expect("walk").motion().step)
+        });
+        group.bench_with_input(BenchmarkId::new("walk_and_step_gradient", m), &m, |b, _| {
+            b.iter(|| {
+                gait_gradient(&robot, gait, newton, &params, &[Functional::Step]).expect("gradient")
+            })
         });
         group.bench_with_input(BenchmarkId::new("walk_and_gradient", m), &m, |b, _| {
             b.iter(|| {
