@@ -4,9 +4,17 @@
 //! against one point's walk. Prints points per second and the store overhead once, then
 //! times them.
 //!
+//! Warm starts: the relaxed shape under load along the 70 payloads solved from the rest shape
+//! (cold, what every study point does) against from the previous payload's loaded shape
+//! (warm); prints the Newton iterations, the largest difference between the two, and the
+//! loaded solves' share of a point's walk.
+//!
 //! Run: `cargo bench --bench study` (numbers in docs/performance.md).
 
+use activeweave::gait::{ground_supports, minimum_slip, relax_on_ground};
+use activeweave::robot::{walk, Robot};
 use activeweave::scene::DEFAULT_PROBLEM;
+use activeweave::solve::{solve_static, NewtonSettings, StaticProblem};
 use activeweave::study::{
     run_study, Evaluator, RobotEvaluator, RunOptions, Store, StoreMeta, Study,
 };
@@ -83,5 +91,67 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The relaxed shapes under load of `robots` (one per payload, in order): cold from the rest
+/// shape, or warm from the previous payload's loaded shape and loads.
+fn loaded_sweep(robots: &[Robot], newton: &NewtonSettings, warm: bool) -> (Vec<Vec<f64>>, usize) {
+    let mut shapes: Vec<Vec<f64>> = Vec::new();
+    let mut iterations = 0;
+    let mut previous: Option<(&Robot, Vec<f64>)> = None;
+    for r in robots {
+        let eq = match previous.as_ref().filter(|_| warm) {
+            None => relax_on_ground(&r.model, &r.rest.positions, &r.feet, newton).expect("cold").0,
+            Some((before, x)) => {
+                let (supports, _) = ground_supports(x, &r.feet, &[]);
+                let mut problem = StaticProblem::loads_from_zero(&r.model, &supports);
+                problem.start = before.model.parameters();
+                problem.x0 = x.clone();
+                let mut eq = solve_static(&problem, newton).expect("warm");
+                minimum_slip(&r.rest.positions, &mut eq.positions, &r.feet, &[]);
+                eq
+            }
+        };
+        iterations += eq.stats.iterations;
+        previous = Some((r, eq.positions.clone()));
+        shapes.push(eq.positions);
+    }
+    (shapes, iterations)
+}
+
+fn warm_starts(c: &mut Criterion) {
+    let p = activeweave::scene::Problem::default_corner();
+    let base = p.assemble_robot().expect("robot");
+    let robots: Vec<Robot> =
+        (0..70).map(|m| base.with_payload(m as f64).expect("payload")).collect();
+    let newton = &p.solver.equilibrium;
+    let (cold, cold_iterations) = loaded_sweep(&robots, newton, false);
+    let (warm, warm_iterations) = loaded_sweep(&robots, newton, true);
+    let difference = cold
+        .iter()
+        .zip(&warm)
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(u, v)| (u - v).abs()))
+        .fold(0.0, f64::max);
+    let t = Instant::now();
+    let walks = robots.iter().map(|r| walk(r, &p.gait, newton).expect("walk").motion().step);
+    let walk_seconds = {
+        walks.for_each(drop);
+        t.elapsed().as_secs_f64()
+    };
+    let t = Instant::now();
+    loaded_sweep(&robots, newton, false);
+    let cold_seconds = t.elapsed().as_secs_f64();
+    println!(
+        "loaded shapes of 70 payloads: {cold_iterations} Newton iterations cold, \
+         {warm_iterations} warm; largest difference {difference:.2e} m; the cold loaded solves \
+         take {cold_seconds:.3} s of the walks' {walk_seconds:.3} s ({:.1}%)",
+        100.0 * cold_seconds / walk_seconds
+    );
+    let mut g = c.benchmark_group("loaded_sweep_70");
+    g.sample_size(10);
+    for (name, warm) in [("cold", false), ("warm", true)] {
+        g.bench_function(name, |b| b.iter(|| loaded_sweep(&robots, newton, warm)));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, warm_starts);
 criterion_main!(benches);

@@ -1,7 +1,9 @@
 //! Goal: `activeweave study` and `activeweave merge` on the real corner walks: a run stopped
 //! by --limit and resumed exports the same bytes as an uninterrupted run with every point
 //! computed once; shards merged export the same as the unsharded run; 1 and 2 threads give
-//! the same results; a store of another study is refused with the exact message.
+//! the same results; a store of another study is refused with the exact message; the
+//! picture of the front's extreme designs is drawn by `study` (and after a merge by `study
+//! --resume`).
 
 mod common;
 use activeweave::study::Store;
@@ -49,9 +51,17 @@ fn resume_shards_and_threads_give_the_same_exports() {
     let reference_json = read(&dir.join("whole/results.json"));
     assert_eq!(reference_csv.lines().count(), 7);
     assert!(reference_csv.lines().skip(1).all(|l| l.contains(",ok,")), "{reference_csv}");
-    for f in ["step_vs_payload.png", "step_vs_payload.svg", "pareto.json", "pareto.png"] {
+    for f in [
+        "step_vs_payload.png",
+        "step_vs_payload.svg",
+        "pareto.json",
+        "pareto.png",
+        "pareto_designs.png",
+    ] {
         assert!(dir.join("whole").join(f).is_file(), "{f}");
     }
+    let png = std::fs::read(dir.join("whole/pareto_designs.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
 
     // Stopped twice by --limit, then resumed to the end.
     let a = run(&["study", &file, "--out", &out("resumed"), "--limit", "2"]);
@@ -84,6 +94,13 @@ fn resume_shards_and_threads_give_the_same_exports() {
     assert!(merged.contains("6 of 6 points"), "{merged}");
     assert_eq!(read(&dir.join("merged/results.csv")), reference_csv);
     assert_eq!(read(&dir.join("merged/results.json")), reference_json);
+    // The extreme designs need the study file: merge says so, `study --resume` draws them.
+    assert!(merged.contains("the extreme designs are drawn from the study file"), "{merged}");
+    assert!(!dir.join("merged/pareto_designs.png").exists());
+    let drawn = run(&["study", &file, "--out", &out("merged"), "--resume"]);
+    assert_eq!(computed(&drawn), 0);
+    assert!(dir.join("merged/pareto_designs.png").is_file(), "{drawn}");
+    assert_eq!(read(&dir.join("merged/results.csv")), reference_csv);
 
     // Another study at the same folder is refused, with or without --resume.
     let other = dir.join("other.toml");

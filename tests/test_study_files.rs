@@ -144,3 +144,26 @@ fn a_value_out_of_range_fails_its_point_with_the_problem_message() {
     assert_eq!(ok.payload_multiple, 10.0);
     assert!(ok.step_m > 0.0);
 }
+
+#[test]
+fn every_shipped_study_file_reads_and_every_point_is_a_valid_problem() {
+    let mut files: Vec<_> = std::fs::read_dir("problems/studies")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 8, "{files:?}");
+    for file in &files {
+        let s = Study::read(file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        assert!(!s.points.is_empty(), "{}", file.display());
+        for p in &s.points {
+            s.problem_at(p).unwrap_or_else(|e| panic!("{} point {}: {e}", file.display(), p.index));
+        }
+        let robots = ["corner", "cube", "walker", "crawler", "dog"];
+        if robots.iter().any(|r| file.ends_with(format!("fidelity_{r}.toml"))) {
+            let gait = s.points.iter().filter(|p| p.group == "fidelity:gait.model");
+            assert_eq!(gait.count(), 2, "{}: the gait-model knob", file.display());
+        }
+    }
+}

@@ -20,7 +20,7 @@ pub fn run(stores: &[PathBuf], out: &Path) -> anyhow::Result<()> {
         meta.point_count
     );
     if stored == meta.point_count {
-        export_store(&merged, out)?;
+        export_store(&merged, out, None)?;
     } else {
         outln!(
             "{} points missing: run `activeweave study FILE --out {} --resume` to compute them",

@@ -154,6 +154,8 @@ fn write_outputs(
     design: &RobotDesign,
     report: &activeweave::design::DesignReport,
 ) -> anyhow::Result<()> {
+    use activeweave::design::design_views;
+    use activeweave::design::picture::sma_segments;
     use activeweave::io::plot::{line_plot, PlotSpec, Series};
     use activeweave::io::vtk::{write_vtk, VtkData, VtkMesh};
     super::output::ensure_dir(dir)?;
@@ -187,18 +189,16 @@ fn write_outputs(
             )?;
         }
     }
-    let mut pictures = Vec::new();
+    let mut robots = Vec::new();
     for (name, point) in [("start", &report.start), ("best", &report.best)] {
         let x: Vec<f64> = point.variables.iter().map(|v| v.1).collect();
         let robot = design.robot_at(&x)?;
-        let rest = &robot.rest.positions;
-        let mut points: Vec<[f64; 3]> = rest.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
+        let mut points: Vec<[f64; 3]> =
+            robot.rest.positions.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
         let mut lines: Vec<[usize; 2]> = robot.model.bars.iter().map(|b| b.nodes).collect();
         let bars = lines.len();
-        for a in &robot.model.actuators {
-            for p in a.end_positions(rest) {
-                points.push([p.x, p.y, p.z]);
-            }
+        for ends in sma_segments(&robot) {
+            points.extend(ends);
             lines.push([points.len() - 2, points.len() - 1]);
         }
         let sma: Vec<f64> = (0..lines.len() + robot.weave.triangles.len())
@@ -211,57 +211,20 @@ fn write_outputs(
             &mesh,
             &VtkData::new().with_cell_scalars("sma", sma),
         )?;
-        let ends: Vec<[[f64; 3]; 2]> = robot
-            .model
-            .actuators
-            .iter()
-            .map(|a| a.end_positions(rest).map(|p| [p.x, p.y, p.z]))
-            .collect();
-        let lines: Vec<[usize; 2]> = robot.model.bars.iter().map(|b| b.nodes).collect();
-        pictures.push((robot.rest.positions.clone(), ends, lines));
+        robots.push(robot);
     }
-    design_picture(&dir.join("design.png"), report, &pictures)?;
-    eprintln!(
-        "wrote convergence.png/.svg, violation.png/.svg, start.vtk, best.vtk and design.png to {}",
-        dir.display()
-    );
-    Ok(())
-}
-
-/// A design to draw: rest positions, SMA end points, bar node pairs.
-type Picture = (Vec<f64>, Vec<[[f64; 3]; 2]>, Vec<[usize; 2]>);
-
-/// The rest shapes of the start (grey) and the best design (blue) in three views with their
-/// SMAs (orange: start, magenta: best).
-fn design_picture(
-    path: &Path,
-    report: &activeweave::design::DesignReport,
-    pictures: &[Picture],
-) -> anyhow::Result<()> {
-    use activeweave::io::plot::{robot_views, ViewSegments, ViewShape};
-    use plotters::style::{RGBColor, MAGENTA};
-    let [(x0, e0, lines), (x1, e1, _)] = pictures else { anyhow::bail!("two designs expected") };
-    let shapes = [
-        ViewShape { name: "start (rest)".into(), x: x0, color: RGBColor(185, 185, 185), width: 1 },
-        ViewShape {
-            name: "optimized (rest)".into(),
-            x: x1,
-            color: RGBColor(31, 119, 180),
-            width: 1,
-        },
-    ];
-    let segments = [
-        ViewSegments {
-            name: "start SMAs".into(),
-            segments: e0.clone(),
-            color: RGBColor(255, 127, 14),
-        },
-        ViewSegments { name: "optimized SMAs".into(), segments: e1.clone(), color: MAGENTA },
-    ];
     let title = format!(
         "objective {:.4} -> {:.4} ({:?})",
         report.start.objective, report.best.objective, report.method
     );
-    robot_views(path, &title, lines, &shapes, &segments)?;
+    design_views(
+        &dir.join("design.png"),
+        &title,
+        &[("start", &robots[0]), ("optimized", &robots[1])],
+    )?;
+    eprintln!(
+        "wrote convergence.png/.svg, violation.png/.svg, start.vtk, best.vtk and design.png to {}",
+        dir.display()
+    );
     Ok(())
 }

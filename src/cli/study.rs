@@ -3,6 +3,7 @@
 
 use super::output::{ensure_dir, outln};
 use activeweave::check::short;
+use activeweave::study::designs::draw_extremes;
 use activeweave::study::export::export;
 use activeweave::study::{
     run_study, RobotEvaluator, RunOptions, RunSummary, Shard, Store, StoreMeta, Study,
@@ -28,11 +29,24 @@ pub fn store_path(out: &Path, shard: Shard) -> PathBuf {
     }
 }
 
-/// Prints the exports of a complete store.
-pub fn export_store(store: &Store, out: &Path) -> anyhow::Result<()> {
+/// Writes and lists the exports of a complete store; with the study file, also the picture
+/// of the Pareto front's extreme designs (`pareto_designs.png`).
+pub fn export_store(store: &Store, out: &Path, study: Option<&Study>) -> anyhow::Result<()> {
     let meta = store.meta()?;
     let rows = store.rows()?;
-    let exported = export(&rows, &meta.study_name, &meta.front, out)?;
+    let mut exported = export(&rows, &meta.study_name, &meta.front, out)?;
+    if let Some(front) = &exported.front {
+        let path = out.join("pareto_designs.png");
+        match study.map(|s| draw_extremes(s, front, &path)) {
+            Some(Ok(())) => exported.files.push(path),
+            Some(Err(e)) => outln!("the extreme designs were not drawn: {e}"),
+            None => outln!(
+                "the extreme designs are drawn from the study file: run `activeweave study FILE \
+                 --out {} --resume` on the merged store to draw them",
+                out.display()
+            ),
+        }
+    }
     let names: Vec<String> = exported
         .files
         .iter()
@@ -96,7 +110,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<()> {
     } else if a.shard.n > 1 {
         outln!("shard {} complete: join the shards with `activeweave merge`", a.shard);
     } else {
-        export_store(&store, a.out)?;
+        export_store(&store, a.out, Some(&study))?;
     }
     Ok(())
 }

@@ -6,9 +6,11 @@
 //! Above `robot` and `sensitivity` (the walks and their adjoint gradients) and the generic
 //! `optimize` core; below `cli`.
 
+pub mod picture;
 pub mod problem;
 pub mod search;
 
+pub use picture::design_views;
 pub use problem::RobotDesign;
 pub use search::{
     optimize, verify_refinement, write_design, DesignPoint, DesignReport, Refinement,

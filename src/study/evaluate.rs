@@ -118,25 +118,14 @@ impl<'s> RobotEvaluator<'s> {
     }
 
     /// Optimizes the point's problem (its epsilon bound applied) and walks the best design.
-    fn optimize_point(
-        &self,
-        point: &PointSpec,
-        mut problem: Problem,
-    ) -> Result<PointOutput, String> {
-        let spec = problem.optimize.as_mut().ok_or("the problem has no [optimize] section")?;
-        if let Some(eps) = point.epsilon {
-            match eps.kind {
-                EpsilonKind::Payload => spec.payloads = vec![eps.value],
-                EpsilonKind::EigenGap => spec.constraints.eigen_gap = eps.value,
-                EpsilonKind::WireStress => spec.constraints.max_wire_stress = eps.value,
-            }
-        }
-        let method = spec.method;
+    fn optimize_point(&self, point: &PointSpec, problem: Problem) -> Result<PointOutput, String> {
+        let problem = optimization_problem(point, problem)?;
         let design = RobotDesign::new(&problem).map_err(|e| e.to_string())?;
+        let method = design.spec.method;
         let report = optimize(&design, method, &|_, _| {}).map_err(|e| e.to_string())?;
         let mut best = write_design(&design, &report).map_err(|e| e.to_string())?;
-        if let Some(p) = design.spec.payloads.first().filter(|_| design.spec.payloads.len() == 1) {
-            best.load.payload = *p;
+        if let Some(p) = walked_payload(&design) {
+            best.load.payload = p;
         }
         self.form_findings.fetch_add(1, Ordering::Relaxed);
         let robot = best.assemble_robot().map_err(|e| e.to_string())?;
@@ -152,6 +141,31 @@ impl<'s> RobotEvaluator<'s> {
             "termination": report.termination,
         }));
         Ok(out)
+    }
+}
+
+/// The problem a point optimizes: its `[optimize]` section with the point's epsilon bound.
+pub(super) fn optimization_problem(
+    point: &PointSpec,
+    mut problem: Problem,
+) -> Result<Problem, String> {
+    let spec = problem.optimize.as_mut().ok_or("the problem has no [optimize] section")?;
+    if let Some(eps) = point.epsilon {
+        match eps.kind {
+            EpsilonKind::Payload => spec.payloads = vec![eps.value],
+            EpsilonKind::EigenGap => spec.constraints.eigen_gap = eps.value,
+            EpsilonKind::WireStress => spec.constraints.max_wire_stress = eps.value,
+        }
+    }
+    Ok(problem)
+}
+
+/// The payload an optimized point's best design is walked at: the optimization's one
+/// payload, if it has one (else the problem's).
+pub(super) fn walked_payload(design: &RobotDesign) -> Option<f64> {
+    match design.spec.payloads.as_slice() {
+        [p] => Some(*p),
+        _ => None,
     }
 }
 

@@ -11,14 +11,15 @@
 //! - [`evaluate`]: the robot evaluator (walks and optimizations);
 //! - [`pareto`]: non-dominated filter and 2-D hypervolume;
 //! - [`export`]: CSV, JSON and plots of a finished store;
+//! - [`designs`]: the picture of a front's extreme designs;
 //! - [`fidelity`]: the speed/accuracy table of the fidelity axes.
 //!
 //! Above `robot`, `design` and `scene`; below `cli`.
 
+pub mod designs;
 pub mod evaluate;
 pub mod export;
 pub mod fidelity;
-
 pub mod output;
 pub mod overrides;
 pub mod pareto;
