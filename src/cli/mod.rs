@@ -1,6 +1,7 @@
 //! Command-line interface: argument definitions and one function per subcommand.
 
 mod check_gradients;
+mod compress;
 mod fidelity;
 mod load_path;
 mod merge;
@@ -31,6 +32,7 @@ const EXAMPLES: &str = "Examples:
   activeweave path --schedule \"both*10,left*5,both*10\" --out out/   a steered path
   activeweave solve problems/von_mises_truss.json --json   full result to stdout
   activeweave solve problems/von_mises_snap.json --path generalized --out out/   snap-through
+  activeweave compress --to 0.85 --cycles 2 --out out/   plate down to 85 % and back
   activeweave check-gradients --params payload          adjoint vs finite differences
   activeweave study problems/studies/corner_step_vs_payload.toml --out out/study   resumable study
   activeweave <command> --help                 options of one command";
@@ -143,6 +145,40 @@ enum Command {
         /// Write path.csv, path.json, path.png and path.svg into this folder.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+    },
+    /// Compress the robot between the ground and a rigid plate, and see whether it recovers.
+    ///
+    /// The robot stands on its feet (held vertically, and horizontally by a statically
+    /// determinate set that carries no load) under its self-weight, the payload left off;
+    /// every other node has frictionless contact with the ground z >= 0. A rigid,
+    /// frictionless plate z <= h starts at the top of the rest shape H and is lowered to
+    /// --to x H in --increments equal steps and raised back to H, --cycles times (each step
+    /// is a contact solve, halved adaptively where it fails). Per step the plate force is
+    /// the sum of its normal reactions. Afterwards the loads are removed, the free-standing
+    /// shape is solved and placed on its feet; recovery is its largest node distance from
+    /// the rest shape before. The robot then walks from both shapes (the file's [gait]) and
+    /// the two steps are printed. The model is elastic: it recovers unless the plate pushes
+    /// it onto another equilibrium branch (a snap; docs/robustness.md). --out writes
+    /// compression.csv (cycle, direction, plate height m, displacement m, force N) and a
+    /// force-displacement plot compression.png/.svg with one curve per cycle.
+    Compress {
+        /// Problem file (default: the embedded woven corner).
+        file: Option<PathBuf>,
+        /// Lowest plate height as a fraction of the rest height (0 < TO < 1; the paper
+        /// compresses to 0.25).
+        #[arg(long, default_value_t = 0.25)]
+        to: f64,
+        /// Down-and-up cycles (the paper: 10 between locomotion runs).
+        #[arg(long, default_value_t = 1)]
+        cycles: usize,
+        /// Plate steps per stroke (down or up).
+        #[arg(long, default_value_t = 20)]
+        increments: usize,
+        /// Write compression.csv, compression.png and compression.svg into this folder.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        json: JsonOutput,
     },
     /// Check the adjoint gradients of the walk against central finite differences.
     ///
@@ -318,6 +354,16 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
                 json: json.json.as_deref(),
                 vtk: vtk.as_deref(),
                 plots: plots.as_deref(),
+            }))
+        }
+        Command::Compress { file, to, cycles, increments, out, json } => {
+            done(compress::run(compress::CompressArgs {
+                file: file.as_deref(),
+                to,
+                cycles,
+                increments,
+                out: out.as_deref(),
+                json: json.json.as_deref(),
             }))
         }
         Command::Sweep { files, out } => done(sweep::run(&files, &out)),

@@ -1,0 +1,157 @@
+//! `activeweave compress [FILE] --to 0.25`: a rigid plate lowered onto the robot and raised
+//! again (ground and plate contact), the force-displacement curve per cycle (CSV, PNG, SVG)
+//! and the recovery: rest shapes and steps before and after.
+
+use super::output::{ensure_dir, outln, refuse_overwrite, source_name, write_json};
+use super::run::{assemble, load_problem, spinner};
+use activeweave::check::fixed;
+use activeweave::io::plot::{line_plot, PlotSpec, Series};
+use activeweave::robot::{compress, steps_before_after, Compression, CompressionSpec};
+use anyhow::Context;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Columns of `compression.csv`.
+pub const CSV_HEADER: &str = "cycle,direction,plate_height_m,displacement_m,force_n";
+
+/// Arguments of `compress`.
+pub struct CompressArgs<'a> {
+    /// Problem file (default: the embedded corner).
+    pub file: Option<&'a Path>,
+    /// Lowest plate height as a fraction of the rest height.
+    pub to: f64,
+    /// Down-and-up cycles.
+    pub cycles: usize,
+    /// Plate increments per stroke.
+    pub increments: usize,
+    /// `--out DIR`.
+    pub out: Option<&'a Path>,
+    /// `--json[=FILE]`.
+    pub json: Option<&'a Path>,
+}
+
+/// What `compress` reports (`--json`).
+#[derive(Debug, Serialize)]
+struct CompressReport<'a> {
+    title: &'a str,
+    robot: &'static str,
+    #[serde(flatten)]
+    compression: &'a Compression,
+    step_before_m: f64,
+    step_after_m: f64,
+}
+
+/// The `compress` subcommand.
+pub fn run(args: CompressArgs) -> anyhow::Result<()> {
+    let outputs: Vec<PathBuf> = args
+        .out
+        .map(|d| ["csv", "png", "svg"].map(|e| d.join(format!("compression.{e}"))).to_vec())
+        .unwrap_or_default();
+    let mut all: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
+    all.extend(args.json);
+    refuse_overwrite(&args.file.into_iter().collect::<Vec<_>>(), &all)?;
+    let problem = load_problem(args.file)?;
+    let spec = CompressionSpec {
+        to: args.to,
+        cycles: args.cycles,
+        increments: args.increments,
+        contact: problem.solver.contact.clone(),
+    };
+    spec.validate().map_err(anyhow::Error::msg)?;
+    let robot = assemble(&problem, args.file)?;
+    let newton = &problem.solver.equilibrium;
+    let bar = spinner(&format!("compressing to {} of the height, {} cycles", args.to, args.cycles));
+    let c = compress(&robot, &spec, newton).with_context(|| source_name(args.file));
+    bar.finish_and_clear();
+    let c = c?;
+    let bar = spinner("walking before and after");
+    let walks = steps_before_after(&robot, &c, &problem.gait, newton);
+    bar.finish_and_clear();
+    let (before, after) = walks.with_context(|| source_name(args.file))?;
+    let report = CompressReport {
+        title: &problem.title,
+        robot: problem.robot.kind(),
+        compression: &c,
+        step_before_m: before.motion().step,
+        step_after_m: after.motion().step,
+    };
+    if let Some(dir) = args.out {
+        write_files(dir, &c)?;
+    }
+    match args.json {
+        Some(p) => write_json(p, &report)?,
+        None => print_summary(&report),
+    }
+    if let Some(dir) = args.out {
+        eprintln!("wrote compression.csv, .png and .svg to {}", dir.display());
+    }
+    Ok(())
+}
+
+/// The CSV text: [`CSV_HEADER`], then one line per increment (SI units).
+fn csv_text(c: &Compression) -> String {
+    let mut s = format!("{CSV_HEADER}\n");
+    for r in &c.records {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{}",
+            r.cycle,
+            r.stroke.word(),
+            r.height,
+            r.displacement,
+            r.force
+        );
+    }
+    s
+}
+
+fn write_files(dir: &Path, c: &Compression) -> anyhow::Result<()> {
+    ensure_dir(dir)?;
+    let csv = dir.join("compression.csv");
+    std::fs::write(&csv, csv_text(c)).with_context(|| format!("cannot write {}", csv.display()))?;
+    let spec = PlotSpec::new(
+        "Compression between plate and ground",
+        "plate displacement (mm)",
+        "plate force (N)",
+    );
+    let series: Vec<Series> = (1..=c.spec.cycles)
+        .map(|k| {
+            let start =
+                c.records.iter().filter(|r| r.cycle == 0).map(|r| (r.displacement * 1e3, r.force));
+            let points = start
+                .chain(
+                    c.records
+                        .iter()
+                        .filter(|r| r.cycle == k)
+                        .map(|r| (r.displacement * 1e3, r.force)),
+                )
+                .collect();
+            Series::new(format!("cycle {k}"), points)
+        })
+        .collect();
+    for ext in ["png", "svg"] {
+        line_plot(&dir.join(format!("compression.{ext}")), &spec, &series)?;
+    }
+    Ok(())
+}
+
+fn print_summary(r: &CompressReport) {
+    let c = r.compression;
+    outln!(
+        "{}: plate from {} mm to {} mm ({} of the height), {} cycles of {} increments",
+        if r.title.is_empty() { "activeweave compress" } else { r.title },
+        fixed(c.height * 1e3, 3),
+        fixed(c.bottom * 1e3, 3),
+        c.spec.to,
+        c.spec.cycles,
+        c.spec.increments
+    );
+    outln!("  peak plate force          {:.6e} N", c.peak_force);
+    outln!("  recovery (rest shapes)    {:.3e} m (largest node distance)", c.recovery);
+    outln!("  recovery (on the ground)  {:.3e} m", c.loaded_recovery);
+    outln!("  step before               {} mm", fixed(r.step_before_m * 1e3, 6));
+    outln!("  step after                {} mm", fixed(r.step_after_m * 1e3, 6));
+    outln!("  step change               {:.3e} m", r.step_after_m - r.step_before_m);
+    outln!("  Newton iterations         {}", c.iterations);
+}

@@ -1,0 +1,127 @@
+//! Compression of the woven corner between the ground and a rigid plate (issue 13, item 2):
+//! recovery, the step after against the step before, the sign of the plate force, the
+//! ground, and the typed error where the solver stops.
+
+mod common;
+
+use activeweave::contact::ContactSettings;
+use activeweave::robot::{
+    compress, steps_before_after, Compression, CompressionError, CompressionSpec, Robot, Stroke,
+};
+use activeweave::scene::Problem;
+use common::cli::{activeweave, scratch};
+
+fn corner() -> (Problem, Robot) {
+    let problem = Problem::default_corner();
+    let robot = problem.assemble_robot().expect("corner");
+    (problem, robot)
+}
+
+/// The invariants of every increment: plate force never negative (beyond the force
+/// tolerance of the peak), no node below the ground beyond the penetration tolerance, no
+/// foot pulled down.
+fn check_records(c: &Compression, settings: &ContactSettings) {
+    let ftol = 1e-9 * c.peak_force.max(1e-3);
+    let ltol = settings.penetration_tolerance * 0.2; // L < 0.2 m for the corner
+    for r in &c.records {
+        assert!(r.force.is_finite() && r.force >= -ftol, "{r:?}");
+        assert!(r.lowest_node >= -ltol, "node below the ground: {r:?}");
+        assert!(r.least_foot_reaction >= -ftol, "a foot is pulled down: {r:?}");
+        assert!(r.height >= c.bottom - 1e-15 && r.height <= c.height + 1e-15, "{r:?}");
+    }
+}
+
+#[test]
+fn corner_compressed_to_85_percent_twice_recovers_and_steps_the_same() {
+    let (problem, robot) = corner();
+    let spec = CompressionSpec { to: 0.85, cycles: 2, increments: 3, ..Default::default() };
+    let newton = &problem.solver.equilibrium;
+    let c = compress(&robot, &spec, newton).expect("compression to 85 %");
+    check_records(&c, &spec.contact);
+    assert_eq!(c.records.len(), 1 + 2 * 2 * 3);
+    // the plate touches: the force at the bottom is a real load (the m = 1 corner is stiff)
+    assert!(c.peak_force > 1.0, "peak force {}", c.peak_force);
+    // the plate back at the top carries nothing
+    let last = c.records.last().unwrap();
+    assert_eq!(last.stroke, Stroke::Up);
+    assert!(last.force.abs() <= 1e-9 * c.peak_force, "{last:?}");
+    // elastic: both cycles follow the same path (1e-6 of the peak: the Newton tolerance on
+    // forces of 1e-9 F, amplified by the path's stiffness)
+    let cycle = |k| c.records.iter().filter(move |r| r.cycle == k).map(|r| r.force);
+    for (a, b) in cycle(1).zip(cycle(2)) {
+        assert!((a - b).abs() <= 1e-6 * c.peak_force, "cycle 1 {a} N, cycle 2 {b} N");
+    }
+    // recovery to 1e-9 m (measured 1.5e-13 m): the same rest shape
+    assert!(c.recovery <= 1e-9, "recovery {:.3e} m", c.recovery);
+    assert!(c.loaded_recovery <= 1e-9, "on the ground {:.3e} m", c.loaded_recovery);
+    let (before, after) = steps_before_after(&robot, &c, &problem.gait, newton).expect("walks");
+    let (s0, s1) = (before.motion().step, after.motion().step);
+    assert!(s0 > 1e-4, "the corner steps forward: {s0}");
+    assert!((s1 - s0).abs() <= 1e-9, "step before {s0} m, after {s1} m");
+}
+
+#[test]
+fn corner_compressed_to_a_quarter_ends_in_equilibrium_or_a_typed_error() {
+    // at m = 1 the contact Newton stops near 0.35 H (docs/robustness.md): either way, no
+    // panic, no NaN, and an error names the plate heights and the last residual
+    let (problem, robot) = corner();
+    let spec = CompressionSpec { to: 0.25, cycles: 1, increments: 10, ..Default::default() };
+    match compress(&robot, &spec, &problem.solver.equilibrium) {
+        Ok(c) => {
+            check_records(&c, &spec.contact);
+            assert!(c.recovery.is_finite());
+        }
+        Err(CompressionError::Contact { cycle, from, to, residual, source, .. }) => {
+            let top =
+                robot.rest.positions.iter().skip(2).step_by(3).fold(0.0_f64, |m, z| m.max(*z));
+            assert_eq!(cycle, 1);
+            for h in [from, to] {
+                assert!(h.is_finite() && h >= 0.25 * top - 1e-12 && h <= top + 1e-12, "{h}");
+            }
+            assert!(residual.is_none_or(f64::is_finite), "{residual:?}");
+            let text = source.to_string();
+            assert!(!text.contains("NaN"), "{text}");
+        }
+        Err(e) => panic!("an unexpected error: {e}"),
+    }
+}
+
+#[test]
+fn compression_settings_out_of_range_are_typed_errors() {
+    let (problem, robot) = corner();
+    let newton = &problem.solver.equilibrium;
+    for (spec, key) in [
+        (CompressionSpec { to: 1.0, ..Default::default() }, "compress.to"),
+        (CompressionSpec { to: 0.0, ..Default::default() }, "compress.to"),
+        (CompressionSpec { to: f64::NAN, ..Default::default() }, "compress.to"),
+        (CompressionSpec { cycles: 0, ..Default::default() }, "compress.cycles"),
+        (CompressionSpec { increments: 0, ..Default::default() }, "compress.increments"),
+    ] {
+        match compress(&robot, &spec, newton) {
+            Err(CompressionError::OutOfRange(m)) => assert!(m.contains(key), "{m}"),
+            other => panic!("{key}: {:?}", other.map(|c| c.peak_force)),
+        }
+    }
+}
+
+#[test]
+fn cli_compress_writes_the_csv_and_the_plots() {
+    let dir = scratch("compress");
+    let out = dir.to_str().unwrap();
+    let (code, stdout, stderr) =
+        activeweave(&["compress", "--to", "0.85", "--increments", "2", "--out", out]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("peak plate force") && stdout.contains("step after"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("compression.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "cycle,direction,plate_height_m,displacement_m,force_n");
+    assert_eq!(lines.len(), 1 + 1 + 2 * 2, "{csv}");
+    assert!(lines[3].starts_with("1,up,") || lines[3].starts_with("1,down,"), "{csv}");
+    for ext in ["png", "svg"] {
+        let len = std::fs::metadata(dir.join(format!("compression.{ext}"))).unwrap().len();
+        assert!(len > 1000, "compression.{ext} has {len} bytes");
+    }
+    let (code, _, stderr) = activeweave(&["compress", "--to", "1.5"]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("compress.to = 1.5 is out of range"), "{stderr}");
+}
