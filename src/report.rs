@@ -115,14 +115,8 @@ impl SolveReport {
             .enumerate()
             .map(|(index, h)| {
                 let angle = h.angle(x).unwrap_or(f64::NAN);
-                let d = angle - h.rest_angle;
-                HingeResult {
-                    index,
-                    nodes: h.nodes,
-                    angle,
-                    moment: h.stiffness * d,
-                    energy: 0.5 * h.stiffness * d * d,
-                }
+                let (energy, moment, _) = h.values(angle);
+                HingeResult { index, nodes: h.nodes, angle, moment, energy }
             })
             .collect();
         Self {

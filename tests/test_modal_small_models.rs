@@ -46,6 +46,7 @@ fn sheet(n: usize, seed: u64) -> (Model, Vec<f64>) {
                 stiffness: 1e-3,
                 rest_angle: 0.0,
                 kind,
+                law: activeweave::model::HingeLaw::Linear,
             });
         }
     }

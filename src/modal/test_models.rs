@@ -80,6 +80,7 @@ pub fn sheet(n: usize, perturbation: f64, seed: u64) -> (Model, Vec<f64>) {
                 stiffness: HINGE_K,
                 rest_angle: 0.0,
                 kind: if side { HingeKind::Bending } else { HingeKind::Twisting },
+                law: crate::model::HingeLaw::Linear,
             });
         }
     }
@@ -158,6 +159,7 @@ pub fn corner(n: usize) -> (Model, Vec<f64>) {
                 stiffness: HINGE_K,
                 rest_angle: 0.0,
                 kind: if side { HingeKind::Bending } else { HingeKind::Twisting },
+                law: crate::model::HingeLaw::Linear,
             });
         }
     }

@@ -321,8 +321,7 @@ impl Assembler {
             ..Default::default()
         };
         for (i, h) in model.hinges.iter().enumerate() {
-            let d = h.angle(x).map_err(|er| er.at(i))? - h.rest_angle;
-            e.hinges += 0.5 * h.stiffness * d * d;
+            e.hinges += h.values(h.angle(x).map_err(|er| er.at(i))?).0;
         }
         e.external = -model
             .forces

@@ -15,7 +15,7 @@ pub mod sample;
 mod validate;
 
 pub use assembly::{Assembler, DofMap, TangentKind};
-pub use element::{ActiveBar, ActuatorState, Bar, BarKind, CoilSpring, Hinge, HingeKind};
+pub use element::{ActiveBar, ActuatorState, Bar, BarKind, CoilSpring, Hinge, HingeKind, HingeLaw};
 pub use validate::ModelError;
 
 use nalgebra::Vector3;

@@ -57,6 +57,7 @@ pub fn sheet(n: usize, side: f64, wobble: f64, bar_k: f64, hinge_k: f64) -> Mode
                 stiffness: hinge_k,
                 rest_angle: 0.0,
                 kind: HingeKind::Bending,
+                law: crate::model::HingeLaw::Linear,
             };
             h.rest_angle = h.angle(&x).expect("sheet hinges are well formed");
             model.hinges.push(h);
@@ -90,6 +91,7 @@ pub fn folding_panels(r: f64, bar_k: f64, hinge_k: f64, tip_force: f64) -> Model
         stiffness: hinge_k,
         rest_angle: std::f64::consts::PI,
         kind: HingeKind::Generic,
+        law: crate::model::HingeLaw::Linear,
     });
     model.add_force(3, Vector3::new(0.0, 0.0, -tip_force));
     model

@@ -105,6 +105,52 @@ impl Default for SolverSpec {
     }
 }
 
+/// Which moment law the hinges follow (`[model] hinge_law`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HingeLawName {
+    /// `M = k (theta - theta0)` (default).
+    #[default]
+    Linear,
+    /// Liu & Paulino's enhanced linear law: stiffening without bound as a fold closes
+    /// ([`crate::model::HingeLaw::NearFlat`]).
+    NearFlat,
+}
+
+/// Model options (`[model]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelSpec {
+    /// The hinge law of every hinge (default `linear`).
+    pub hinge_law: HingeLawName,
+    /// `theta1` of the near-flat law, rad (`0 < theta1 < pi`; default pi/4 = 45 deg): linear
+    /// for fold angles in `[theta1, 2 pi - theta1]`.
+    pub near_flat_angle: f64,
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        Self { hinge_law: HingeLawName::Linear, near_flat_angle: std::f64::consts::FRAC_PI_4 }
+    }
+}
+
+impl ModelSpec {
+    /// Whether every key has its default value (then it is not written back).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The law these keys choose.
+    pub fn law(&self) -> crate::model::HingeLaw {
+        match self.hinge_law {
+            HingeLawName::Linear => crate::model::HingeLaw::Linear,
+            HingeLawName::NearFlat => {
+                crate::model::HingeLaw::NearFlat { theta1: self.near_flat_angle }
+            }
+        }
+    }
+}
+
 /// A problem file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -131,6 +177,9 @@ pub struct Problem {
     /// Path from a control schedule (`activeweave path`).
     #[serde(default, skip_serializing_if = "PathSpec::is_default")]
     pub path: PathSpec,
+    /// Model options (hinge law).
+    #[serde(default, skip_serializing_if = "ModelSpec::is_default")]
+    pub model: ModelSpec,
     /// Solver settings.
     #[serde(default)]
     pub solver: SolverSpec,
@@ -173,8 +222,11 @@ impl Problem {
     /// Builds the robot this problem describes: generator, form-finding, placement, SMAs and
     /// the load case.
     pub fn assemble_robot(&self) -> Result<crate::robot::Robot, crate::robot::RobotError> {
+        let mut weave = self.robot.build()?;
+        let law = self.model.law();
+        weave.model.hinges.iter_mut().for_each(|h| h.law = law);
         let mut robot = crate::robot::Robot::assemble(
-            self.robot.build()?,
+            weave,
             &self.actuators,
             &self.load,
             &self.solver.form_finding,
@@ -209,6 +261,15 @@ impl Problem {
         self.gait.validate_friction()?;
         self.gait.validate().map_err(SceneError::OutOfRange)?;
         self.path.validate().map_err(SceneError::OutOfRange)?;
+        let theta1 = crate::check::Range {
+            lo: 0.0,
+            lo_closed: false,
+            hi: std::f64::consts::PI,
+            hi_closed: false,
+        };
+        theta1
+            .check("model.near_flat_angle", self.model.near_flat_angle)
+            .map_err(SceneError::OutOfRange)?;
         Ok(())
     }
 }

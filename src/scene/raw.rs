@@ -184,7 +184,13 @@ impl RawModel {
             for &n in &h.nodes {
                 check_index(format!("hinges[{e}].nodes"), n, count)?;
             }
-            let mut hinge = Hinge { nodes: h.nodes, stiffness: h.k, rest_angle: 0.0, kind: h.kind };
+            let mut hinge = Hinge {
+                nodes: h.nodes,
+                stiffness: h.k,
+                rest_angle: 0.0,
+                kind: h.kind,
+                law: crate::model::HingeLaw::Linear,
+            };
             hinge.rest_angle = match h.rest_angle {
                 Some(a) => a,
                 None => hinge.angle(&x).map_err(|err| {

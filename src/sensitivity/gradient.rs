@@ -5,6 +5,7 @@
 use super::design::Parameter;
 use super::functional::Functional;
 use super::SensitivityError;
+use crate::model::HingeLaw;
 use crate::robot::{walk, GaitModel, GaitSpec, Robot, Walk};
 use crate::solve::NewtonSettings;
 use serde::Serialize;
@@ -41,6 +42,9 @@ pub fn gait_gradient(
                 .into(),
         }
         .into());
+    }
+    if let Some(h) = robot.model.hinges.iter().position(|h| h.law != HingeLaw::Linear) {
+        return Err(SensitivityError::NonlinearHingeLaw { hinge: h });
     }
     let w = walk(robot, gait, newton)?;
     let gradient = match gait.model {

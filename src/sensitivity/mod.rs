@@ -75,6 +75,15 @@ pub enum SensitivityError {
         /// Which state of the chain.
         stage: String,
     },
+    /// The tangent derivatives assume the linear hinge law `M = k (theta - theta0)`.
+    #[error(
+        "hinge {hinge} has the near-flat law ([model] hinge_law = \"near_flat\"): the adjoint \
+         gradients and the optimizer assume the linear law; use hinge_law = \"linear\" there"
+    )]
+    NonlinearHingeLaw {
+        /// First hinge with another law.
+        hinge: usize,
+    },
     /// The linear algebra failed.
     #[error(transparent)]
     Factorization(#[from] crate::solve::linear::FactorizationError),

@@ -355,6 +355,7 @@ impl GridBuilder {
                                     stiffness: 0.5 * acc.hinge_stiffness,
                                     rest_angle: PI,
                                     kind: HingeKind::Bending,
+                                    law: crate::model::HingeLaw::Linear,
                                 });
                             }
                         }
@@ -370,6 +371,7 @@ impl GridBuilder {
                                 stiffness: acc.hinge_stiffness,
                                 rest_angle: PI,
                                 kind,
+                                law: crate::model::HingeLaw::Linear,
                             });
                         }
                     }

@@ -65,6 +65,7 @@ fn tent(phi0: f64) -> Model {
                 stiffness: KH,
                 rest_angle: 0.0,
                 kind: HingeKind::Bending,
+                law: crate::model::HingeLaw::Linear,
             });
         }
     }

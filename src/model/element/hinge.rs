@@ -40,6 +40,60 @@ pub enum HingeKind {
     Generic,
 }
 
+/// The moment law of a hinge: linear, or linear between `theta1` and `theta2 = 2 pi - theta1`
+/// and stiffening without bound as the fold closes (`theta -> 0` or `2 pi`).
+///
+/// The "enhanced linear" law of Liu & Paulino (2017), Proc. R. Soc. A 473: 20170348, eq. (8)
+/// (MERLIN2), with `a = pi / (2 theta1)`:
+///
+/// ```text
+/// theta < theta1:  M = k (theta1 - theta0) + (2 k theta1 / pi) tan(a (theta - theta1))
+/// theta > theta2:  M = k (theta2 - theta0) + (2 k theta1 / pi) tan(a (theta - theta2))
+/// dM/dtheta = k / cos^2(a (theta - theta_b)),      theta_b = theta1 or theta2
+/// E = 1/2 k (theta_b - theta0)^2 + k (theta_b - theta0) (theta - theta_b)
+///     - (4 k theta1^2 / pi^2) ln cos(a (theta - theta_b))
+/// ```
+///
+/// `E`, `M` and `dM/dtheta` are continuous at `theta1`, `theta2` (so the tangent is too).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HingeLaw {
+    /// `M = k (theta - theta0)`.
+    #[default]
+    Linear,
+    /// The enhanced linear law with the band `[theta1, 2 pi - theta1]`, `0 < theta1 < pi`.
+    NearFlat {
+        /// `theta1`, rad.
+        theta1: f64,
+    },
+}
+
+impl HingeLaw {
+    /// `(E, M, dM/dtheta)` of a hinge of stiffness `k` and rest angle `theta0` at `theta`.
+    #[inline(always)]
+    pub fn evaluate(self, k: f64, theta0: f64, theta: f64) -> (f64, f64, f64) {
+        let linear = |dt: f64| (0.5 * k * dt * dt, k * dt, k);
+        let HingeLaw::NearFlat { theta1 } = self else {
+            return linear(theta - theta0);
+        };
+        let theta2 = 2.0 * PI - theta1;
+        let tb = if theta < theta1 {
+            theta1
+        } else if theta > theta2 {
+            theta2
+        } else {
+            return linear(theta - theta0);
+        };
+        let a = PI / (2.0 * theta1);
+        let u = a * (theta - tb);
+        let (sin, cos) = u.sin_cos();
+        let db = tb - theta0;
+        let c = 2.0 * k * theta1 / PI;
+        let energy = 0.5 * k * db * db + k * db * (theta - tb) - c * cos.ln() / a;
+        (energy, k * db + c * sin / cos, k / (cos * cos))
+    }
+}
+
 /// A rotational spring on the dihedral angle between the triangles `(i, j, k)` and `(j, k, l)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hinge {
@@ -51,6 +105,8 @@ pub struct Hinge {
     pub rest_angle: f64,
     /// What the hinge models.
     pub kind: HingeKind,
+    /// Its moment law (linear unless `[model] hinge_law = "near_flat"`).
+    pub law: HingeLaw,
 }
 
 /// The fold angle and its first (and optionally second) derivatives.
@@ -310,9 +366,15 @@ impl Hinge {
         fold_angle(&self.positions(x)).map_err(|c| self.collapsed(c))
     }
 
-    /// Moment `k (theta - theta0)`, N m.
+    /// Moment `k (theta - theta0)` (or the law's), N m.
     pub fn moment(&self, x: &[f64]) -> Result<f64, ElementError> {
-        Ok(self.stiffness * (self.angle(x)? - self.rest_angle))
+        Ok(self.values(self.angle(x)?).1)
+    }
+
+    /// `(E, M, dM/dtheta)` of its law at the angle `theta`.
+    #[inline(always)]
+    pub fn values(&self, theta: f64) -> (f64, f64, f64) {
+        self.law.evaluate(self.stiffness, self.rest_angle, theta)
     }
 
     /// Energy, gradient and (optionally) Hessian with respect to the 12 node coordinates.
@@ -348,10 +410,8 @@ impl Hinge {
     pub fn energy_gradient(&self, x: &[f64]) -> Result<(f64, [Vector3<f64>; 4]), ElementError> {
         let (theta, g, _) =
             angle_derivatives(&self.positions(x), false).map_err(|c| self.collapsed(c))?;
-        let k = self.stiffness;
-        let dt = theta - self.rest_angle;
-        let kdt = k * dt;
-        Ok((0.5 * k * dt * dt, g.map(|v| kdt * v)))
+        let (energy, moment, _) = self.values(theta);
+        Ok((energy, g.map(|v| moment * v)))
     }
 
     /// Energy and gradient as [`Hinge::energy_gradient`], and the element stiffness
@@ -371,9 +431,7 @@ impl Hinge {
         let (theta, g, h) =
             angle_derivatives(&self.positions(x), true).map_err(|c| self.collapsed(c))?;
         let Some(h) = h else { unreachable!("the Hessian was asked for") };
-        let k = self.stiffness;
-        let dt = theta - self.rest_angle;
-        let kdt = k * dt;
+        let (energy, kdt, k) = self.values(theta);
         let kg = g.map(|v| k * v);
         let mut pair = |a: usize, b: usize, hab: &Matrix3<f64>| {
             blocks[a][b] = kg[a] * g[b].transpose() + kdt * hab;
@@ -391,7 +449,7 @@ impl Hinge {
         pair(2, 2, &h.kk);
         pair(2, 3, &h.kl);
         pair(3, 3, &h.ll);
-        Ok((0.5 * k * dt * dt, g.map(|v| kdt * v)))
+        Ok((energy, g.map(|v| kdt * v)))
     }
 
     /// The Gauss-Newton part of [`Hinge::tangent_blocks`]: `K_ab = k g_a g_b^T` (`g = grad
@@ -405,15 +463,13 @@ impl Hinge {
     ) -> Result<(f64, [Vector3<f64>; 4]), ElementError> {
         let (theta, g, _) =
             angle_derivatives(&self.positions(x), false).map_err(|c| self.collapsed(c))?;
-        let k = self.stiffness;
-        let dt = theta - self.rest_angle;
-        let kdt = k * dt;
+        let (energy, kdt, k) = self.values(theta);
         for (a, row) in blocks.iter_mut().enumerate() {
             for (b, blk) in row.iter_mut().enumerate() {
                 *blk = (k * g[a]) * g[b].transpose();
             }
         }
-        Ok((0.5 * k * dt * dt, g.map(|v| kdt * v)))
+        Ok((energy, g.map(|v| kdt * v)))
     }
 }
 

@@ -177,6 +177,7 @@ fn energy_gradient_and_hessian_match_central_differences() {
             stiffness: rng.gen_range(0.1..10.0),
             rest_angle: theta + rng.gen_range(-0.5..0.5),
             kind: HingeKind::Generic,
+            law: HingeLaw::Linear,
         };
         let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
         let h = step_with_offset(scale, magnitude);
@@ -266,6 +267,7 @@ fn optimized_hessian_equals_the_closed_form() {
             stiffness: rng.gen_range(0.1..10.0),
             rest_angle: fa.theta + rng.gen_range(-0.5..0.5),
             kind: HingeKind::Generic,
+            law: HingeLaw::Linear,
         };
         let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
         let (e, g, k) = hinge.derivatives(&x, true).unwrap();
@@ -299,6 +301,7 @@ fn gauss_newton_blocks_are_the_exact_blocks_without_the_curvature_term() {
             stiffness: rng.gen_range(0.1..10.0),
             rest_angle: fa.theta + rng.gen_range(-1.0..1.0),
             kind: HingeKind::Generic,
+            law: HingeLaw::Linear,
         };
         let mut exact = [[Matrix3::zeros(); 4]; 4];
         let mut gn = [[Matrix3::zeros(); 4]; 4];
@@ -330,7 +333,13 @@ fn collapsed_wing_is_reported_not_nan() {
         Vector3::new(0.5, -1.0, 0.0),
     ];
     assert_eq!(fold_angle(&p), Err(Collapse::WingI));
-    let h = Hinge { nodes: [0, 1, 2, 3], stiffness: 1.0, rest_angle: PI, kind: HingeKind::Generic };
+    let h = Hinge {
+        nodes: [0, 1, 2, 3],
+        stiffness: 1.0,
+        rest_angle: PI,
+        kind: HingeKind::Generic,
+        law: HingeLaw::Linear,
+    };
     let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
     let err = h.derivatives(&x, true).unwrap_err();
     // the kernel does not know its index; the assembly names it
@@ -400,4 +409,130 @@ fn closed_form_hessian(p: &[Vector3<f64>; 4]) -> Result<SMatrix<f64, 12, 12>, Co
     }
     // H_jj and H_kk are symmetric only up to round-off; restore exact symmetry.
     Ok((h + h.transpose()) * 0.5)
+}
+
+/// The near-flat law's scalars: `M = dE/dtheta` and `dM/dtheta` by central differences in
+/// all three ranges (closing, linear, opening, and across `theta1`, `theta2`); `E`, `M`,
+/// `dM/dtheta` continuous at the ends of the linear band; the linear band equal to the
+/// linear law bit for bit.
+#[test]
+fn near_flat_law_moment_and_tangent_match_central_differences() {
+    let (k, theta0, theta1) = (0.7, 2.4, 0.6);
+    let law = HingeLaw::NearFlat { theta1 };
+    let theta2 = 2.0 * PI - theta1;
+    let angles = [0.02, 0.1, 0.35, theta1 - 1e-3, theta1 + 1e-3, 2.0, PI, 4.5, theta2 + 1e-3];
+    for theta in angles.into_iter().chain([theta2 + 0.3, 2.0 * PI - 0.05]) {
+        let (_, m, kt) = law.evaluate(k, theta0, theta);
+        // the step resolves tan's curvature (length scale: the distance to 0 or 2 pi)
+        let h = 1e-6 * theta.min(2.0 * PI - theta).min(1.0);
+        let e = |t: f64| law.evaluate(k, theta0, t).0;
+        let mm = |t: f64| law.evaluate(k, theta0, t).1;
+        let fd_m = (e(theta + h) - e(theta - h)) / (2.0 * h);
+        let fd_k = (mm(theta + h) - mm(theta - h)) / (2.0 * h);
+        assert!((fd_m - m).abs() <= 1e-7 * m.abs().max(k), "theta {theta}: M {m} vs {fd_m}");
+        assert!((fd_k - kt).abs() <= 1e-6 * kt, "theta {theta}: dM/dtheta {kt} vs {fd_k}");
+        assert!(kt >= k, "theta {theta}: the law never softens below k");
+    }
+    for tb in [theta1, theta2] {
+        let (a, b) = (law.evaluate(k, theta0, tb - 1e-12), law.evaluate(k, theta0, tb + 1e-12));
+        assert!((a.0 - b.0).abs() <= 1e-11 && (a.1 - b.1).abs() <= 1e-11, "{a:?} {b:?}");
+        assert!((a.2 - b.2).abs() <= 1e-9 * k, "tangent jumps at {tb}: {a:?} {b:?}");
+    }
+    for theta in [theta1, 2.0, PI, theta2] {
+        assert_eq!(law.evaluate(k, theta0, theta), HingeLaw::Linear.evaluate(k, theta0, theta));
+    }
+    // the closed form of the closing branch (Liu & Paulino 2017, eq. 8)
+    let theta = 0.2;
+    let expected = k * (theta1 - theta0)
+        + 2.0 * k * theta1 / PI * (PI * (theta - theta1) / (2.0 * theta1)).tan();
+    assert!((law.evaluate(k, theta0, theta).1 - expected).abs() <= 1e-12 * expected.abs());
+}
+
+/// The element with the near-flat law: energy gradient and Hessian against central
+/// differences of its energy and gradient, with the fold closed beyond `theta1`, opened
+/// beyond `theta2` and in the linear band.
+#[test]
+fn near_flat_hinge_gradient_and_hessian_match_central_differences() {
+    use crate::numeric::finite_difference::{
+        compare, gradient, jacobian, scaled_floor, step_with_offset,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for trial in 0..60 {
+        let theta1 = rng.gen_range(0.4..1.2);
+        let theta = match trial % 3 {
+            0 => rng.gen_range(0.1..theta1),
+            1 => 2.0 * PI - rng.gen_range(0.1..theta1),
+            _ => rng.gen_range(theta1..2.0 * PI - theta1),
+        };
+        let (p, scale, magnitude) = random_shape(&mut rng, theta, (1.0, 1.0));
+        let hinge = Hinge {
+            nodes: [0, 1, 2, 3],
+            stiffness: rng.gen_range(0.1..10.0),
+            rest_angle: rng.gen_range(2.0..4.0),
+            kind: HingeKind::Generic,
+            law: HingeLaw::NearFlat { theta1 },
+        };
+        let what = format!("trial {trial} (theta {theta}, theta1 {theta1})");
+        let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+        let h = step_with_offset(scale, magnitude);
+        let (_, g, kk) = hinge.derivatives(&x, true).unwrap();
+        let kk = kk.unwrap();
+        let fd = gradient(|y| hinge.derivatives(y, false).unwrap().0, &x, h);
+        let m = compare(g.as_slice(), &fd, scaled_floor(g.as_slice(), FLOOR));
+        assert!(m.worst <= TOLERANCE[0], "{what}: energy gradient {m}");
+        let grad = |y: &[f64], out: &mut [f64]| {
+            out.copy_from_slice(hinge.derivatives(y, false).unwrap().1.as_slice())
+        };
+        let fd2 = jacobian(grad, &x, 12, h);
+        let m2 = compare(kk.as_slice(), fd2.as_slice(), scaled_floor(kk.as_slice(), FLOOR));
+        assert!(m2.worst <= TOLERANCE[1], "{what}: energy Hessian {m2}");
+        // the moment is the law's, the Gauss-Newton blocks carry its tangent
+        let (_, moment, _) = hinge.values(fold_angle(&p).unwrap());
+        assert!((hinge.moment(&x).unwrap() - moment).abs() <= 1e-15 * moment.abs().max(1.0));
+    }
+}
+
+/// A fold closed by a large moment `M_ext = 20 k`: with the linear law its equilibrium
+/// angle `theta0 - M_ext / k` is far below 0 (the wings pass through each other); with the
+/// near-flat law `M(theta) = -M_ext` has its root in `(0, theta1)`. Solved by Newton on the
+/// element's own law from the rest angle, with the element's moment checked at the root.
+#[test]
+fn near_flat_law_keeps_a_closing_fold_open_where_the_linear_law_passes_through() {
+    let (k, theta0, theta1) = (1e-3, 1.0, std::f64::consts::FRAC_PI_4);
+    let load = 20.0 * k;
+    assert!(theta0 - load / k < 0.0, "the linear law passes through theta = 0");
+    let law = HingeLaw::NearFlat { theta1 };
+    let mut theta = theta0;
+    for _ in 0..200 {
+        let (_, m, kt) = law.evaluate(k, theta0, theta);
+        // damped Newton on M(theta) + M_ext = 0, kept in (0, 2 pi)
+        let mut next = theta - (m + load) / kt;
+        while next <= 0.0 {
+            next = 0.5 * (next + theta).max(0.5 * theta);
+        }
+        theta = next;
+    }
+    let (_, m, _) = law.evaluate(k, theta0, theta);
+    assert!((m + load).abs() <= 1e-12 * load, "residual {}", m + load);
+    assert!(theta > 0.0 && theta < theta1, "theta {theta}");
+    // the element: a hinge built at that angle carries that moment
+    let p = hinge_at(
+        theta,
+        1.0,
+        (0.5, 1.0),
+        (0.5, 1.0),
+        &nalgebra::Rotation3::identity(),
+        Vector3::zeros(),
+    );
+    let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+    let hinge = Hinge {
+        nodes: [0, 1, 2, 3],
+        stiffness: k,
+        rest_angle: theta0,
+        kind: HingeKind::Generic,
+        law,
+    };
+    assert!((hinge.moment(&x).unwrap() + load).abs() <= 1e-9 * load);
+    let linear = Hinge { law: HingeLaw::Linear, ..hinge };
+    assert!(linear.moment(&x).unwrap() > -load, "the linear law is weaker there");
 }

@@ -11,7 +11,7 @@ pub use active_bar::{ActiveBar, ActuatorState};
 pub use attachment::{bilinear_weight_derivatives, bilinear_weights, Attachment};
 pub use bar::{axial_spring, Bar, BarKind};
 pub use coil_spring::{CoilSpring, SpringError, MIN_SPRING_INDEX};
-pub use hinge::{fold_angle, fold_angle_derivatives, FoldAngle, Hinge, HingeKind};
+pub use hinge::{fold_angle, fold_angle_derivatives, FoldAngle, Hinge, HingeKind, HingeLaw};
 
 use nalgebra::{SMatrix, SVector};
 use thiserror::Error;

@@ -58,6 +58,7 @@ fn random_hinge(rng: &mut ChaCha8Rng, target: Option<f64>) -> (Hinge, Vec<f64>) 
         stiffness: rng.gen_range(0.1..10.0),
         rest_angle: theta0,
         kind: HingeKind::Generic,
+        law: crate::model::HingeLaw::Linear,
     };
     (h, x)
 }

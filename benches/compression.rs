@@ -1,0 +1,34 @@
+//! One full compression cycle of the woven corner (plate from the top of the rest shape to
+//! `to` of its height and back, ground and plate contact; issue 13, benchmark) at m = 1 and
+//! m = 4, 3 plate steps per stroke. `to = 0.85`: at m = 1 the contact Newton stops near
+//! 0.35 of the height on the way to 0.25 (docs/robustness.md), so the benchmark times the
+//! cycle that completes; a failed cycle is timed as well (its `Result` is returned).
+//! Run: `cargo bench --bench compression`.
+
+use activeweave::robot::{compress, CompressionSpec};
+use activeweave::scene::Problem;
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use std::time::Duration;
+
+fn bench(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let mut group = c.benchmark_group("compression_cycle");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(2))
+        .warm_up_time(Duration::from_millis(100));
+    for m in [1usize, 4] {
+        let mut p = Problem::default_corner();
+        p.robot = p.robot.with_refinement(m);
+        let robot = p.assemble_robot().expect("robot");
+        let spec = CompressionSpec { to: 0.85, cycles: 1, increments: 3, ..Default::default() };
+        let newton = p.solver.equilibrium.clone();
+        group.bench_with_input(BenchmarkId::new("corner_to_0.85", m), &m, |b, _| {
+            b.iter(|| compress(&robot, &spec, &newton).map(|c| c.peak_force).ok())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
