@@ -1,6 +1,7 @@
 //! Command-line interface: argument definitions and one function per subcommand.
 
 mod check_gradients;
+mod crush;
 mod fidelity;
 mod load_path;
 mod merge;
@@ -31,6 +32,7 @@ const EXAMPLES: &str = "Examples:
   activeweave path --schedule \"both*10,left*5,both*10\" --out out/   a steered path
   activeweave solve problems/von_mises_truss.json --json   full result to stdout
   activeweave solve problems/von_mises_snap.json --path generalized --out out/   snap-through
+  activeweave crush --to 1300 --out out/crush   the corner crushed on a rigid tray
   activeweave check-gradients --params payload          adjoint vs finite differences
   activeweave study problems/studies/corner_step_vs_payload.toml --out out/study   resumable study
   activeweave <command> --help                 options of one command";
@@ -143,6 +145,28 @@ enum Command {
         /// Write path.csv, path.json, path.png and path.svg into this folder.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+    },
+    /// Crush the robot: the payload on a rigid tray ramped to --to x self-weight with ground
+    /// contact (z >= 0) for every node.
+    ///
+    /// Load control over --levels geometric payload levels from --from to --to, each from
+    /// the previous level's equilibrium (a failed level is halved). When a level cannot
+    /// converge (or sinks the apex ten times faster per unit load than the level before),
+    /// the tray is replaced by a level plate lowered under displacement control: if the
+    /// plate force falls as the plate goes down, a limit point was passed (the collapse
+    /// load is the largest force), and lowering on until the plate carries the level's
+    /// load finds the crushed equilibrium resting on the ground, from which load control
+    /// goes on. Prints per equilibrium the payload, tray and apex heights, apex drop,
+    /// smallest ground gap and contact counts, the collapses ("collapsed at X x, crushed
+    /// equilibrium found at Y x, apex at Z mm") and how the ramp ended: at --to, or why not
+    /// (limit point without a crushed equilibrium, collapsed element, tipped tray, no
+    /// convergence or contact chatter). --out writes crush.csv, crush.png and crush.svg
+    /// (load against apex drop). See docs/validation.md and docs/robustness.md.
+    Crush {
+        #[command(flatten)]
+        args: crush::CrushArgs,
+        #[command(flatten)]
+        json: JsonOutput,
     },
     /// Check the adjoint gradients of the walk against central finite differences.
     ///
@@ -337,6 +361,7 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
                 limit,
             }))
         }
+        Command::Crush { args, json } => done(crush::run(&args, json.json.as_deref())),
         Command::Merge { stores, out } => done(merge::run(&stores, &out)),
         Command::Fidelity { files, out, threads } => {
             done(fidelity::run(&files, &out, usize::from(threads)))

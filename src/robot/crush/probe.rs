@@ -1,0 +1,111 @@
+//! The plate probe of the crush: from the last equilibrium, the tray is replaced by a level
+//! plate `z <= h` on the tray nodes, lowered step by step (displacement control, Crisfield
+//! 1991, vol. 1, sec. 9.2); the plate force `F(h) = sum N_i` is the load carried at `h`. A
+//! fall of `F` while `h` falls is a limit point passed; once `F` reaches the target load,
+//! load control resumes from that state.
+
+use super::{stop_of, Collapse, Control, CrushSettings, CrushStop, Run, Setup};
+use crate::contact::{solve_contact, ContactEquilibrium, ContactError, ContactProblem, Obstacle};
+use crate::solve::StaticProblem;
+
+/// Relative fall of the plate force that counts as a limit point: the forces converge to
+/// `1e-9` of the force scale, so a fall of `1e-6` is no round-off.
+const FALL: f64 = 1e-6;
+
+/// Halvings of a failed plate step before giving up.
+const HALVINGS: usize = 4;
+
+/// The plate force of `eq` (obstacle 1), N.
+fn plate_force(eq: &ContactEquilibrium) -> f64 {
+    eq.contacts.iter().filter(|c| c.obstacle == 1).map(|c| c.normal_force).sum()
+}
+
+/// One plate solve from `x` with the plate lowered from `from` to `to`, m.
+fn plate(s: &mut Setup, x: &[f64], from: f64, to: f64) -> Result<ContactEquilibrium, ContactError> {
+    s.solves += 1;
+    let model = &s.robot.model;
+    let mut statics = StaticProblem::loads_from_zero(model, &s.supports);
+    statics.x0 = x.to_vec();
+    statics.start = model.parameters();
+    let obstacles =
+        [s.ground[0].clone(), Obstacle::moving_plate(from, to).on_nodes(s.tray.nodes.clone())];
+    let problem = ContactProblem { statics, obstacles: &obstacles, previous: None };
+    solve_contact(&problem, &s.robot.contact)
+}
+
+/// Lowers the plate from `run`'s state until it carries `target` multiples, then resumes
+/// load control at `target`; `Err` with the reason when it cannot.
+pub(super) fn lower(
+    run: &mut Run,
+    s: &mut Setup,
+    settings: &CrushSettings,
+    target: f64,
+) -> Result<(), CrushStop> {
+    let w = s.self_weight;
+    let carried = run.carried.unwrap_or(0.0);
+    let top = s.tray.nodes.iter().map(|&i| run.x[3 * i + 2]).fold(f64::NEG_INFINITY, f64::max);
+    let rest_top =
+        s.tray.nodes.iter().map(|&i| s.robot.rest.positions[3 * i + 2]).fold(0.0, f64::max);
+    let dh0 = settings.plate_step * rest_top;
+    let (mut x, mut h) = (run.x.clone(), top);
+    let (mut peak, mut peak_apex, mut fell) = (carried, run.apex(s), false);
+    let limit_stop = |peak: f64, h: f64, detail: String| CrushStop::LimitPoint {
+        limit: peak,
+        target,
+        height: h,
+        detail,
+    };
+    loop {
+        if h - dh0 <= dh0 {
+            let detail = "the plate reached the ground".to_string();
+            return Err(if fell { limit_stop(peak, h, detail) } else { stop_of_plate(carried, detail) });
+        }
+        let mut dh = dh0;
+        let eq = loop {
+            match plate(s, &x, h, h - dh) {
+                Ok(eq) => break eq,
+                Err(ContactError::NotConverged(_)) if dh > dh0 / f64::from(1 << HALVINGS) => {
+                    dh *= 0.5;
+                }
+                Err(e) if fell => return Err(limit_stop(peak, h, e.to_string())),
+                Err(e) => return Err(stop_of(e, carried)),
+            }
+        };
+        h -= dh;
+        let f = plate_force(&eq) / w;
+        run.points.push(s.point(&eq, f, h, Control::Displacement));
+        x = eq.positions;
+        if f > peak {
+            (peak, peak_apex) = (f, x[3 * s.apex + 2]);
+        } else if f < peak * (1.0 - FALL) {
+            fell = true;
+        }
+        if f >= target {
+            break;
+        }
+    }
+    // the last probe point's plate force starts the resumed load ramp
+    let from = run.points.last().map(|p| p.multiple);
+    let eq = match s.level(&x, from, target) {
+        Ok(eq) => eq,
+        Err(e) if fell => return Err(limit_stop(peak, h, format!("load control at the crushed state: {e}"))),
+        Err(e) => return Err(stop_of(e, carried)),
+    };
+    run.x = x;
+    run.accept(s, eq, target);
+    run.sink_rate = None;
+    if fell {
+        run.collapses.push(Collapse {
+            limit: peak,
+            limit_apex: peak_apex,
+            crushed_at: target,
+            crushed_apex: run.apex(s),
+        });
+    }
+    Ok(())
+}
+
+/// The stop of a probe that reached the ground without a limit point.
+fn stop_of_plate(at: f64, detail: String) -> CrushStop {
+    CrushStop::NotConverged { at, chatter: false, detail }
+}
