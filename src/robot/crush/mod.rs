@@ -74,10 +74,7 @@ impl CrushSettings {
         if !(1..=10_000).contains(&self.levels) {
             return Err(format!("crush.levels = {}: must be in 1..=10000", self.levels));
         }
-        let fractions = [
-            ("min_fraction", self.min_fraction),
-            ("plate_step", self.plate_step),
-        ];
+        let fractions = [("min_fraction", self.min_fraction), ("plate_step", self.plate_step)];
         for (name, v) in fractions {
             if !(v > 1e-9 && v <= 0.5) {
                 return Err(format!("crush.{name} = {v}: must be in (1e-9, 0.5]"));
@@ -96,7 +93,9 @@ impl CrushSettings {
         }
         let r = self.to / self.from;
         let n = self.levels;
-        (1..=n).map(|k| if k == n { self.to } else { self.from * r.powf(k as f64 / n as f64) }).collect()
+        (1..=n)
+            .map(|k| if k == n { self.to } else { self.from * r.powf(k as f64 / n as f64) })
+            .collect()
     }
 }
 
@@ -120,7 +119,7 @@ pub struct CrushPoint {
     pub apex_height: f64,
     /// Smallest height above the ground of the nodes that are not feet, m.
     pub min_gap: f64,
-    /// Nodes touching the ground (feet included).
+    /// Nodes other than the feet touching the ground.
     pub ground_contacts: usize,
     /// Tray nodes touching the tray.
     pub tray_contacts: usize,
@@ -274,7 +273,12 @@ struct Setup<'a> {
 impl Setup<'_> {
     /// A load-controlled solve from `x` (at load `from` multiples, `None`: from rest with
     /// the self-weight ramped too) to `to` multiples.
-    fn level(&mut self, x: &[f64], from: Option<f64>, to: f64) -> Result<ContactEquilibrium, ContactError> {
+    fn level(
+        &mut self,
+        x: &[f64],
+        from: Option<f64>,
+        to: f64,
+    ) -> Result<ContactEquilibrium, ContactError> {
         self.solves += 1;
         let model = &self.robot.model;
         let mut statics = StaticProblem::loads_from_zero(model, &self.supports);
@@ -291,20 +295,27 @@ impl Setup<'_> {
         solve_contact_with_tray(&problem, Some(&tray), &self.robot.contact)
     }
 
-    fn point(&self, eq: &ContactEquilibrium, multiple: f64, height: f64, control: Control) -> CrushPoint {
+    fn point(
+        &self,
+        eq: &ContactEquilibrium,
+        multiple: f64,
+        height: f64,
+        control: Control,
+    ) -> CrushPoint {
         let x = &eq.positions;
         let l = eq.stats.length_scale * self.robot.contact.contact_distance;
         let min_gap = (0..x.len() / 3)
             .filter(|i| !self.feet.contains(i))
             .map(|i| x[3 * i + 2])
             .fold(f64::INFINITY, f64::min);
-        let ground_contacts =
-            eq.contacts.iter().filter(|c| c.obstacle == 0 && c.status != ContactStatus::Separated).count();
+        let ground_contacts = eq
+            .contacts
+            .iter()
+            .filter(|c| c.obstacle == 0 && c.status != ContactStatus::Separated)
+            .count();
         let on_plate = eq.contacts.iter().filter(|c| c.obstacle == 1 && c.gap <= l).count();
-        let tray_contacts = eq
-            .tray
-            .as_ref()
-            .map_or(on_plate, |t| t.contacts.iter().filter(|c| c.1 <= l).count());
+        let tray_contacts =
+            eq.tray.as_ref().map_or(on_plate, |t| t.contacts.iter().filter(|c| c.1 <= l).count());
         CrushPoint {
             multiple,
             tray_height: height,
@@ -327,23 +338,29 @@ pub fn crush(robot: &Robot, settings: &CrushSettings) -> Result<Crush, RobotErro
         let z = |i: &usize| x0[3 * i + 2];
         *nodes.iter().max_by(|a, b| z(a).total_cmp(&z(b))).unwrap_or(&0)
     });
-    let base = robot.tray.clone().unwrap_or_else(|| {
-        RigidTray::new(nodes.clone(), 0.0, 0.0, robot.load.centre)
-    });
+    let base = robot
+        .tray
+        .clone()
+        .unwrap_or_else(|| RigidTray::new(nodes.clone(), 0.0, 0.0, robot.load.centre));
     let tray = RigidTray { tilts: settings.tilts, ..base };
     let (supports, _) = ground_supports(&x0, &robot.feet, &[]);
+    let feet: Vec<usize> = robot.feet.iter().map(|f| f.node).collect();
+    // the feet are held at z = 0 by their supports; a ground contact on them would be a
+    // constraint without a free variable
+    let others = (0..robot.model.node_count()).filter(|i| !feet.contains(i)).collect();
     let mut setup = Setup {
         robot,
         supports,
         tray,
-        ground: [Obstacle::ground()],
+        ground: [Obstacle::ground().on_nodes(others)],
         apex,
-        feet: robot.feet.iter().map(|f| f.node).collect(),
+        feet,
         self_weight: robot.loads.self_weight,
         solves: 0,
     };
     let rest_apex = x0[3 * apex + 2];
-    let mut run = Run { points: Vec::new(), collapses: Vec::new(), x: x0, carried: None, sink_rate: None };
+    let mut run =
+        Run { points: Vec::new(), collapses: Vec::new(), x: x0, carried: None, sink_rate: None };
     let stop = run.levels(&mut setup, settings);
     Ok(Crush {
         self_weight: setup.self_weight,
@@ -392,10 +409,9 @@ impl Run {
                 let outcome = loop {
                     match s.level(&self.x, self.carried, next) {
                         Ok(eq) => break Ok((eq, next)),
-                        Err(ContactError::NotConverged(d))
+                        Err(ContactError::NotConverged(_))
                             if (next - c) > settings.min_fraction * (target - c) =>
                         {
-                            let _ = d;
                             next = c + 0.5 * (next - c);
                         }
                         Err(e) => break Err(e),

@@ -58,7 +58,11 @@ pub(super) fn lower(
     loop {
         if h - dh0 <= dh0 {
             let detail = "the plate reached the ground".to_string();
-            return Err(if fell { limit_stop(peak, h, detail) } else { stop_of_plate(carried, detail) });
+            return Err(if fell {
+                limit_stop(peak, h, detail)
+            } else {
+                stop_of_plate(carried, detail)
+            });
         }
         let mut dh = dh0;
         let eq = loop {
@@ -88,7 +92,9 @@ pub(super) fn lower(
     let from = run.points.last().map(|p| p.multiple);
     let eq = match s.level(&x, from, target) {
         Ok(eq) => eq,
-        Err(e) if fell => return Err(limit_stop(peak, h, format!("load control at the crushed state: {e}"))),
+        Err(e) if fell => {
+            return Err(limit_stop(peak, h, format!("load control at the crushed state: {e}")))
+        }
         Err(e) => return Err(stop_of(e, carried)),
     };
     run.x = x;
