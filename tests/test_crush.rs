@@ -79,7 +79,8 @@ fn tiny_payload_on_the_tray_is_the_unloaded_corner_or_a_typed_stop() {
     let (p, r) = corner(1);
     let tiny = crush(&r, &CrushSettings { to: 1e-6, ..CrushSettings::default() }).expect("tiny");
     for q in &tiny.points {
-        assert!(q.apex_height.is_finite() && q.multiple <= 1e-6, "{q:?}");
+        // plate probe points stay within one level increment past the target
+        assert!(q.apex_height.is_finite() && q.multiple <= 2e-6, "{q:?}");
     }
     match &tiny.stop {
         CrushStop::Reached => {
@@ -177,4 +178,28 @@ fn bad_crush_settings_are_refused_by_name() {
         let e = crush(&r, &s).expect_err("bad settings");
         assert!(e.to_string().contains(key), "{e}");
     }
+}
+
+#[test]
+fn crush_command_writes_the_table_csv_and_charts() {
+    let dir = std::env::temp_dir().join(format!("activeweave-crush-{}", std::process::id()));
+    let exe = env!("CARGO_BIN_EXE_activeweave");
+    let out = std::process::Command::new(exe)
+        .args(["crush", "--to", "4", "--levels", "2", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("run");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text} {}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("end          equilibrium at the final load"), "{text}");
+    let csv = std::fs::read_to_string(dir.join("crush.csv")).expect("csv");
+    assert!(csv.starts_with("payload_multiple,tray_height_m,apex_height_m"), "{csv}");
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    for f in ["crush.png", "crush.svg"] {
+        assert!(dir.join(f).metadata().expect(f).len() > 0);
+    }
+    let bad = std::process::Command::new(exe).args(["crush", "--to", "-1"]).output().expect("run");
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("crush.to"));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -6,7 +6,7 @@ use super::output::{ensure_dir, outln, refuse_overwrite, source_name, write_json
 use super::run::{assemble, load_problem, spinner};
 use activeweave::io::plot::{line_plot, PlotSpec, Series};
 use activeweave::io::write_csv;
-use activeweave::robot::{crush, Crush, CrushSettings};
+use activeweave::robot::{crush_with_progress, Crush, CrushPoint, CrushSettings};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 
@@ -16,10 +16,10 @@ pub struct CrushArgs {
     /// Problem file (default: the embedded woven corner).
     pub file: Option<PathBuf>,
     /// Final payload, multiple of the self-weight.
-    #[arg(long, default_value_t = 1300.0)]
+    #[arg(long, default_value_t = 1300.0, allow_hyphen_values = true)]
     pub to: f64,
     /// First payload level, multiple of the self-weight.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub from: f64,
     /// Number of payload levels, geometric from --from to --to.
     #[arg(long, default_value_t = 40, value_name = "N")]
@@ -31,6 +31,9 @@ pub struct CrushArgs {
     /// Override the problem's mesh refinement m (woven robots).
     #[arg(long, value_name = "M")]
     pub refinement: Option<usize>,
+    /// Print every equilibrium to standard error as it is found (long runs, m = 4).
+    #[arg(long)]
+    pub progress: bool,
     /// Write crush.csv, crush.png and crush.svg into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -54,8 +57,23 @@ pub fn run(args: &CrushArgs, json: Option<&Path>) -> anyhow::Result<()> {
     };
     settings.validate().map_err(anyhow::Error::msg)?;
     let robot = assemble(&problem, file)?;
+    let apex = robot.weave.node("apex").unwrap_or(0);
     let bar = spinner(&format!("crushing to {} x self-weight", args.to));
-    let result = crush(&robot, &settings).with_context(|| source_name(file));
+    let t0 = std::time::Instant::now();
+    let mut on_point = |p: &CrushPoint| {
+        let drop = (robot.rest.positions[3 * apex + 2] - p.apex_height) * 1e3;
+        bar.set_message(format!("crushing: {:.2} x, apex drop {drop:.2} mm", p.multiple));
+        if args.progress {
+            eprintln!(
+                "{:>8.1} s  {:>12.4} x  apex drop {drop:>8.3} mm  {:?}",
+                t0.elapsed().as_secs_f64(),
+                p.multiple,
+                p.control
+            );
+        }
+    };
+    let result =
+        crush_with_progress(&robot, &settings, &mut on_point).with_context(|| source_name(file));
     bar.finish_and_clear();
     let result = result?;
     match json {

@@ -16,7 +16,7 @@ pub mod tray;
 pub mod walk;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
-pub use crush::{crush, Crush, CrushPoint, CrushSettings, CrushStop};
+pub use crush::{crush, crush_with_progress, Crush, CrushPoint, CrushSettings, CrushStop};
 pub use form_finding::{form_find, placement, rest_shape, support_feet, RestShape};
 pub use loading::TrayKind;
 pub use loading::{apply_loads, LoadSpec, LoadSummary};

@@ -331,6 +331,15 @@ impl Setup<'_> {
 /// Ramps the payload of `robot` on a rigid tray (its `tray` nodes, the robot's load centre
 /// and tray mass) with ground contact for every node, as the module notes describe.
 pub fn crush(robot: &Robot, settings: &CrushSettings) -> Result<Crush, RobotError> {
+    crush_with_progress(robot, settings, &mut |_| {})
+}
+
+/// [`crush`], calling `on_point` with every equilibrium as it is found.
+pub fn crush_with_progress(
+    robot: &Robot,
+    settings: &CrushSettings,
+    on_point: &mut dyn FnMut(&CrushPoint),
+) -> Result<Crush, RobotError> {
     settings.validate().map_err(RobotError::OutOfRange)?;
     let nodes = robot.weave.set("tray")?.to_vec();
     let x0 = robot.rest.positions.clone();
@@ -359,8 +368,14 @@ pub fn crush(robot: &Robot, settings: &CrushSettings) -> Result<Crush, RobotErro
         solves: 0,
     };
     let rest_apex = x0[3 * apex + 2];
-    let mut run =
-        Run { points: Vec::new(), collapses: Vec::new(), x: x0, carried: None, sink_rate: None };
+    let mut run = Run {
+        points: Vec::new(),
+        collapses: Vec::new(),
+        x: x0,
+        carried: None,
+        sink_rate: None,
+        on_point,
+    };
     let stop = run.levels(&mut setup, settings);
     Ok(Crush {
         self_weight: setup.self_weight,
@@ -373,7 +388,7 @@ pub fn crush(robot: &Robot, settings: &CrushSettings) -> Result<Crush, RobotErro
 }
 
 /// The state of the ramp.
-struct Run {
+struct Run<'a> {
     points: Vec<CrushPoint>,
     collapses: Vec<Collapse>,
     /// The last equilibrium.
@@ -382,9 +397,16 @@ struct Run {
     carried: Option<f64>,
     /// Apex sink per unit load multiple of the last level, m.
     sink_rate: Option<f64>,
+    /// Called with every point recorded.
+    on_point: &'a mut dyn FnMut(&CrushPoint),
 }
 
-impl Run {
+impl Run<'_> {
+    fn record(&mut self, p: CrushPoint) {
+        (self.on_point)(&p);
+        self.points.push(p);
+    }
+
     fn apex(&self, s: &Setup) -> f64 {
         self.x[3 * s.apex + 2]
     }
@@ -396,7 +418,7 @@ impl Run {
         if let Some(c) = self.carried {
             self.sink_rate = Some((before - p.apex_height) / (multiple - c));
         }
-        self.points.push(p);
+        self.record(p);
         self.x = eq.positions;
         self.carried = Some(multiple);
     }

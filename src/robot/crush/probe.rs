@@ -12,8 +12,9 @@ use crate::solve::StaticProblem;
 /// `1e-9` of the force scale, so a fall of `1e-6` is no round-off.
 const FALL: f64 = 1e-6;
 
-/// Halvings of a failed plate step before giving up.
-const HALVINGS: usize = 4;
+/// Smallest plate step, as a fraction of the first (`2^-30`: bisection down to a nanometre
+/// fraction of the rest height); a failed step is halved, and later steps keep its length.
+const HALVING_FLOOR: f64 = 9.313225746154785e-10;
 
 /// The plate force of `eq` (obstacle 1), N.
 fn plate_force(eq: &ContactEquilibrium) -> f64 {
@@ -47,7 +48,7 @@ pub(super) fn lower(
     let rest_top =
         s.tray.nodes.iter().map(|&i| s.robot.rest.positions[3 * i + 2]).fold(0.0, f64::max);
     let dh0 = settings.plate_step * rest_top;
-    let (mut x, mut h) = (run.x.clone(), top);
+    let (mut x, mut h, mut dh) = (run.x.clone(), top, dh0);
     let (mut peak, mut peak_apex, mut fell) = (carried, run.apex(s), false);
     let limit_stop = |peak: f64, h: f64, detail: String| CrushStop::LimitPoint {
         limit: peak,
@@ -64,20 +65,26 @@ pub(super) fn lower(
                 stop_of_plate(carried, detail)
             });
         }
-        let mut dh = dh0;
         let eq = loop {
             match plate(s, &x, h, h - dh) {
-                Ok(eq) => break eq,
-                Err(ContactError::NotConverged(_)) if dh > dh0 / f64::from(1 << HALVINGS) => {
+                // a step past the target by more than the level's increment is halved
+                // (bisection on the plate height: tiny payloads move the plate by nanometres)
+                Ok(eq)
+                    if !fell
+                        && plate_force(&eq) / w > 2.0 * target - carried
+                        && dh > dh0 * HALVING_FLOOR =>
+                {
                     dh *= 0.5;
                 }
+                Ok(eq) => break eq,
+                Err(ContactError::NotConverged(_)) if dh > dh0 * HALVING_FLOOR => dh *= 0.5,
                 Err(e) if fell => return Err(limit_stop(peak, h, e.to_string())),
                 Err(e) => return Err(stop_of(e, carried)),
             }
         };
         h -= dh;
         let f = plate_force(&eq) / w;
-        run.points.push(s.point(&eq, f, h, Control::Displacement));
+        run.record(s.point(&eq, f, h, Control::Displacement));
         x = eq.positions;
         if f > peak {
             (peak, peak_apex) = (f, x[3 * s.apex + 2]);
