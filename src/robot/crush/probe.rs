@@ -12,9 +12,13 @@ use crate::solve::StaticProblem;
 /// `1e-9` of the force scale, so a fall of `1e-6` is no round-off.
 const FALL: f64 = 1e-6;
 
-/// Smallest plate step, as a fraction of the first (`2^-30`: bisection down to a nanometre
-/// fraction of the rest height); a failed step is halved, and later steps keep its length.
+/// Smallest plate step, as a fraction of the first, when bisecting a step that overshoots the
+/// target (`2^-30`: tiny payloads move the plate by nanometres); later steps keep its length.
 const HALVING_FLOOR: f64 = 9.313225746154785e-10;
+
+/// Smallest plate step, as a fraction of the first, when halving a step that did not
+/// converge (each such attempt costs a full contact solve).
+const FAILURE_FLOOR: f64 = 1.0 / 16.0;
 
 /// The plate force of `eq` (obstacle 1), N.
 fn plate_force(eq: &ContactEquilibrium) -> f64 {
@@ -77,7 +81,7 @@ pub(super) fn lower(
                     dh *= 0.5;
                 }
                 Ok(eq) => break eq,
-                Err(ContactError::NotConverged(_)) if dh > dh0 * HALVING_FLOOR => dh *= 0.5,
+                Err(ContactError::NotConverged(_)) if dh > dh0 * FAILURE_FLOOR => dh *= 0.5,
                 Err(e) if fell => return Err(limit_stop(peak, h, e.to_string())),
                 Err(e) => return Err(stop_of(e, carried)),
             }
