@@ -5,6 +5,7 @@
 pub mod actuators;
 pub mod attachment;
 pub mod compression;
+pub mod crush;
 pub mod form_finding;
 pub mod friction;
 pub mod loading;
@@ -20,6 +21,7 @@ pub use compression::{
     compress, steps_before_after, Compression, CompressionError, CompressionSpec, PlateRecord,
     Stroke,
 };
+pub use crush::{crush, crush_with_progress, Crush, CrushPoint, CrushSettings, CrushStop};
 pub use form_finding::{form_find, placement, rest_shape, support_feet, RestShape};
 pub use loading::TrayKind;
 pub use loading::{apply_loads, LoadSpec, LoadSummary};
