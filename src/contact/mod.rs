@@ -10,6 +10,7 @@
 //! sliding). A rigid loading tray ([`RigidTray`]) adds its height and two tilts to the
 //! unknowns of the same programs. Theory: `docs/theory.md`, "Contact and friction".
 
+mod condense;
 mod constrained;
 mod error;
 mod newton;

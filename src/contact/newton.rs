@@ -22,10 +22,11 @@
 //! The active set is never carried between iterations: each conic step decides it from
 //! scratch, so there is no active-set cycling to stall on.
 
+use super::condense::Condenser;
 use super::obstacle::Obstacle;
 use super::pairs::{project, Mode, Pair};
 use super::polish::{node_block_slots, polish, PolishInput, TrayPolish};
-use super::program::{Program, StepError, StepInput};
+use super::program::{Program, StepError, StepInput, StepOutput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
 use super::tray::TrayData;
 use crate::model::element::ElementError;
@@ -109,6 +110,8 @@ pub(super) struct ContactNewton<'s> {
     pub settings: &'s ContactSettings,
     pub length_scale: f64,
     pub roundoff_floor: f64,
+    /// Workspace of the condensed step programs (made at the first one).
+    condenser: Option<Condenser>,
 }
 
 impl<'s> ContactNewton<'s> {
@@ -130,6 +133,7 @@ impl<'s> ContactNewton<'s> {
             settings,
             length_scale,
             roundoff_floor,
+            condenser: None,
         })
     }
 
@@ -185,7 +189,6 @@ impl<'s> ContactNewton<'s> {
     pub fn solve(&mut self, at: &Attempt, x: &mut [f64]) -> Result<Converged, Box<Failure>> {
         let s = self.settings;
         let l = self.length_scale;
-        let program = Program::new(&self.asm, &self.pairs, at.modes, at.tray.map(|t| t.0));
         let tray = at.tray.map(|t| t.0);
         let mut t = at.tray.map_or([0.0; 3], |t| t.1);
         let mut t_trial = t;
@@ -211,6 +214,18 @@ impl<'s> ContactNewton<'s> {
         if let Some(tr) = tray {
             pen = pen.max(tr.project(x, &t, &z_free));
         }
+        // frictionless pairs far from their obstacle stay out of the programs until a step
+        // would make them penetrate
+        let mut included: Vec<bool> = self
+            .pairs
+            .iter()
+            .zip(at.modes)
+            .map(|(p, m)| {
+                *m != Mode::Frictionless
+                    || p.gap(at.obstacles, x, at.lambda) <= CANDIDATE_DISTANCE * l
+            })
+            .collect();
+        let mut program = Program::new(&self.asm, &self.pairs, at.modes, tray, &included);
         let mut worst = 0;
         let fail = |kind, reason: String, it, res: &Vec<f64>, pen, worst| {
             Box::new(Failure {
@@ -311,8 +326,19 @@ impl<'s> ContactNewton<'s> {
                 tolerance: s.program_tolerance,
                 max_iterations: s.program_max_iterations,
                 tray: tray.map(|tr| (tr, t, at.lambda)),
+                condensed: None,
             };
-            let step = match program.solve(&self.pairs, &inp) {
+            let rf: Vec<f64> = free.iter().map(|&d| self.grad[d]).collect();
+            let mut cs = ConicStep {
+                asm: &self.asm,
+                condenser: &mut self.condenser,
+                program: &mut program,
+                pairs: &self.pairs,
+                modes: at.modes,
+                tray,
+                included: &mut included,
+            };
+            let step = match cs.solve(&inp, &rf) {
                 Ok(v) => v,
                 Err(StepError::Infeasible(w)) => {
                     let r = w.clone();
@@ -509,5 +535,46 @@ impl<'s> ContactNewton<'s> {
     pub fn contact_forces(&mut self, normal: &[f64], tangential: &[Vector3<f64>]) -> Vec<f64> {
         self.contact_force(normal, tangential);
         self.force.clone()
+    }
+}
+
+/// One conic step with its program and the pairs left out of it (see
+/// [`CANDIDATE_DISTANCE`]).
+struct ConicStep<'a> {
+    asm: &'a Assembler,
+    condenser: &'a mut Option<Condenser>,
+    program: &'a mut Program,
+    pairs: &'a [Pair],
+    modes: &'a [Mode],
+    tray: Option<&'a TrayData>,
+    included: &'a mut [bool],
+}
+
+impl ConicStep<'_> {
+    /// Solves the step (condensed when the program is) with the free gradient `rf`; a pair
+    /// left out that the step would make penetrate is brought in and the step solved again,
+    /// so the step is that of the program with every pair.
+    fn solve(&mut self, inp: &StepInput, rf: &[f64]) -> Result<StepOutput, StepError> {
+        loop {
+            let condensed = match self.program.condensed_dofs() {
+                None => None,
+                Some(dofs) => {
+                    if self.condenser.is_none() {
+                        *self.condenser = Some(Condenser::new(self.asm).map_err(StepError::Other)?);
+                    }
+                    let c = self.condenser.as_mut().expect("made above");
+                    Some(c.condense(self.asm, inp.values, inp.shift, rf, dofs).map_err(StepError::Other)?)
+                }
+            };
+            let cd = self.condenser.as_ref();
+            let with = StepInput { condensed: cd.zip(condensed.as_ref()), ..*inp };
+            let step = self.program.solve(self.pairs, &with)?;
+            let missed = self.program.missed(self.pairs, inp.gaps, &step.d);
+            if missed.is_empty() {
+                return Ok(step);
+            }
+            missed.iter().for_each(|&j| self.included[j] = true);
+            *self.program = Program::new(self.asm, self.pairs, self.modes, self.tray, self.included);
+        }
     }
 }

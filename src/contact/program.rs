@@ -28,6 +28,7 @@
 //! (Goulart & Chen 2024, *Clarabel: An interior-point solver for conic programs with
 //! quadratic objectives*, arXiv:2405.12762.)
 
+use super::condense::{Condensed, Condenser};
 use super::pairs::{Mode, Pair};
 use super::tray::TrayData;
 use crate::model::{node_position, Assembler};
@@ -70,6 +71,8 @@ pub(super) struct StepInput<'a> {
     pub max_iterations: u32,
     /// The rigid tray, its pose and the ramp parameter (its loads), if any.
     pub tray: Option<(&'a TrayData, [f64; 3], f64)>,
+    /// The condensed model of the step, when the program is condensed.
+    pub condensed: Option<(&'a Condenser, &'a Condensed)>,
 }
 
 /// The solution of one step.
@@ -106,47 +109,45 @@ pub(super) struct Program {
     /// Positions in P's value array of the diagonal of the free-DOF block.
     p_diag: Vec<usize>,
     cones: Vec<SupportedConeT<f64>>,
-    gap_rows: Vec<usize>,
+    /// Gap row of every pair (`None`: left out of the program, see [`Self::new`]).
+    gap_rows: Vec<Option<usize>>,
     tangential: Vec<Tangential>,
     m: usize,
+    /// The contact DOFs (free indices) when the program is condensed onto them
+    /// ([`super::condense`]); the step's first `nf` variables are then theirs.
+    condensed: Option<Vec<usize>>,
 }
 
+/// A pair farther than this from its obstacle (relative to the model size `L`) at the start
+/// of a Newton solve is left out of the step programs while it is frictionless: a step that
+/// would make it penetrate brings it in and is solved again ([`Program::missed`]), so the
+/// steps are those of the program with every pair.
+pub(super) const CANDIDATE_DISTANCE: f64 = 1e-2;
+
+/// The program is condensed onto its contact DOFs when they are at most this fraction of
+/// the free DOFs (the dense Schur complement then costs less than the sparse KKT system).
+const CONDENSE_FRACTION: f64 = 0.25;
+
 impl Program {
-    /// The pattern for `pairs` in the given `modes` on the assembler's free DOFs, with the
-    /// rigid `tray`'s variables and rows if any.
-    pub fn new(asm: &Assembler, pairs: &[Pair], modes: &[Mode], tray: Option<&TrayData>) -> Self {
-        let nf = asm.dofs().free_count();
-        let friction = modes.iter().filter(|m| **m == Mode::Friction).count();
-        let stuck = modes.iter().filter(|m| **m == Mode::Stuck).count();
+    /// The pattern for the `included` `pairs` in the given `modes` on the assembler's free
+    /// DOFs, with the rigid `tray`'s variables and rows if any; condensed onto the contact
+    /// DOFs when they are few.
+    pub fn new(
+        asm: &Assembler,
+        pairs: &[Pair],
+        modes: &[Mode],
+        tray: Option<&TrayData>,
+        included: &[bool],
+    ) -> Self {
+        let nf_all = asm.dofs().free_count();
+        let on = |j: usize| included[j];
+        let friction = (0..pairs.len()).filter(|&j| on(j) && modes[j] == Mode::Friction).count();
+        let stuck = (0..pairs.len()).filter(|&j| on(j) && modes[j] == Mode::Stuck).count();
+        let n_in = (0..pairs.len()).filter(|&j| on(j)).count();
         let tray_vars = tray.map_or(0, |t| if t.tray.tilts { 3 } else { 1 });
         let tray_nodes = tray.map_or(0, |t| t.tray.nodes.len());
-        let nvar = nf + tray_vars + 3 * friction;
-        let (n_zero, n_nonneg) = (friction + 2 * stuck, pairs.len() + 2 * friction + tray_nodes);
+        let (n_zero, n_nonneg) = (friction + 2 * stuck, n_in + 2 * friction + tray_nodes);
         let m = n_zero + n_nonneg + 4 * friction;
-        // P: upper triangle of the free-DOF block, empty columns for t, p, q
-        let s = asm.symbolic();
-        let (mut p_colptr, mut p_rowval, mut p_src, mut p_diag) =
-            (vec![0], Vec::new(), Vec::new(), Vec::new());
-        for c in 0..nf {
-            for k in s.col_ptr()[c]..s.col_ptr()[c + 1] {
-                let r = s.row_idx()[k];
-                if r <= c {
-                    if r == c {
-                        p_diag.push(p_rowval.len());
-                    }
-                    p_rowval.push(r);
-                    p_src.push(k);
-                }
-            }
-            p_colptr.push(p_rowval.len());
-        }
-        // the tray's columns: a proximal diagonal (set per step)
-        for j in 0..tray_vars {
-            p_rowval.push(nf + j);
-            p_src.push(usize::MAX);
-            p_colptr.push(p_rowval.len());
-        }
-        p_colptr.resize(nvar + 1, p_rowval.len());
         // A by triplets
         let (mut ri, mut cj, mut v) = (Vec::new(), Vec::new(), Vec::new());
         let mut push_vec = |row: usize, p: &Pair, w: Vector3<f64>| {
@@ -163,11 +164,18 @@ impl Program {
         let mut scalars: Vec<(usize, usize, f64)> = Vec::new();
         let (mut zero_row, mut nonneg_row, mut soc_row) = (0, n_zero, n_zero + n_nonneg);
         let tray_row = n_zero + n_nonneg - tray_nodes;
-        let mut var = nf + tray_vars;
+        // friction variables are numbered after the tray's, from `nf_all` (renumbered below
+        // when condensed)
+        let mut var = nf_all + tray_vars;
         let mut gap_rows = Vec::with_capacity(pairs.len());
         let mut tangential = Vec::with_capacity(pairs.len());
-        for (p, mode) in pairs.iter().zip(modes) {
-            gap_rows.push(nonneg_row);
+        for (j, (p, mode)) in pairs.iter().zip(modes).enumerate() {
+            if !on(j) {
+                gap_rows.push(None);
+                tangential.push(Tangential::None);
+                continue;
+            }
+            gap_rows.push(Some(nonneg_row));
             push_vec(nonneg_row, p, -p.normal);
             nonneg_row += 1;
             let [e1, e2] = p.basis;
@@ -203,13 +211,81 @@ impl Program {
                 }
             });
         }
+        // the contact DOFs: every free DOF a row touches (the tray's rows: its nodes' normal
+        // components)
+        let mut touched = vec![false; nf_all];
+        cj.iter().for_each(|&c| touched[c] = true);
+        if let Some(t) = tray {
+            let gx = TrayData::node_gradient(&[0.0; 3]);
+            let fi = |d: usize| asm.dofs().free_index(d);
+            for &i in &t.tray.nodes {
+                for (c, w) in gx.iter().enumerate() {
+                    if let (Some(k), true) = (fi(3 * i + c), *w != 0.0) {
+                        touched[k] = true;
+                    }
+                }
+            }
+        }
+        let contact: Vec<usize> = (0..nf_all).filter(|&k| touched[k]).collect();
+        let condensed = (contact.len() as f64 <= CONDENSE_FRACTION * nf_all as f64).then_some(contact);
+        let nf = condensed.as_ref().map_or(nf_all, |c| c.len());
+        if let Some(c) = &condensed {
+            let mut at = vec![usize::MAX; nf_all];
+            c.iter().enumerate().for_each(|(a, &k)| at[k] = a);
+            cj.iter_mut().for_each(|k| *k = at[*k]);
+        }
+        let shift_var = |c: usize| if c >= nf_all { c - nf_all + nf } else { c };
         for (r, c, w) in scalars {
             if w != 0.0 {
                 ri.push(r);
-                cj.push(c);
+                cj.push(shift_var(c));
                 v.push(w);
             }
         }
+        let tangential = tangential
+            .into_iter()
+            .map(|t| match t {
+                Tangential::Friction { var, eq, soc } => {
+                    Tangential::Friction { var: shift_var(var), eq, soc }
+                }
+                t => t,
+            })
+            .collect();
+        let nvar = nf + tray_vars + 3 * friction;
+        // P: the upper triangle of the free-DOF block (dense `S` when condensed), then the
+        // tray's columns (a proximal diagonal, set per step) and empty columns for t, p, q
+        let (mut p_colptr, mut p_rowval, mut p_src, mut p_diag) =
+            (vec![0], Vec::new(), Vec::new(), Vec::new());
+        if condensed.is_some() {
+            for c in 0..nf {
+                for r in 0..=c {
+                    p_rowval.push(r);
+                    p_src.push(r * nf + c);
+                }
+                p_colptr.push(p_rowval.len());
+            }
+        } else {
+            let s = asm.symbolic();
+            for c in 0..nf {
+                for k in s.col_ptr()[c]..s.col_ptr()[c + 1] {
+                    let r = s.row_idx()[k];
+                    if r <= c {
+                        if r == c {
+                            p_diag.push(p_rowval.len());
+                        }
+                        p_rowval.push(r);
+                        p_src.push(k);
+                    }
+                }
+                p_colptr.push(p_rowval.len());
+            }
+        }
+        for j in 0..tray_vars {
+            p_rowval.push(nf + j);
+            p_src.push(usize::MAX);
+            p_colptr.push(p_rowval.len());
+        }
+        p_colptr.resize(nvar + 1, p_rowval.len());
         let mut cones = Vec::new();
         if n_zero > 0 {
             cones.push(SupportedConeT::ZeroConeT(n_zero));
@@ -234,16 +310,44 @@ impl Program {
             gap_rows,
             tangential,
             m,
+            condensed,
         }
+    }
+
+    /// The contact DOFs the program is condensed onto, if it is.
+    pub fn condensed_dofs(&self) -> Option<&[usize]> {
+        self.condensed.as_deref()
+    }
+
+    /// The pairs left out of the program that the step `d` (free DOFs) makes penetrate
+    /// (`g_j + n_j . d_j < 0`): they must be brought in and the step solved again.
+    pub fn missed(&self, pairs: &[Pair], gaps: &[f64], d: &[f64]) -> Vec<usize> {
+        let out = (0..pairs.len()).filter(|&j| self.gap_rows[j].is_none());
+        out.filter(|&j| {
+            let p = &pairs[j];
+            let dn: f64 = (0..3).filter_map(|c| p.free[c].map(|k| p.normal[c] * d[k])).sum();
+            gaps[j] + dn < 0.0
+        })
+        .collect()
     }
 
     /// Solves the step program at the data `inp`.
     pub fn solve(&self, pairs: &[Pair], inp: &StepInput) -> Result<StepOutput, StepError> {
         let (f, l) = (inp.force_scale, inp.length_scale);
+        let cond = match (&self.condensed, inp.condensed) {
+            (None, _) => None,
+            (Some(_), Some(c)) => Some(c),
+            (Some(_), None) => return Err(StepError::Other("no condensed model".into())),
+        };
+        let n = self.nf;
         let mut pv: Vec<f64> = self
             .p_src
             .iter()
-            .map(|&k| if k == usize::MAX { 0.0 } else { inp.values[k] * l / f })
+            .map(|&k| match (k, cond) {
+                (usize::MAX, _) => 0.0,
+                (k, Some((_, c))) => c.s[(k / n, k % n)] * l / f,
+                (k, None) => inp.values[k] * l / f,
+            })
             .collect();
         for &k in &self.p_diag {
             pv[k] += inp.shift * l / f;
@@ -252,7 +356,11 @@ impl Program {
         // has no stiffness, and this keeps the program strictly convex in its variables
         // without moving the fixed point (the term's gradient vanishes at dt = 0); a tray
         // that really tips still runs away to the slope limit
-        let rho = 1e-8 * self.p_diag.iter().fold(0.0_f64, |m, &k| m.max(pv[k]));
+        let pmax = match cond {
+            Some((_, c)) => c.max_diagonal * l / f,
+            None => self.p_diag.iter().fold(0.0_f64, |m, &k| m.max(pv[k])),
+        };
+        let rho = 1e-8 * pmax;
         for (k, pv) in self.p_src.iter().zip(pv.iter_mut()) {
             if *k == usize::MAX {
                 *pv = rho;
@@ -262,11 +370,13 @@ impl Program {
             CscMatrix::new(self.nvar, self.nvar, self.p_colptr.clone(), self.p_rowval.clone(), pv);
         let mut q = vec![0.0; self.nvar];
         let mut b = vec![0.0; self.m];
-        for (qk, &dof) in q.iter_mut().zip(&self.free) {
-            *qk = inp.grad[dof] / f;
+        match cond {
+            Some((_, c)) => q.iter_mut().zip(&c.g).for_each(|(qk, g)| *qk = g / f),
+            None => q.iter_mut().zip(&self.free).for_each(|(qk, &dof)| *qk = inp.grad[dof] / f),
         }
         for (j, p) in pairs.iter().enumerate() {
-            b[self.gap_rows[j]] = inp.gaps[j] / l;
+            let Some(row) = self.gap_rows[j] else { continue };
+            b[row] = inp.gaps[j] / l;
             let u = node_position(inp.x, p.node) - node_position(inp.x_ref, p.node);
             let [e1, e2] = p.basis;
             match self.tangential[j] {
@@ -287,7 +397,13 @@ impl Program {
         if let Some((tray, t, lambda)) = inp.tray {
             // g_i + dg/dx_i . d_i + dg/dt . dt >= 0 (linearized at the iterate)
             let gx = TrayData::node_gradient(&t);
-            let dofs_free = |i: usize, c: usize| self.free.binary_search(&(3 * i + c)).ok();
+            let dofs_free = |i: usize, c: usize| {
+                let k = self.free.binary_search(&(3 * i + c)).ok()?;
+                match cond {
+                    Some((cd, _)) => cd.dofs().binary_search(&k).ok(),
+                    None => Some(k),
+                }
+            };
             for (k, &i) in tray.tray.nodes.iter().enumerate() {
                 let row = self.tray_row + k;
                 for (c, w) in gx.iter().enumerate() {
@@ -352,8 +468,12 @@ impl Program {
             s => return Err(StepError::Other(format!("status {s:?}"))),
         }
         let (z, y) = (&sol.x, &sol.z);
-        let d = z[..self.nf].iter().map(|v| v * l).collect();
-        let normal = self.gap_rows.iter().map(|&r| f * y[r]).collect();
+        let dv: Vec<f64> = z[..self.nf].iter().map(|v| v * l).collect();
+        let d = match cond {
+            Some((cd, c)) => cd.expand(c, &dv),
+            None => dv,
+        };
+        let normal = self.gap_rows.iter().map(|r| r.map_or(0.0, |r| f * y[r])).collect();
         let tangential = pairs
             .iter()
             .zip(&self.tangential)
