@@ -7,9 +7,10 @@
 //! payload and with the rigid tray. Each point is the problem file's walk (2 cycles, the
 //! step of the second); a point that fails prints its typed error.
 //!
-//! `cargo run --release --example payload_question -- [--level] [--mu F,B,L] [M] [ROBOT ...]`
-//! (refinement `M`, default 1; robots default `corner walker crawler dog cube`; `--level`:
-//! a level tray that cannot tilt, `load.tray_tilts = false`).
+//! `cargo run --release --example payload_question -- [--level] [--mu F,B,L] [--payloads
+//! P,P,..] [M] [ROBOT ...]` (refinement `M`, default 1; robots default `corner walker
+//! crawler dog cube`; `--level`: a level tray that cannot tilt, `load.tray_tilts = false`;
+//! `--payloads`: the payload levels, default 0, 10, ..., 70).
 
 use activeweave::robot::{walk, FrictionSpec, GaitModel, GaitSpec, LoadSpec, TrayKind};
 use activeweave::scene::Problem;
@@ -39,6 +40,11 @@ fn main() {
         mu = [v[0], v[1], v[2]];
         args.drain(0..2);
     }
+    let mut payloads: Vec<f64> = (0..=7).map(|i| 10.0 * i as f64).collect();
+    if args.first().is_some_and(|a| a == "--payloads") {
+        payloads = args[1].split(',').map(|x| x.parse().expect("payload")).collect();
+        args.drain(0..2);
+    }
     let m: usize = args.first().map_or(1, |a| a.parse().expect("refinement"));
     let robots: Vec<String> = if args.len() > 1 {
         args[1..].to_vec()
@@ -62,8 +68,7 @@ fn main() {
             friction: Some(FrictionSpec::uniform(mu[0], mu[1], mu[2])),
             ..p.gait.clone()
         };
-        for i in 0..=7 {
-            let payload = 10.0 * i as f64;
+        for &payload in &payloads {
             let t = Instant::now();
             let step = |robot: &activeweave::robot::Robot, gait: &GaitSpec| {
                 let r = robot.with_payload(payload).map_err(|e| e.to_string())?;

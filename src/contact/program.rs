@@ -340,6 +340,18 @@ impl Program {
             (Some(_), None) => return Err(StepError::Other("no condensed model".into())),
         };
         let n = self.nf;
+        if self.nvar == 0 {
+            // nothing to constrain (no pair, no tray, no contact DOF): the Newton step
+            let d = cond.map_or_else(Vec::new, |(cd, c)| cd.expand(c, &[]));
+            return Ok(StepOutput {
+                d,
+                normal: vec![0.0; pairs.len()],
+                tangential: vec![Vector3::zeros(); pairs.len()],
+                iterations: 0,
+                tray_step: [0.0; 3],
+                tray_normal: Vec::new(),
+            });
+        }
         let mut pv: Vec<f64> = self
             .p_src
             .iter()
