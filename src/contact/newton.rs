@@ -112,6 +112,8 @@ pub(super) struct ContactNewton<'s> {
     pub roundoff_floor: f64,
     /// Workspace of the condensed step programs (made at the first one).
     condenser: Option<Condenser>,
+    /// Condensed steps of the last attempt.
+    condensed_steps: usize,
 }
 
 impl<'s> ContactNewton<'s> {
@@ -134,6 +136,7 @@ impl<'s> ContactNewton<'s> {
             length_scale,
             roundoff_floor,
             condenser: None,
+            condensed_steps: 0,
         })
     }
 
@@ -185,8 +188,29 @@ impl<'s> ContactNewton<'s> {
         }
     }
 
-    /// Newton iterations from `x` (feasible or projected) to the stopping test.
+    /// Newton iterations from `x` (feasible or projected) to the stopping test, with the
+    /// step programs condensed where they are small ([`super::condense`]); an attempt of
+    /// condensed programs that stalls is run again from `x` with the full ones (the
+    /// condensed and the full program have the same solution, but not always the same
+    /// interior-point accuracy).
     pub fn solve(&mut self, at: &Attempt, x: &mut [f64]) -> Result<Converged, Box<Failure>> {
+        let start = x.to_vec();
+        self.condensed_steps = 0;
+        match self.solve_with(at, x, true) {
+            Err(f) if matches!(f.kind, FailKind::Stalled) && self.condensed_steps > 0 => {
+                x.copy_from_slice(&start);
+                self.solve_with(at, x, false)
+            }
+            out => out,
+        }
+    }
+
+    fn solve_with(
+        &mut self,
+        at: &Attempt,
+        x: &mut [f64],
+        condense: bool,
+    ) -> Result<Converged, Box<Failure>> {
         let s = self.settings;
         let l = self.length_scale;
         let tray = at.tray.map(|t| t.0);
@@ -225,7 +249,7 @@ impl<'s> ContactNewton<'s> {
                     || p.gap(at.obstacles, x, at.lambda) <= CANDIDATE_DISTANCE * l
             })
             .collect();
-        let mut program = Program::new(&self.asm, &self.pairs, at.modes, tray, &included);
+        let mut program = Program::new(&self.asm, &self.pairs, at.modes, tray, &included, condense);
         let mut worst = 0;
         let fail = |kind, reason: String, it, res: &Vec<f64>, pen, worst| {
             Box::new(Failure {
@@ -329,6 +353,7 @@ impl<'s> ContactNewton<'s> {
                 condensed: None,
             };
             let rf: Vec<f64> = free.iter().map(|&d| self.grad[d]).collect();
+            self.condensed_steps += usize::from(program.condensed_dofs().is_some());
             let mut cs = ConicStep {
                 asm: &self.asm,
                 condenser: &mut self.condenser,
@@ -337,6 +362,7 @@ impl<'s> ContactNewton<'s> {
                 modes: at.modes,
                 tray,
                 included: &mut included,
+                condense,
             };
             let step = match cs.solve(&inp, &rf) {
                 Ok(v) => v,
@@ -400,6 +426,14 @@ impl<'s> ContactNewton<'s> {
                 }
                 None => (step.d, step.normal, step.tangential, step.tray_step, step.tray_normal),
             };
+            // the polish may move a pair left out of the program into its obstacle: bring
+            // it in and take this iteration's step again
+            let missed = program.missed(&self.pairs, &gaps, &step_d);
+            if !missed.is_empty() {
+                missed.iter().for_each(|&j| included[j] = true);
+                program = Program::new(&self.asm, &self.pairs, at.modes, tray, &included, condense);
+                continue;
+            }
             if let Some(tr) = tray {
                 // a step that tilts the tray past its limit: it tips (the payload's moment
                 // exceeds what its contacts hold, and nothing else bounds the tilt)
@@ -548,6 +582,7 @@ struct ConicStep<'a> {
     modes: &'a [Mode],
     tray: Option<&'a TrayData>,
     included: &'a mut [bool],
+    condense: bool,
 }
 
 impl ConicStep<'_> {
@@ -574,7 +609,8 @@ impl ConicStep<'_> {
                 return Ok(step);
             }
             missed.iter().for_each(|&j| self.included[j] = true);
-            *self.program = Program::new(self.asm, self.pairs, self.modes, self.tray, self.included);
+            *self.program =
+                Program::new(self.asm, self.pairs, self.modes, self.tray, self.included, self.condense);
         }
     }
 }

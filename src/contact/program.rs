@@ -130,14 +130,15 @@ const CONDENSE_FRACTION: f64 = 0.25;
 
 impl Program {
     /// The pattern for the `included` `pairs` in the given `modes` on the assembler's free
-    /// DOFs, with the rigid `tray`'s variables and rows if any; condensed onto the contact
-    /// DOFs when they are few.
+    /// DOFs, with the rigid `tray`'s variables and rows if any; with `condense`, condensed
+    /// onto the contact DOFs when they are few.
     pub fn new(
         asm: &Assembler,
         pairs: &[Pair],
         modes: &[Mode],
         tray: Option<&TrayData>,
         included: &[bool],
+        condense: bool,
     ) -> Self {
         let nf_all = asm.dofs().free_count();
         let on = |j: usize| included[j];
@@ -227,7 +228,8 @@ impl Program {
             }
         }
         let contact: Vec<usize> = (0..nf_all).filter(|&k| touched[k]).collect();
-        let condensed = (contact.len() as f64 <= CONDENSE_FRACTION * nf_all as f64).then_some(contact);
+        let small = contact.len() as f64 <= CONDENSE_FRACTION * nf_all as f64;
+        let condensed = (condense && small).then_some(contact);
         let nf = condensed.as_ref().map_or(nf_all, |c| c.len());
         if let Some(c) = &condensed {
             let mut at = vec![usize::MAX; nf_all];
