@@ -7,8 +7,8 @@
 //! corner).
 
 use activeweave::contact::{ContactSettings, ContactStats};
-use activeweave::gait::friction_step_with_tray;
 use activeweave::gait::cycle::heated_model;
+use activeweave::gait::friction_step_with_tray;
 use activeweave::robot::{FrictionSpec, GaitModel, GaitSpec, LoadSpec, Stepper, TrayKind};
 use activeweave::scene::Problem;
 use activeweave::solve::NewtonSettings;
@@ -73,7 +73,11 @@ fn main() {
     )
     .expect("heating");
     show("heating half", t.elapsed().as_secs_f64(), &heat.equilibrium.stats);
-    println!("heating fingerprint {:.12e} {:.12e}", fingerprint(&heat.equilibrium.positions).0, fingerprint(&heat.equilibrium.positions).1);
+    println!(
+        "heating fingerprint {:.12e} {:.12e}",
+        fingerprint(&heat.equilibrium.positions).0,
+        fingerprint(&heat.equilibrium.positions).1
+    );
     let active = heat.equilibrium.contacts.iter().filter(|c| c.normal_force > 0.0).count();
     println!("pairs {}, with a normal force {active}", heat.equilibrium.contacts.len());
     let t = Instant::now();
@@ -88,7 +92,11 @@ fn main() {
     )
     .expect("cooling");
     show("cooling half", t.elapsed().as_secs_f64(), &cool.equilibrium.stats);
-    println!("cooling fingerprint {:.12e} {:.12e}", fingerprint(&cool.equilibrium.positions).0, fingerprint(&cool.equilibrium.positions).1);
+    println!(
+        "cooling fingerprint {:.12e} {:.12e}",
+        fingerprint(&cool.equilibrium.positions).0,
+        fingerprint(&cool.equilibrium.positions).1
+    );
 }
 
 /// Nodes of `x` within each distance of the ground, and the model size.

@@ -598,7 +598,10 @@ impl ConicStep<'_> {
                         *self.condenser = Some(Condenser::new(self.asm).map_err(StepError::Other)?);
                     }
                     let c = self.condenser.as_mut().expect("made above");
-                    Some(c.condense(self.asm, inp.values, inp.shift, rf, dofs).map_err(StepError::Other)?)
+                    Some(
+                        c.condense(self.asm, inp.values, inp.shift, rf, dofs)
+                            .map_err(StepError::Other)?,
+                    )
                 }
             };
             let cd = self.condenser.as_ref();
@@ -609,8 +612,14 @@ impl ConicStep<'_> {
                 return Ok(step);
             }
             missed.iter().for_each(|&j| self.included[j] = true);
-            *self.program =
-                Program::new(self.asm, self.pairs, self.modes, self.tray, self.included, self.condense);
+            *self.program = Program::new(
+                self.asm,
+                self.pairs,
+                self.modes,
+                self.tray,
+                self.included,
+                self.condense,
+            );
         }
     }
 }
