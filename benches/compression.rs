@@ -1,9 +1,9 @@
 //! One full compression cycle of the woven corner (plate from the top of the rest shape to
 //! `to` of its height and back, ground and plate contact; issue 13, benchmark) at m = 1, 3
 //! plate steps per stroke. m = 4 (1261 nodes) did not finish one cycle in 10 min
-//! (`cargo run --release --example compress_probe -- 4 3 60 0.85`), so it is not benched. `to = 0.85`: at m = 1 the contact Newton stops near
-//! 0.35 of the height on the way to 0.25 (docs/robustness.md), so the benchmark times the
-//! cycle that completes; a failed cycle is timed as well (its `Result` is returned).
+//! (`cargo run --release --example compress_probe -- 4 3 60 0.85`), so it is not benched.
+//! `to = 0.85`: at m = 1 the contact Newton stops at 0.325 of the height on the way to 0.25
+//! (docs/robustness.md), so the benchmark times the cycle that completes.
 //! Run: `cargo bench --bench compression`.
 
 use activeweave::robot::{compress, CompressionSpec};
@@ -18,16 +18,15 @@ fn bench(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(2))
         .warm_up_time(Duration::from_millis(100));
-    for m in [1usize] {
-        let mut p = Problem::default_corner();
-        p.robot = p.robot.with_refinement(m);
-        let robot = p.assemble_robot().expect("robot");
-        let spec = CompressionSpec { to: 0.85, cycles: 1, increments: 3, ..Default::default() };
-        let newton = p.solver.equilibrium.clone();
-        group.bench_with_input(BenchmarkId::new("corner_to_0.85", m), &m, |b, _| {
-            b.iter(|| compress(&robot, &spec, &newton).map(|c| c.peak_force).ok())
-        });
-    }
+    let m = 1;
+    let mut p = Problem::default_corner();
+    p.robot = p.robot.with_refinement(m);
+    let robot = p.assemble_robot().expect("robot");
+    let spec = CompressionSpec { to: 0.85, cycles: 1, increments: 3, ..Default::default() };
+    let newton = p.solver.equilibrium.clone();
+    group.bench_with_input(BenchmarkId::new("corner_to_0.85", m), &m, |b, _| {
+        b.iter(|| compress(&robot, &spec, &newton).map(|c| c.peak_force).ok())
+    });
     group.finish();
 }
 

@@ -2,7 +2,7 @@
 //! grid holes (all pairs, no length filter), the paper's spring, walked at the default 20 x
 //! self-weight with the stick-slip rule, m = 1; failures grouped by named reason.
 //! Run: `cargo run --release --example heating_snap_survey -- [STRIDE] [plain]` (default
-//! 20; `plain` without `limit_points`).
+//! 20; `plain` without `limit_points`). Every failure's full message goes to stderr.
 
 use activeweave::model::{node_position, CoilSpring};
 use activeweave::robot::{install, walk, ActuatorSpec, HoleRef, Robot};
@@ -77,7 +77,10 @@ fn main() -> anyhow::Result<()> {
     for (name, o) in &outcomes {
         let key = match o {
             Ok(_) => "ok".to_string(),
-            Err(e) => reason(e),
+            Err(e) => {
+                eprintln!("{name}: {e}");
+                reason(e)
+            }
         };
         classes.entry(key).or_insert((0, name.clone())).0 += 1;
     }

@@ -58,7 +58,46 @@ fn the_heating_of_xy55_zx12_stops_at_its_limit_point_with_a_typed_snap_through()
                     .starts_with("heating half of the cycle: snap-through at ramp fraction 0.8"),
                 "{err}"
             );
+            // the symmetric path lost stability just before its limit point
+            assert!(
+                err.to_string().contains(
+                    "before the limit point the path is unstable from ramp fraction 0.82"
+                ),
+                "{err}"
+            );
         }
         other => panic!("expected SnapThrough, got {other}"),
+    }
+}
+
+#[test]
+fn a_symmetric_corner_that_buckles_without_a_limit_point_is_a_typed_bifurcation() {
+    // SMA ends xy [3, 0] and zx [3, 3] (mirrored): the cooling ramp's load-controlled Newton
+    // stops at 94 %; its last converged state is already unstable and the path from there
+    // reaches the end of the ramp with no limit point on an unstable branch. The error names
+    // the fraction, the (negative) critical eigenvalue of the tangent and the state.
+    let (r, problem) = corner_with(HoleRef::grid("xy", 3, 0), HoleRef::grid("zx", 3, 3));
+    let settings = NewtonSettings { limit_points: true, ..problem.solver.equilibrium.clone() };
+    let err = walk(&r, &problem.gait, &settings).unwrap_err();
+    let RobotError::Gait(GaitError::Solve { half, source }) = &err else {
+        panic!("expected a gait solve error, got {err}");
+    };
+    assert_eq!(*half, "cooling");
+    match source {
+        SolveError::Bifurcation { lambda, eigenvalue, positions } => {
+            assert!((0.9..=1.0).contains(lambda), "{err}");
+            assert!(*eigenvalue < 0.0, "{err}");
+            assert_eq!(positions.len(), r.model.dof_count());
+            assert!(positions.iter().all(|p| p.is_finite()));
+            let text = err.to_string();
+            assert!(
+                text.starts_with(
+                    "cooling half of the cycle: bifurcation: the equilibrium path is unstable \
+                     from ramp fraction 0.9"
+                ),
+                "{text}"
+            );
+        }
+        other => panic!("expected Bifurcation, got {other}"),
     }
 }

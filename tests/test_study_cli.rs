@@ -127,3 +127,18 @@ fn a_bad_shard_is_refused_by_the_argument_parser() {
     assert_eq!(code, 2);
     assert!(err.contains("--shard 3/2: expected K/N with 1 <= K <= N, e.g. 2/8"), "{err}");
 }
+
+#[test]
+fn a_study_without_fidelity_axes_is_refused_by_fidelity_before_any_point_runs() {
+    let dir = scratch("study-cli-no-fidelity");
+    let file = setup(&dir, STUDY);
+    let out = dir.join("out");
+    let (code, _, err) = activeweave(&["fidelity", &file, "--out", &out.display().to_string()]);
+    assert_eq!(code, 2, "{err}");
+    let expected = format!(
+        "{file}: no [[study.fidelity]] axes, so no fidelity table (run it with `activeweave \
+         study {file} --out DIR`)"
+    );
+    assert!(err.contains(&expected), "{err}");
+    assert!(!out.join("study.sqlite").exists() && !out.join("fidelity.md").exists());
+}

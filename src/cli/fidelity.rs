@@ -17,8 +17,18 @@ pub fn run(files: &[PathBuf], out: &Path, threads: usize) -> anyhow::Result<()> 
         files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(" "),
         out.display()
     );
-    for file in files {
-        let study = Study::read(file)?;
+    let studies = files.iter().map(|f| Study::read(f)).collect::<Result<Vec<_>, _>>()?;
+    for (file, study) in files.iter().zip(&studies) {
+        if !study.points.iter().any(|p| p.group.starts_with("fidelity:")) {
+            anyhow::bail!(
+                "{}: no [[study.fidelity]] axes, so no fidelity table (run it with `activeweave \
+                 study {} --out DIR`)",
+                file.display(),
+                file.display()
+            );
+        }
+    }
+    for (file, study) in files.iter().zip(studies) {
         let stem =
             file.file_stem().map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
         let path = out.join(format!("{stem}.sqlite"));

@@ -227,6 +227,7 @@ impl<'s> ContactNewton<'s> {
         let mut tangential = vec![Vector3::zeros(); np];
         let mut gaps = vec![0.0; np];
         let mut residuals = Vec::new();
+        let mut unmet = String::new();
         let free = self.asm.dofs().free_dofs().to_vec();
         let cap = load_cap(at.model, &free);
         let mut trial = x.to_vec();
@@ -290,11 +291,14 @@ impl<'s> ContactNewton<'s> {
             for (g, p) in gaps.iter_mut().zip(&self.pairs) {
                 *g = p.gap(at.obstacles, x, at.lambda);
             }
-            let mut separated_force = gaps
-                .iter()
-                .zip(&normal)
-                .filter(|(g, _)| **g > s.contact_distance * l)
-                .fold(0.0_f64, |m, (_, n)| m.max(n.abs()));
+            let (mut separated_force, mut separated) = (0.0_f64, String::new());
+            for ((g, n), p) in gaps.iter().zip(&normal).zip(&self.pairs) {
+                if *g > s.contact_distance * l && n.abs() > separated_force {
+                    separated_force = n.abs();
+                    separated =
+                        format!(" (node {}, obstacle {}, gap {g:.3e} m)", p.node, p.obstacle);
+                }
+            }
             if let Some(tr) = tray {
                 for (&i, n) in tr.tray.nodes.iter().zip(&tray_normal) {
                     if tr.gap(x, &t, i) > s.contact_distance * l {
@@ -307,13 +311,25 @@ impl<'s> ContactNewton<'s> {
                 let r = "the residual is not finite".to_string();
                 return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
             }
-            if res <= ftol
-                && res <= cap
-                && pen <= s.penetration_tolerance * l
-                && separated_force <= ftol
-                && (full_step || !friction)
-                && lag_change <= s.fixed_point_tolerance * nmax.max(ftol)
-            {
+            let lag_tolerance = s.fixed_point_tolerance * nmax.max(ftol);
+            unmet = [
+                (res <= ftol && res <= cap, format!("residual {res:.3e} N")),
+                (pen <= s.penetration_tolerance * l, format!("penetration {pen:.3e} m")),
+                (
+                    separated_force <= ftol,
+                    format!("a separated pair carries {separated_force:.3e} N{separated}"),
+                ),
+                (full_step || !friction, "the friction step was not taken in full".to_string()),
+                (
+                    lag_change <= lag_tolerance,
+                    format!("lagged normal forces moved {lag_change:.3e} N"),
+                ),
+            ]
+            .into_iter()
+            .filter_map(|(met, what)| (!met).then_some(what))
+            .collect::<Vec<_>>()
+            .join(", ");
+            if unmet.is_empty() {
                 return Ok(Converged {
                     iterations: it,
                     normal,
@@ -547,7 +563,10 @@ impl<'s> ContactNewton<'s> {
         }
         Err(fail(
             FailKind::Stalled,
-            format!("no convergence in {} iterations", s.max_iterations),
+            format!(
+                "no convergence in {} iterations (unmet at the last iterate: {unmet})",
+                s.max_iterations
+            ),
             s.max_iterations,
             &residuals,
             pen,

@@ -75,6 +75,9 @@ pub struct Diagnostics {
     pub worst_node: usize,
     /// Norm of the last Newton increment, m.
     pub last_increment: f64,
+    /// Node positions of the last converged state (at `lambda`), flattened.
+    #[serde(skip)]
+    pub positions: Vec<f64>,
 }
 
 /// Why an equilibrium could not be found.
@@ -170,6 +173,22 @@ pub enum SolveError {
         /// Why the jump past it failed.
         reason: String,
         /// Node positions at the limit point, flattened (empty when none was reached).
+        positions: Vec<f64>,
+    },
+    /// The ramp loses stability at a bifurcation: the tangent turns indefinite while the
+    /// load keeps rising, with no limit point before it ([`crate::solve::bifurcation`]).
+    #[error(
+        "bifurcation: the equilibrium path is unstable from ramp fraction {lambda:.6} on, \
+         with no limit point before (critical eigenvalue {eigenvalue:.3e} N/m): the \
+         structure buckles onto another branch, which the solver does not follow"
+    )]
+    Bifurcation {
+        /// Ramp fraction (load factor) of the first unstable state on the path (the
+        /// bifurcation lies at or before it).
+        lambda: f64,
+        /// Lowest eigenvalue of the tangent there, N/m (negative).
+        eigenvalue: f64,
+        /// Node positions at the first unstable state, flattened.
         positions: Vec<f64>,
     },
     /// The tangent at the equilibrium is singular or indefinite.

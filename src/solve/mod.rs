@@ -2,6 +2,7 @@
 //! search, and the load path with adaptive increments and bar-stiffness continuation.
 
 pub mod arc_length;
+pub mod bifurcation;
 pub mod equilibrium;
 pub mod linear;
 pub mod newton;

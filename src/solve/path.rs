@@ -245,6 +245,7 @@ fn ramp(
                         residuals: f.residuals,
                         worst_node: f.worst_node,
                         last_increment: f.last_increment,
+                        positions: x,
                     })));
                 }
             }

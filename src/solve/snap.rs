@@ -6,8 +6,12 @@
 //! settles in a stable equilibrium past the snap (the quasi-static end of the dynamic jump;
 //! where several exist, the one descent reaches). If neither works the error is
 //! [`SolveError::SnapThrough`] with the ramp fraction and the state at the limit point.
+//! A path that loses stability with no limit point (a bifurcation of a symmetric
+//! structure) ends in [`SolveError::Bifurcation`] ([`super::bifurcation`]); where it has a
+//! limit point after the bifurcation, the snap's error says so.
 
 use super::arc_length::{follow_path, LoadPath, PathSettings, PathStop};
+use super::bifurcation::bifurcation;
 use super::equilibrium::{Equilibrium, SolveError, StaticProblem};
 use super::path::solve_static;
 use super::settings::NewtonSettings;
@@ -41,21 +45,28 @@ pub fn solve_through_limit_points(
         singular_ratio: settings.singular_ratio,
         ..PathSettings::generalized(0.02, monitor)
     };
-    // the path starts at 90 % of the fraction where the ramp stopped: the load-controlled states up to there are
-    // the stable branch (path following from the start may leave it at a bifurcation of a
-    // symmetric structure)
-    let reached = 0.9 * diagnostics.lambda;
-    let mut part = model.clone();
-    let from = ModelParameters::lerp(&problem.start, &model.parameters(), reached);
-    part.set_parameters(&from);
-    let ramp = StaticProblem { model: &part, ..problem.clone() };
-    let x_reached = match reached > 0.0 {
-        true => match solve_static(&ramp, settings) {
-            Ok(eq) => eq.positions,
+    // the path starts at 90 % of the fraction where the ramp stopped: the load-controlled
+    // states up to there are the stable branch (path following from the start may leave it
+    // at a bifurcation of a symmetric structure), and the limit point ahead is not too
+    // close for the first predictor. Where that ramp fails (the adaptive increments may take
+    // another way), the path starts at the last converged state of the first ramp.
+    let solve_to = |f: f64| {
+        let mut part = model.clone();
+        part.set_parameters(&ModelParameters::lerp(&problem.start, &model.parameters(), f));
+        let ramp = StaticProblem { model: &part, ..problem.clone() };
+        solve_static(&ramp, settings).map(|eq| eq.positions)
+    };
+    let (reached, x_reached) = match 0.9 * diagnostics.lambda {
+        f if f > 0.0 => match solve_to(f) {
+            Ok(x) => (f, x),
+            Err(_) if diagnostics.positions.len() == problem.x0.len() => {
+                (diagnostics.lambda, diagnostics.positions.clone())
+            }
             Err(_) => return Err(SolveError::NotConverged(diagnostics)),
         },
-        false => problem.x0.clone(),
+        _ => (0.0, problem.x0.clone()),
     };
+    let from = ModelParameters::lerp(&problem.start, &model.parameters(), reached);
     let rest = StaticProblem { start: from, x0: x_reached, ..problem.clone() };
     let problem = &rest;
     let fraction = |l: f64| reached + l * (1.0 - reached);
@@ -72,18 +83,30 @@ pub fn solve_through_limit_points(
             return Ok(eq);
         }
     }
+    let patient = NewtonSettings {
+        max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
+        ..settings.clone()
+    };
     let limit = path.as_ref().ok().and_then(|p| {
         let i = *p.limit_points.first()?;
         Some((p.points[i].lambda, p.states[i].clone()))
     });
+    // the bifurcation of a path that lost stability before any limit point: the error where
+    // the path has no limit point, a note in the snap's error where it has one
+    let bifurcated = || match path.as_ref().ok().and_then(|p| bifurcation(problem, p)) {
+        Some(SolveError::Bifurcation { lambda, eigenvalue, positions }) => {
+            Some(SolveError::Bifurcation { lambda: fraction(lambda), eigenvalue, positions })
+        }
+        other => other,
+    };
     let Some((f, x)) = limit else {
-        return Err(match path {
+        return Err(match &path {
             Err(e) => SolveError::SnapThrough {
                 lambda: diagnostics.lambda,
                 reason: format!("no limit point found: {e}"),
                 positions: Vec::new(),
             },
-            Ok(_) => SolveError::NotConverged(diagnostics),
+            Ok(_) => bifurcated().unwrap_or(SolveError::NotConverged(diagnostics)),
         });
     };
     let jump = StaticProblem {
@@ -91,20 +114,21 @@ pub fn solve_through_limit_points(
         x0: x.clone(),
         ..problem.clone()
     };
-    let patient = NewtonSettings {
-        max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
-        ..settings.clone()
-    };
     match solve_static(&jump, &patient) {
         Ok(mut eq) => {
             eq.stats.limit_points = vec![fraction(f)];
             Ok(eq)
         }
-        Err(e) => Err(SolveError::SnapThrough {
-            lambda: fraction(f),
-            reason: e.to_string(),
-            positions: x,
-        }),
+        Err(e) => {
+            let mut reason = e.to_string();
+            if let Some(SolveError::Bifurcation { lambda, eigenvalue, .. }) = bifurcated() {
+                reason += &format!(
+                    "; before the limit point the path is unstable from ramp fraction \
+                     {lambda:.6} on (a bifurcation, critical eigenvalue {eigenvalue:.3e} N/m)"
+                );
+            }
+            Err(SolveError::SnapThrough { lambda: fraction(f), reason, positions: x })
+        }
     }
 }
 

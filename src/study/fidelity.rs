@@ -2,7 +2,7 @@
 //! a time from the problem's settings), the step, the stiff/flexible eigenvalue ratio, the
 //! wall time of the point (form-finding included) and the relative errors
 //! `|q - q_finest| / |q_finest|` against the axis's last (finest) setting (none where the
-//! finest value is zero, e.g. a friction gait that does not move).
+//! finest value is zero or round-off of zero, e.g. a friction gait that does not move).
 
 use super::store::PointRow;
 use serde::Serialize;
@@ -30,10 +30,21 @@ pub struct FidelityRow {
     pub failure: Option<String>,
 }
 
-/// `|q - r| / |r|`; `None` when either is missing or `r` is zero (no relative scale).
-fn relative(q: Option<f64>, reference: Option<f64>) -> Option<f64> {
+/// A reference at most this fraction of the largest value on its axis cannot be told from
+/// zero: steps are accurate to about 4e-6 of their size (the tolerance rows of
+/// docs/fidelity.md), and a friction gait that does not move drifts by 1e-17 to 1e-9 m.
+const ZERO_REFERENCE: f64 = 1e-5;
+
+/// `|q - r| / |r|`; `None` when either is missing or `r` is zero: `|r| <=`
+/// [`ZERO_REFERENCE`] `scale`, with `scale` the largest magnitude on the axis.
+fn relative(q: Option<f64>, reference: Option<f64>, scale: f64) -> Option<f64> {
     let (q, r) = (q?, reference?);
-    (r != 0.0).then(|| ((q - r) / r).abs())
+    (r.abs() > ZERO_REFERENCE * scale && r != 0.0).then(|| ((q - r) / r).abs())
+}
+
+/// The largest magnitude of `values`.
+fn scale(values: impl Iterator<Item = Option<f64>>) -> f64 {
+    values.flatten().fold(0.0, |m, v| m.max(v.abs()))
 }
 
 /// A setting's text: the value of a one-key setting, else `key=value` pairs.
@@ -61,6 +72,9 @@ pub fn fidelity_table(rows: &[PointRow]) -> Vec<FidelityRow> {
         let finest = axis.last().and_then(|r| r.result.as_ref().ok());
         let (ref_step, ref_ratio) =
             (finest.map(|o| o.step_m * 1e3), finest.and_then(|o| o.eigen_ratio));
+        let outcomes = || axis.iter().map(|r| r.result.as_ref().ok());
+        let step_scale = scale(outcomes().map(|o| o.map(|o| o.step_m * 1e3)));
+        let ratio_scale = scale(outcomes().map(|o| o.and_then(|o| o.eigen_ratio)));
         for r in axis {
             let o = r.result.as_ref().ok();
             let step = o.map(|o| o.step_m * 1e3);
@@ -72,8 +86,8 @@ pub fn fidelity_table(rows: &[PointRow]) -> Vec<FidelityRow> {
                 eigen_ratio: ratio,
                 newton_iterations: o.map(|o| o.newton_iterations),
                 seconds: r.seconds,
-                step_error: relative(step, ref_step),
-                ratio_error: relative(ratio, ref_ratio),
+                step_error: relative(step, ref_step, step_scale),
+                ratio_error: relative(ratio, ref_ratio, ratio_scale),
                 failure: r.result.as_ref().err().cloned(),
             });
         }
@@ -118,4 +132,23 @@ pub fn markdown(rows: &[FidelityRow]) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reference_that_is_round_off_of_zero_gives_no_relative_error() {
+        // the walker at 20 x: the rule steps 0.49 mm, the stuck friction gait (finest) 1e-6 mm
+        assert_eq!(relative(Some(0.49), Some(1e-6), 0.49), None);
+        assert_eq!(relative(Some(1e-6), Some(1e-6), 0.49), None);
+        assert_eq!(relative(Some(0.49), Some(2.6e-17), 0.49), None);
+        assert_eq!(relative(Some(1.0), Some(0.0), 1.0), None);
+        // a reference above 1e-5 of the axis's largest magnitude keeps its error
+        let e = relative(Some(1.5e-6), Some(1e-6), 2e-6).unwrap();
+        assert!((e - 0.5).abs() < 1e-12, "{e}");
+        assert_eq!(relative(Some(1.0), Some(1e-6), 1.0), None);
+        assert_eq!(relative(None, Some(1.0), 1.0), None);
+    }
 }

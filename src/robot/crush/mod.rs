@@ -475,10 +475,7 @@ impl Run<'_> {
             self.accept(s, eq, w);
             return None;
         }
-        match probe::lower(self, s, settings, w) {
-            Ok(()) => None,
-            Err(stop) => Some(stop),
-        }
+        probe::lower(self, s, settings, w).err()
     }
 }
 
