@@ -20,6 +20,7 @@ mod polish;
 mod program;
 mod settings;
 mod solve;
+mod stopping;
 mod tray;
 
 pub use error::{ContactDiagnostics, ContactError};

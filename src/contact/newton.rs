@@ -26,8 +26,9 @@ use super::condense::Condenser;
 use super::obstacle::Obstacle;
 use super::pairs::{project, Mode, Pair};
 use super::polish::{node_block_slots, polish, PolishInput, TrayPolish};
-use super::program::{Program, StepError, StepInput, StepOutput, CANDIDATE_DISTANCE};
+use super::program::{ConicStep, Program, StepError, StepInput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
+use super::stopping::{separated_pair, Measures};
 use super::tray::TrayData;
 use crate::model::element::ElementError;
 use crate::model::{Assembler, Model, TangentKind};
@@ -291,14 +292,8 @@ impl<'s> ContactNewton<'s> {
             for (g, p) in gaps.iter_mut().zip(&self.pairs) {
                 *g = p.gap(at.obstacles, x, at.lambda);
             }
-            let (mut separated_force, mut separated) = (0.0_f64, String::new());
-            for ((g, n), p) in gaps.iter().zip(&normal).zip(&self.pairs) {
-                if *g > s.contact_distance * l && n.abs() > separated_force {
-                    separated_force = n.abs();
-                    separated =
-                        format!(" (node {}, obstacle {}, gap {g:.3e} m)", p.node, p.obstacle);
-                }
-            }
+            let (mut separated_force, separated) =
+                separated_pair(&self.pairs, &gaps, &normal, s.contact_distance * l);
             if let Some(tr) = tray {
                 for (&i, n) in tr.tray.nodes.iter().zip(&tray_normal) {
                     if tr.gap(x, &t, i) > s.contact_distance * l {
@@ -311,24 +306,19 @@ impl<'s> ContactNewton<'s> {
                 let r = "the residual is not finite".to_string();
                 return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
             }
-            let lag_tolerance = s.fixed_point_tolerance * nmax.max(ftol);
-            unmet = [
-                (res <= ftol && res <= cap, format!("residual {res:.3e} N")),
-                (pen <= s.penetration_tolerance * l, format!("penetration {pen:.3e} m")),
-                (
-                    separated_force <= ftol,
-                    format!("a separated pair carries {separated_force:.3e} N{separated}"),
-                ),
-                (full_step || !friction, "the friction step was not taken in full".to_string()),
-                (
-                    lag_change <= lag_tolerance,
-                    format!("lagged normal forces moved {lag_change:.3e} N"),
-                ),
-            ]
-            .into_iter()
-            .filter_map(|(met, what)| (!met).then_some(what))
-            .collect::<Vec<_>>()
-            .join(", ");
+            unmet = Measures {
+                residual: res,
+                force_tolerance: ftol,
+                cap,
+                penetration: pen,
+                penetration_tolerance: s.penetration_tolerance * l,
+                separated_force,
+                separated,
+                dissipation_holds: full_step || !friction,
+                lag_change,
+                lag_tolerance: s.fixed_point_tolerance * nmax.max(ftol),
+            }
+            .unmet();
             if unmet.is_empty() {
                 return Ok(Converged {
                     iterations: it,
@@ -588,57 +578,5 @@ impl<'s> ContactNewton<'s> {
     pub fn contact_forces(&mut self, normal: &[f64], tangential: &[Vector3<f64>]) -> Vec<f64> {
         self.contact_force(normal, tangential);
         self.force.clone()
-    }
-}
-
-/// One conic step with its program and the pairs left out of it (see
-/// [`CANDIDATE_DISTANCE`]).
-struct ConicStep<'a> {
-    asm: &'a Assembler,
-    condenser: &'a mut Option<Condenser>,
-    program: &'a mut Program,
-    pairs: &'a [Pair],
-    modes: &'a [Mode],
-    tray: Option<&'a TrayData>,
-    included: &'a mut [bool],
-    condense: bool,
-}
-
-impl ConicStep<'_> {
-    /// Solves the step (condensed when the program is) with the free gradient `rf`; a pair
-    /// left out that the step would make penetrate is brought in and the step solved again,
-    /// so the step is that of the program with every pair.
-    fn solve(&mut self, inp: &StepInput, rf: &[f64]) -> Result<StepOutput, StepError> {
-        loop {
-            let condensed = match self.program.condensed_dofs() {
-                None => None,
-                Some(dofs) => {
-                    if self.condenser.is_none() {
-                        *self.condenser = Some(Condenser::new(self.asm).map_err(StepError::Other)?);
-                    }
-                    let c = self.condenser.as_mut().expect("made above");
-                    Some(
-                        c.condense(self.asm, inp.values, inp.shift, rf, dofs)
-                            .map_err(StepError::Other)?,
-                    )
-                }
-            };
-            let cd = self.condenser.as_ref();
-            let with = StepInput { condensed: cd.zip(condensed.as_ref()), ..*inp };
-            let step = self.program.solve(self.pairs, &with)?;
-            let missed = self.program.missed(self.pairs, inp.gaps, &step.d);
-            if missed.is_empty() {
-                return Ok(step);
-            }
-            missed.iter().for_each(|&j| self.included[j] = true);
-            *self.program = Program::new(
-                self.asm,
-                self.pairs,
-                self.modes,
-                self.tray,
-                self.included,
-                self.condense,
-            );
-        }
     }
 }
