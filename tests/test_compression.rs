@@ -86,6 +86,32 @@ fn corner_compressed_to_a_quarter_ends_in_equilibrium_or_a_typed_error() {
     }
 }
 
+/// The paper's quarter height, three times, with the step program at 1e-12 (with the default
+/// 1e-10 the plate stops at 0.325 H: a multiplier left on an open gap, docs/robustness.md).
+/// Every increment converges. The model's finding, flagged here if it changes: the first
+/// cycle leaves the elastic weave on another equilibrium branch (the free-standing shape
+/// after is not the rest shape), and every later cycle repeats the second.
+#[test]
+fn corner_compressed_to_a_quarter_three_times_with_a_tight_step_program() {
+    let (problem, robot) = corner();
+    let contact = ContactSettings { program_tolerance: 1e-12, ..Default::default() };
+    let spec = CompressionSpec { to: 0.25, cycles: 3, increments: 10, contact };
+    let c = compress(&robot, &spec, &problem.solver.equilibrium).expect("to a quarter");
+    check_records(&c, &spec.contact);
+    assert_eq!(c.records.len(), 1 + 3 * 2 * 10);
+    let bottom = c.records.iter().find(|r| r.cycle == 1 && r.height == c.bottom).unwrap();
+    assert!(bottom.force >= 0.99 * c.peak_force, "the peak at the bottom: {bottom:?}");
+    let last = c.records.last().unwrap();
+    assert!(last.force.abs() <= 1e-9 * c.peak_force, "{last:?}");
+    let cycle = |k| c.records.iter().filter(move |r| r.cycle == k).map(|r| r.force);
+    let apart = cycle(1).zip(cycle(2)).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(apart > 1e-2 * c.peak_force, "cycles 1 and 2 {apart} N apart");
+    for (a, b) in cycle(2).zip(cycle(3)) {
+        assert!((a - b).abs() <= 1e-6 * c.peak_force, "cycle 2 {a} N, cycle 3 {b} N");
+    }
+    assert!(c.recovery.is_finite() && c.recovery > 1e-3, "recovery {:.3e} m", c.recovery);
+}
+
 #[test]
 fn compression_settings_out_of_range_are_typed_errors() {
     let (problem, robot) = corner();

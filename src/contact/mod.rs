@@ -13,6 +13,7 @@
 mod condense;
 mod constrained;
 mod error;
+mod merit;
 mod newton;
 mod obstacle;
 mod pairs;

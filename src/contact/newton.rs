@@ -25,7 +25,7 @@
 use super::condense::Condenser;
 use super::obstacle::Obstacle;
 use super::pairs::{project, Mode, Pair};
-use super::polish::{node_block_slots, polish, PolishInput, TrayPolish};
+use super::polish::{node_block_slots, polish, PolishInput, Polished, TrayPolish};
 use super::program::{ConicStep, Program, StepError, StepInput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
 use super::stopping::{separated_pair, Measures};
@@ -77,6 +77,8 @@ pub(super) struct Converged {
     pub modified: usize,
     /// Steps whose interior-point solution was polished on its active set.
     pub polished: usize,
+    /// Of those, polished with the exact tangent (the conic step took a modified one).
+    pub exact_polished: usize,
     /// Tray pose and tray nodes' normal forces (empty without a tray).
     pub tray_pose: [f64; 3],
     pub tray_normal: Vec<f64>,
@@ -103,6 +105,8 @@ pub(super) struct ContactNewton<'s> {
     pub asm: Assembler,
     lin: TangentSolver,
     values: Vec<f64>,
+    /// The exact tangent of the iterate when `values` hold a modified one.
+    exact: Vec<f64>,
     pub grad: Vec<f64>,
     force: Vec<f64>,
     pub pairs: Vec<Pair>,
@@ -128,6 +132,7 @@ impl<'s> ContactNewton<'s> {
         Ok(Self {
             lin: TangentSolver::new(&asm)?,
             values: asm.new_values(),
+            exact: asm.new_values(),
             grad: vec![0.0; asm.dofs().dof_count()],
             force: vec![0.0; asm.dofs().dof_count()],
             slots: pairs.iter().map(|p| node_block_slots(&asm, &p.free)).collect(),
@@ -141,27 +146,15 @@ impl<'s> ContactNewton<'s> {
         })
     }
 
-    /// Merit `Pi(x) + Pi_t(t) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode.
-    fn merit(&self, at: &Attempt, lagged: &[f64], x: &[f64], t: &[f64; 3]) -> Option<f64> {
-        let tray = at.tray.map_or(0.0, |(tr, _)| tr.potential(at.lambda, t));
-        let e = self.asm.energy(at.model, x).ok()?.total() + tray;
-        let d: f64 = self
-            .pairs
-            .iter()
-            .zip(at.modes)
-            .zip(lagged)
-            .filter(|((_, m), _)| **m == Mode::Friction)
-            .map(|((p, _), n)| n * p.dissipation(p.slip(x, at.x_ref)))
-            .sum();
-        Some(e + d).filter(|v| v.is_finite())
-    }
-
     /// Leaves a positive-definite tangent in `values`; returns the diagonal shift to add and
     /// whether the tangent is a modified one.
     fn descent_tangent(&mut self, model: &Model, x: &[f64]) -> Result<(f64, bool), String> {
         let dmax = TangentSolver::max_diagonal(&self.asm, &self.values).max(f64::MIN_POSITIVE);
         let reg = 1e-12 * dmax;
         for kind in [TangentKind::Exact, TangentKind::TensionOnly, TangentKind::Convex] {
+            if kind == TangentKind::TensionOnly {
+                self.exact.copy_from_slice(&self.values);
+            }
             if kind != TangentKind::Exact {
                 self.asm
                     .modified_hessian(model, x, kind, &mut self.values)
@@ -233,7 +226,7 @@ impl<'s> ContactNewton<'s> {
         let cap = load_cap(at.model, &free);
         let mut trial = x.to_vec();
         let (mut full_step, mut modified, mut program_iterations) = (true, 0, 0);
-        let mut polished_steps = 0;
+        let (mut polished_steps, mut exact_steps) = (0, 0);
         let mut lagged = at.lagged.to_vec();
         let mut lag_change = 0.0_f64;
         let mut pen = project(&self.pairs, at.obstacles, x, at.lambda);
@@ -330,6 +323,7 @@ impl<'s> ContactNewton<'s> {
                     program_iterations,
                     modified,
                     polished: polished_steps,
+                    exact_polished: exact_steps,
                     tray_pose: t,
                     tray_normal,
                 });
@@ -418,12 +412,29 @@ impl<'s> ContactNewton<'s> {
                     normal: &step.tray_normal,
                 }),
             };
-            let polished = polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin);
             // with a tray, a polish far longer than the interior-point step is an active set
             // the tray cannot stand on: keep the interior-point step
             let ip_len = step.d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let polished = polished.filter(|p| {
+            let standing = |p: &Polished| {
                 tray.is_none() || p.0.iter().all(|v| v.abs() <= 100.0 * ip_len + 1e-9 * l)
+            };
+            // a modified tangent makes the polished step a modified Newton step, linearly
+            // convergent where the contacts hold a structure whose own tangent is
+            // indefinite (a buckled weave under the plate): polish with the exact tangent
+            // first, whose reduced matrix on the active set is positive definite at a
+            // stable constrained equilibrium, and keep it where its full step descends
+            let exact = if was_modified {
+                let reg = 1e-12 * TangentSolver::max_diagonal(&self.asm, &self.exact);
+                polish(&self.asm, &mut self.lin, &mut self.exact, reg, &pin)
+                    .filter(|p| standing(p))
+                    .filter(|p| self.full_step_descends(at, &lagged, x, &t, (&p.0, &p.3)))
+            } else {
+                None
+            };
+            exact_steps += usize::from(exact.is_some());
+            let polished = exact.or_else(|| {
+                polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin)
+                    .filter(|p| standing(p))
             });
             let (step_d, step_normal, step_tangential, step_t, step_tn) = match polished {
                 Some(p) => {
@@ -463,34 +474,11 @@ impl<'s> ContactNewton<'s> {
                 return Err(fail(k, r, it, &residuals, pen, dnode));
             }
             // predicted decrease of the merit (first order plus the exact dissipation change)
-            let mut pred: f64 = free.iter().zip(&step_d).map(|(&d, u)| self.grad[d] * u).sum();
-            let mut pred_scale: f64 =
-                free.iter().zip(&step_d).map(|(&d, u)| (self.grad[d] * u).abs()).sum();
-            if let Some(tr) = tray {
-                let g = tr.load_gradient(at.lambda);
-                (0..3).for_each(|k| {
-                    pred += g[k] * step_t[k];
-                    pred_scale += (g[k] * step_t[k]).abs();
-                });
-                if !(step_t[0].abs() <= s.max_displacement * l) {
-                    let k = FailKind::Unbounded { node: dnode, displacement: step_t[0].abs() };
-                    let r = "the tray's step runs away".to_string();
-                    return Err(fail(k, r, it, &residuals, pen, dnode));
-                }
-            }
-            trial.copy_from_slice(x);
-            for (&d, u) in free.iter().zip(&step_d) {
-                trial[d] += u;
-            }
-            for ((p, m), n) in self.pairs.iter().zip(at.modes).zip(&lagged) {
-                if *m == Mode::Friction {
-                    let (after, before) = (
-                        p.dissipation(p.slip(&trial, at.x_ref)),
-                        p.dissipation(p.slip(x, at.x_ref)),
-                    );
-                    pred += n * (after - before);
-                    pred_scale += n.abs() * (after + before);
-                }
+            let (pred, pred_scale) = self.predicted(at, &lagged, x, (&step_d, &step_t), &mut trial);
+            if at.tray.is_some() && !(step_t[0].abs() <= s.max_displacement * l) {
+                let k = FailKind::Unbounded { node: dnode, displacement: step_t[0].abs() };
+                let r = "the tray's step runs away".to_string();
+                return Err(fail(k, r, it, &residuals, pen, dnode));
             }
             let phi0 = match self.merit(at, &lagged, x, &t) {
                 Some(v) => v,

@@ -94,6 +94,9 @@ pub struct ContactStats {
     pub modified_tangent_steps: usize,
     /// Steps polished on the active set of the conic solution ([`super`]'s `polish`).
     pub polished_steps: usize,
+    /// Of those, steps polished with the exact tangent where the conic step took a
+    /// modified one (the structure's own tangent is indefinite where the contacts hold it).
+    pub exact_polished_steps: usize,
     /// Final `max|r_free - f_contact|`, N.
     pub residual: f64,
     /// Force scale of the tolerance, N.
@@ -326,6 +329,7 @@ fn increment(
             stats.program_iterations += c.program_iterations;
             stats.modified_tangent_steps += c.modified;
             stats.polished_steps += c.polished;
+            stats.exact_polished_steps += c.exact_polished;
         }
         out.map_err(|f| match classify(f, lambda, limit) {
             IncrementError::Hard(ContactError::TrayTipped { lambda, slope, .. }) => {

@@ -50,7 +50,10 @@ impl Measures {
         [
             (
                 m.residual <= m.force_tolerance && m.residual <= m.cap,
-                format!("residual {:.3e} N", m.residual),
+                format!(
+                    "residual {:.3e} N (tolerance {:.3e} N, load cap {:.3e} N)",
+                    m.residual, m.force_tolerance, m.cap
+                ),
             ),
             (
                 m.penetration <= m.penetration_tolerance,
