@@ -9,9 +9,12 @@
 //! `mu = 0.02, 0.8, 8`: front sticks while heating, back feet while cooling), and one where
 //! every foot slides while cooling (unloaded, `0.2, 0.8, 0.8`), which exercises the sliding
 //! terms (friction Hessian, the normal-force coupling, the heading) in both halves.
-//! Each walk takes 1-3 s, so the tests are ignored by default (the first is a known open
-//! check, see its doc); run with
-//! `cargo test --release --test test_sensitivity_friction_adjoint -- --ignored` (~10 min).
+//! Each walk takes 1-3 s (more with the tight contact settings below), so the full checks
+//! are ignored by default; run with
+//! `cargo test --release --test test_sensitivity_friction_adjoint -- --ignored` (the rule
+//! regime about 10 min of CPU, 15 min wall on the shared 2-core machine; the other ~10 min).
+//! `friction_corner_sma_force_rows_converged` runs by default (about 8 s): the rows that
+//! were open at the contact defaults, with the fixed point converged to 1e-11.
 
 use activeweave::robot::{walk, FrictionSpec, GaitModel, Robot};
 use activeweave::scene::Problem;
@@ -19,12 +22,25 @@ use activeweave::sensitivity::check::{active_set, central_difference_with, judge
 use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
 use std::path::Path;
 
-fn friction_corner(mu: [f64; 3], payload: f64, tight: bool) -> (Problem, Robot) {
+/// Contact tolerances of the friction halves: `(relative_tolerance, fixed_point_tolerance)`.
+type Contact = (f64, f64);
+
+/// Tight enough for every row of the rule regime (see
+/// `friction_corner_gradients_where_the_rule_holds`).
+const TIGHT: Contact = (1e-12, 1e-12);
+
+fn friction_corner(mu: [f64; 3], payload: f64, contact: Option<Contact>) -> (Problem, Robot) {
     let mut p = Problem::read(Path::new("problems/woven_corner.toml")).unwrap();
-    if tight {
+    if let Some((rtol, fpt)) = contact {
         // the loaded state (no contact solve) to 1e-13 relative, as the rule's adjoint tests
         p.solver.equilibrium.relative_tolerance = 1e-13;
         p.solver.equilibrium.path_tolerance = 1e-9;
+        // and the friction halves' joint Newton / lagged-normal iteration: at the defaults
+        // (1e-9, 1e-8) the walk's step carries a truncation error of 5e-7 relative that is
+        // smooth in the parameters, which the differences differentiate (see
+        // `friction_corner_gradients_where_the_rule_holds`)
+        p.solver.contact.relative_tolerance = rtol;
+        p.solver.contact.fixed_point_tolerance = fpt;
     }
     p.gait.model = GaitModel::Friction;
     p.gait.friction = Some(FrictionSpec::uniform(mu[0], mu[1], mu[2]));
@@ -33,15 +49,25 @@ fn friction_corner(mu: [f64; 3], payload: f64, tight: bool) -> (Problem, Robot) 
     (p, r)
 }
 
-/// Adjoint vs differences for every parameter over the relative `steps` (the smaller one's
-/// Richardson estimate is judged); `expected` the walk's active set.
-fn check(mu: [f64; 3], payload: f64, expected: &[&str], steps: &[f64]) {
-    let (p, r) = friction_corner(mu, payload, payload > 0.0);
+/// Adjoint vs differences for every parameter (or those named in `only`) over the relative
+/// `steps` (the smaller one's Richardson estimate is judged); `expected` the walk's active
+/// set.
+fn check(
+    (mu, payload, contact): ([f64; 3], f64, Option<Contact>),
+    expected: &[&str],
+    steps: &[f64],
+    only: Option<&[&str]>,
+) {
+    let (p, r) = friction_corner(mu, payload, contact);
     let (gait, newton) = (&p.gait, &p.solver.equilibrium);
     let w = walk(&r, gait, newton).unwrap();
     let set = active_set(&w);
     assert_eq!(set, expected, "the regime's active set");
-    let params = Parameter::all(&r);
+    let mut params = Parameter::all(&r);
+    if let Some(names) = only {
+        params.retain(|q| names.contains(&q.name.as_str()));
+        assert_eq!(params.len(), names.len(), "every named parameter exists");
+    }
     let fs = [Functional::Step, Functional::L1, Functional::SmaPull];
     let g = gait_gradient(&r, gait, newton, &params, &fs).unwrap();
     let mut resolved = 0;
@@ -74,25 +100,56 @@ fn check(mu: [f64; 3], payload: f64, expected: &[&str], steps: &[f64]) {
     assert!(resolved >= 2 * params.len(), "only {resolved} rows resolved");
 }
 
-/// Known open (2026-12-16): the length parameters' step and L1 rows agree to 1.2e-6 only
-/// (installed length 4.7e-8, attachment coordinates 4-5e-7, every SMA-pull row 1e-9); the
-/// differences agree between steps 1e-3 s and 1e-4 s to 1e-9, so the gap is not their
-/// noise, and a tighter loaded state does not change it. Not yet explained.
+/// The paper's rule regime at 20 x. Was a known open check (2026-12-16: the step and L1
+/// rows of the free lengths, wire and coil diameters and SMA end `to` agreed to 1.2e-6-1.4e-6
+/// only, the differences agreeing between steps to 1e-8). Explained (2026-12-23): a
+/// convergence floor of the *walks*, not a missing adjoint term. Each friction half is a
+/// joint Newton / lagged-normal iteration that converges linearly (66 of 67 steps with a
+/// modified tangent) and stops at the contact defaults, residual `1e-9 F` and lag change
+/// `1e-8 max N` (the residual binds: `fixed_point_tolerance = 1e-6` gives the same walk).
+/// The state it stops at is off the fixed point by about 1e-10 m, a smooth function of the
+/// parameters (same iteration count in every evaluation), so the differences agree between
+/// steps but differentiate it: the step (0.246 mm, a small difference of two states) is off
+/// by 5e-7 relative (2.45762465e-4 vs 2.45762586e-4 m converged) and its derivatives by
+/// 1.2e-6. Tightening one knob at a time (free length, step row): `fixed_point_tolerance`
+/// 1e-9 -> 1.8e-7, 1e-10 to 1e-12 -> 3e-9 to 2e-8 (the residual's floor, not monotone);
+/// `relative_tolerance` 1e-10 -> 1.3e-7; both 1e-12 -> 2.2e-10 (SMA end `to.u` 1.3e-9);
+/// `program_tolerance` 1e-13 -> 1.2e-6 (no effect). The adjoint moves by 3e-8 only between
+/// the default and the converged walk, so it is the more accurate of the two. Hence
+/// [`friction_corner`]'s tight contact settings (both 1e-12); with them the SMA pull's row
+/// against the load centre's `y` (1.2e-4 at the defaults, the differences agreeing to 5e-6
+/// only; 3.6e-6 with the fixed point alone at 1e-11, 5e-6 with both at 1e-11) agrees to
+/// 3e-8 as well, and the largest error left is 2.1e-7 (load centre `x`, step, where the
+/// differences agree to 2e-7). Run 2026-12-23: passed, 887 s wall, 617 s CPU (the
+/// residual at 1e-12 costs 20 x the CPU of the defaults' 30 s).
 #[test]
-#[ignore = "known open: length rows agree to 1.2e-6, above the 1e-6 criterion (see its doc)"]
+#[ignore = "about 10 min of CPU: every parameter with the tight contact settings"]
 fn friction_corner_gradients_where_the_rule_holds() {
-    let set = [
-        "cycle 1 heating back_left: Sliding",
-        "cycle 1 heating back_right: Sliding",
-        "cycle 1 heating front: Sticking",
-        "cycle 1 cooling back_left: Sticking",
-        "cycle 1 cooling back_right: Sticking",
-        "cycle 1 cooling front: Sliding",
-    ];
+    let set = RULE_SET;
     // steps 3e-3 s and 1e-3 s (a free length 1e-2 shorter with its coils fixed would be
     // below the solid length)
-    check([0.02, 0.8, 8.0], 20.0, &set, &[3e-3, 1e-3]);
+    check(([0.02, 0.8, 8.0], 20.0, Some(TIGHT)), &set, &[3e-3, 1e-3], None);
 }
+
+/// The rows open at the contact defaults (1.2e-6 and 1.4e-6 there), with the fixed point
+/// converged to 1e-11 and the residual at its default 1e-9: within 2e-8 (the residual's
+/// floor), in about 8 s. (At these settings every row but one is within 4e-7; the SMA
+/// pull against the load centre's `y` needs the residual at 1e-12 too.)
+#[test]
+fn friction_corner_sma_force_rows_converged() {
+    let only = ["free_length[0]", "to[0].u"];
+    check(([0.02, 0.8, 8.0], 20.0, Some((1e-9, 1e-11))), &RULE_SET, &[3e-3, 1e-3], Some(&only));
+}
+
+/// The feet's states of the rule regime (20 x, `0.02, 0.8, 8`).
+const RULE_SET: [&str; 6] = [
+    "cycle 1 heating back_left: Sliding",
+    "cycle 1 heating back_right: Sliding",
+    "cycle 1 heating front: Sticking",
+    "cycle 1 cooling back_left: Sticking",
+    "cycle 1 cooling back_right: Sticking",
+    "cycle 1 cooling front: Sliding",
+];
 
 #[test]
 #[ignore]
@@ -105,5 +162,5 @@ fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
         "cycle 1 cooling back_right: Sliding",
         "cycle 1 cooling front: Sliding",
     ];
-    check([0.2, 0.8, 0.8], 0.0, &set, &[1e-3, 1e-4]);
+    check(([0.2, 0.8, 0.8], 0.0, None), &set, &[1e-3, 1e-4], None);
 }

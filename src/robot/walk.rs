@@ -177,10 +177,10 @@ pub struct Stepper<'r> {
     tray: Option<RigidTray>,
 }
 
-/// Settings of the contact solves of a friction cycle: the defaults, with the SMA ramp of
-/// each half in `actuation_increments` increments.
-pub fn friction_settings(gait: &GaitSpec) -> ContactSettings {
-    ContactSettings { increments: gait.actuation_increments.max(1), ..ContactSettings::default() }
+/// Settings of the contact solves of a friction cycle: the robot's (`[solver.contact]`),
+/// with the SMA ramp of each half in `actuation_increments` increments.
+pub fn friction_settings(robot: &Robot, gait: &GaitSpec) -> ContactSettings {
+    ContactSettings { increments: gait.actuation_increments.max(1), ..robot.contact.clone() }
 }
 
 impl<'r> Stepper<'r> {
@@ -204,10 +204,7 @@ impl<'r> Stepper<'r> {
             robot,
             rule: StickSlipRule { heating: gait.heating.clone(), cooling: gait.cooling.clone() },
             friction,
-            contact: ContactSettings {
-                increments: gait.actuation_increments.max(1),
-                ..robot.contact.clone()
-            },
+            contact: friction_settings(robot, gait),
             tray: robot.tray.clone(),
             settings: GaitSettings {
                 newton: newton.clone(),

@@ -83,7 +83,7 @@ pub(super) fn sweep(
         .friction
         .as_ref()
         .ok_or(RobotError::Friction(crate::robot::FrictionSpecError::Missing))?;
-    let settings = friction_settings(gait);
+    let settings = friction_settings(robot, gait);
     let heated =
         gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;
     let hot = heated_model(&robot.model, &heated).map_err(RobotError::Gait)?;
