@@ -10,7 +10,10 @@
 //! sliding). A rigid loading tray ([`RigidTray`]) adds its height and two tilts to the
 //! unknowns of the same programs. Theory: `docs/theory.md`, "Contact and friction".
 
+mod attempt;
 mod condense;
+mod cone_rows;
+mod conic_step;
 mod constrained;
 mod error;
 mod newton;
@@ -22,6 +25,7 @@ mod settings;
 mod solve;
 mod stopping;
 mod tray;
+mod tray_friction;
 
 pub use error::{ContactDiagnostics, ContactError};
 pub use obstacle::{FrictionLaw, Obstacle};
@@ -32,6 +36,7 @@ pub use solve::{
     ContactStats, ContactStatus, NodeContact,
 };
 pub use tray::{RigidTray, TrayState};
+pub use tray_friction::{TrayFrictionState, TrayPairState};
 
 #[cfg(test)]
 mod tests;

@@ -22,81 +22,20 @@
 //! The active set is never carried between iterations: each conic step decides it from
 //! scratch, so there is no active-set cycling to stall on.
 
+pub(super) use super::attempt::{Attempt, Converged, FailKind, Failure};
 use super::condense::Condenser;
-use super::obstacle::Obstacle;
+use super::conic_step::ConicStep;
 use super::pairs::{project, Mode, Pair};
 use super::polish::{node_block_slots, polish, PolishInput, TrayPolish};
-use super::program::{ConicStep, Program, StepError, StepInput, CANDIDATE_DISTANCE};
+use super::program::{Program, StepError, StepInput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
 use super::stopping::{separated_pair, Measures};
-use super::tray::TrayData;
-use crate::model::element::ElementError;
+use super::tray::{Pose, TrayData};
+use super::tray_friction::TRAY_PROGRAM_TOLERANCE;
 use crate::model::{Assembler, Model, TangentKind};
 use crate::solve::linear::{Factorization, TangentSolver};
 use crate::solve::newton::load_cap;
 use nalgebra::Vector3;
-
-/// Why an attempt failed.
-#[derive(Debug, Clone)]
-pub(super) enum FailKind {
-    /// No convergence (or no descent): retry with a smaller increment.
-    Stalled,
-    Unbounded {
-        node: usize,
-        displacement: f64,
-    },
-    Infeasible(String),
-    Element(ElementError),
-    /// The tray's slope exceeds its limit.
-    Tipped {
-        slope: f64,
-    },
-}
-
-/// A failed attempt.
-#[derive(Debug, Clone)]
-pub(super) struct Failure {
-    pub kind: FailKind,
-    pub reason: String,
-    pub iteration: usize,
-    pub residuals: Vec<f64>,
-    pub penetration: f64,
-    pub worst_node: usize,
-}
-
-/// A converged attempt.
-#[derive(Debug, Clone)]
-pub(super) struct Converged {
-    pub iterations: usize,
-    pub normal: Vec<f64>,
-    pub tangential: Vec<Vector3<f64>>,
-    pub residual: f64,
-    pub force_scale: f64,
-    pub penetration: f64,
-    pub program_iterations: usize,
-    pub modified: usize,
-    /// Steps whose interior-point solution was polished on its active set.
-    pub polished: usize,
-    /// Tray pose and tray nodes' normal forces (empty without a tray).
-    pub tray_pose: [f64; 3],
-    pub tray_normal: Vec<f64>,
-}
-
-/// The fixed data of one attempt.
-pub(super) struct Attempt<'a> {
-    pub model: &'a Model,
-    pub obstacles: &'a [Obstacle],
-    pub lambda: f64,
-    pub x_ref: &'a [f64],
-    pub lagged: &'a [f64],
-    pub modes: &'a [Mode],
-    /// Update the lagged normals after every step (the fixed point and Newton converge
-    /// together; the stopping test then also asks `max|N - N_lagged| <= fixed_point_tolerance
-    /// max N`).
-    pub update_lagged: bool,
-    /// The rigid tray and its start pose, if any.
-    pub tray: Option<(&'a TrayData, [f64; 3])>,
-}
 
 /// Workspaces of the Newton iterations with contact.
 pub(super) struct ContactNewton<'s> {
@@ -141,9 +80,12 @@ impl<'s> ContactNewton<'s> {
         })
     }
 
-    /// Merit `Pi(x) + Pi_t(t) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode.
-    fn merit(&self, at: &Attempt, lagged: &[f64], x: &[f64], t: &[f64; 3]) -> Option<f64> {
-        let tray = at.tray.map_or(0.0, |(tr, _)| tr.potential(at.lambda, t));
+    /// Merit `Pi(x) + Pi_t(t) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode
+    /// (the tray pairs' included).
+    fn merit(&self, at: &Attempt, lagged: &[f64], x: &[f64], t: &Pose) -> Option<f64> {
+        let tray = at.tray.map_or(0.0, |(tr, t0)| {
+            tr.potential(at.lambda, t) + self.tray_dissipation(at, lagged, x, t, &t0)
+        });
         let e = self.asm.energy(at.model, x).ok()?.total() + tray;
         let d: f64 = self
             .pairs
@@ -154,6 +96,18 @@ impl<'s> ContactNewton<'s> {
             .map(|((p, _), n)| n * p.dissipation(p.slip(x, at.x_ref)))
             .sum();
         Some(e + d).filter(|v| v.is_finite())
+    }
+
+    /// The tray pairs' dissipation `sum_k N_k mu |s_k|` (zero unless they are in friction
+    /// mode).
+    fn tray_dissipation(&self, at: &Attempt, lag: &[f64], x: &[f64], t: &Pose, t0: &Pose) -> f64 {
+        let np = self.pairs.len();
+        match at.tray {
+            Some((tr, _)) if at.modes.get(np) == Some(&Mode::Friction) => {
+                tr.dissipation(&lag[np..], x, at.x_ref, t, t0)
+            }
+            _ => 0.0,
+        }
     }
 
     /// Leaves a positive-definite tangent in `values`; returns the diagonal shift to add and
@@ -215,9 +169,11 @@ impl<'s> ContactNewton<'s> {
         let s = self.settings;
         let l = self.length_scale;
         let tray = at.tray.map(|t| t.0);
-        let mut t = at.tray.map_or([0.0; 3], |t| t.1);
+        let t_ref = at.tray.map_or([0.0; 6], |t| t.1);
+        let mut t = t_ref;
         let mut t_trial = t;
         let mut tray_normal = vec![0.0; tray.map_or(0, |tr| tr.tray.nodes.len())];
+        let mut tray_tangential = vec![Vector3::zeros(); tray.map_or(0, |tr| tr.pairs.len())];
         let dofs = self.asm.dofs();
         let zf: Vec<bool> =
             (0..dofs.dof_count() / 3).map(|i| dofs.free_index(3 * i + 2).is_some()).collect();
@@ -273,7 +229,7 @@ impl<'s> ContactNewton<'s> {
             };
             self.contact_force(&normal, &tangential);
             if let Some(tr) = tray {
-                tr.add_forces(&t, &tray_normal, &mut self.force);
+                tr.add_forces(&t, &tray_normal, &tray_tangential, &mut self.force);
             }
             let (mut res, mut node) = (0.0_f64, 0);
             for &d in &free {
@@ -284,7 +240,7 @@ impl<'s> ContactNewton<'s> {
             }
             worst = node;
             if let Some(tr) = tray {
-                let rt = tr.residual(at.lambda, x, &tray_normal, l);
+                let rt = tr.residual(at.lambda, x, &tray_normal, &tray_tangential, l);
                 res = rt.iter().fold(res, |m, v| m.max(v.abs()));
             }
             residuals.push(res);
@@ -332,6 +288,7 @@ impl<'s> ContactNewton<'s> {
                     polished: polished_steps,
                     tray_pose: t,
                     tray_normal,
+                    tray_tangential,
                 });
             }
             if it == s.max_iterations {
@@ -353,9 +310,17 @@ impl<'s> ContactNewton<'s> {
                 lagged: &lagged,
                 force_scale: if force_scale > 0.0 { force_scale } else { 1.0 },
                 length_scale: l,
-                tolerance: s.program_tolerance,
+                tolerance: match tray {
+                    // without the active-set polish (`super::polish`), the interior point
+                    // alone must reach the stopping test
+                    Some(tr) if tr.has_friction() => {
+                        s.program_tolerance.min(TRAY_PROGRAM_TOLERANCE)
+                    }
+                    _ => s.program_tolerance,
+                },
                 max_iterations: s.program_max_iterations,
                 tray: tray.map(|tr| (tr, t, at.lambda)),
+                tray_ref: t_ref,
                 condensed: None,
             };
             let rf: Vec<f64> = free.iter().map(|&d| self.grad[d]).collect();
@@ -425,6 +390,7 @@ impl<'s> ContactNewton<'s> {
             let polished = polished.filter(|p| {
                 tray.is_none() || p.0.iter().all(|v| v.abs() <= 100.0 * ip_len + 1e-9 * l)
             });
+            let step_tt = step.tray_tangential.clone();
             let (step_d, step_normal, step_tangential, step_t, step_tn) = match polished {
                 Some(p) => {
                     polished_steps += 1;
@@ -443,7 +409,7 @@ impl<'s> ContactNewton<'s> {
             if let Some(tr) = tray {
                 // a step that tilts the tray past its limit: it tips (the payload's moment
                 // exceeds what its contacts hold, and nothing else bounds the tilt)
-                let after = [t[0] + step_t[0], t[1] + step_t[1], t[2] + step_t[2]];
+                let after: Pose = std::array::from_fn(|k| t[k] + step_t[k]);
                 let slope = TrayData::slope(&after);
                 if slope > tr.tray.max_slope {
                     let r = format!("the tray's step tips it (slope {slope:.3})");
@@ -468,12 +434,13 @@ impl<'s> ContactNewton<'s> {
                 free.iter().zip(&step_d).map(|(&d, u)| (self.grad[d] * u).abs()).sum();
             if let Some(tr) = tray {
                 let g = tr.load_gradient(at.lambda);
-                (0..3).for_each(|k| {
+                (0..6).for_each(|k| {
                     pred += g[k] * step_t[k];
                     pred_scale += (g[k] * step_t[k]).abs();
                 });
-                if !(step_t[0].abs() <= s.max_displacement * l) {
-                    let k = FailKind::Unbounded { node: dnode, displacement: step_t[0].abs() };
+                let tmax = [0, 3, 4].iter().fold(0.0_f64, |m, &k| m.max(step_t[k].abs()));
+                if !(tmax <= s.max_displacement * l) {
+                    let k = FailKind::Unbounded { node: dnode, displacement: tmax };
                     let r = "the tray's step runs away".to_string();
                     return Err(fail(k, r, it, &residuals, pen, dnode));
                 }
@@ -491,6 +458,13 @@ impl<'s> ContactNewton<'s> {
                     pred += n * (after - before);
                     pred_scale += n.abs() * (after + before);
                 }
+            }
+            if let Some((_, t0)) = at.tray {
+                let t_full: Pose = std::array::from_fn(|k| t[k] + step_t[k]);
+                let after = self.tray_dissipation(at, &lagged, &trial, &t_full, &t0);
+                let before = self.tray_dissipation(at, &lagged, x, &t, &t0);
+                pred += after - before;
+                pred_scale += after + before;
             }
             let phi0 = match self.merit(at, &lagged, x, &t) {
                 Some(v) => v,
@@ -515,7 +489,7 @@ impl<'s> ContactNewton<'s> {
                 for (&d, u) in free.iter().zip(&step_d) {
                     trial[d] += alpha * u;
                 }
-                (0..3).for_each(|k| t_trial[k] = t[k] + alpha * step_t[k]);
+                (0..6).for_each(|k| t_trial[k] = t[k] + alpha * step_t[k]);
                 if let Some(phi) = self.merit(at, &lagged, &trial, &t_trial) {
                     if phi <= phi0 + 1e-4 * alpha * pred.min(0.0) + allowance {
                         accepted = true;
@@ -543,9 +517,12 @@ impl<'s> ContactNewton<'s> {
             normal = step_normal;
             tangential = step_tangential;
             tray_normal = step_tn;
+            tray_tangential = step_tt;
             if at.update_lagged {
                 lag_change = 0.0;
-                for (l, n) in lagged.iter_mut().zip(&normal) {
+                let tray_lag =
+                    if tray.is_some_and(|tr| tr.has_friction()) { &tray_normal[..] } else { &[] };
+                for (l, n) in lagged.iter_mut().zip(normal.iter().chain(tray_lag)) {
                     lag_change = lag_change.max((n - *l).abs());
                     *l = n.max(0.0);
                 }

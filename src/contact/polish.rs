@@ -21,7 +21,7 @@
 
 use super::constrained::{solve_constrained, NodeConstraints};
 use super::pairs::{Mode, Pair};
-use super::tray::TrayData;
+use super::tray::{Pose, TrayData};
 use crate::model::Assembler;
 use crate::solve::linear::TangentSolver;
 use nalgebra::{Matrix2, Vector2, Vector3};
@@ -86,10 +86,10 @@ pub(super) struct PolishInput<'a> {
 pub(super) struct TrayPolish<'a> {
     pub tray: &'a TrayData,
     pub x: &'a [f64],
-    pub pose: [f64; 3],
+    pub pose: Pose,
     pub lambda: f64,
     /// Interior-point tray step and tray normal forces.
-    pub step: [f64; 3],
+    pub step: Pose,
     pub normal: &'a [f64],
 }
 
@@ -98,7 +98,7 @@ pub(super) struct TrayPolish<'a> {
 type Row = (usize, u8, Vec<(usize, f64)>, f64);
 
 /// The polished step: `(d, normal forces, friction forces, tray step, tray normal forces)`.
-pub(super) type Polished = (Vec<f64>, Vec<f64>, Vec<Vector3<f64>>, [f64; 3], Vec<f64>);
+pub(super) type Polished = (Vec<f64>, Vec<f64>, Vec<Vector3<f64>>, Pose, Vec<f64>);
 
 /// A constraint row on one node for the grouping: node, free index per component, the
 /// row's vector and its right-hand side.
@@ -176,6 +176,11 @@ pub(super) fn polish(
     inp: &PolishInput,
 ) -> Option<Polished> {
     let (f, l) = (inp.force_scale, inp.length_scale);
+    if inp.tray.as_ref().is_some_and(|t| t.tray.has_friction()) {
+        // the tray pairs' slips couple the nodes to the tray's in-plane unknowns, which the
+        // per-node rows below do not carry: the interior-point step is used
+        return None;
+    }
     let mut rho: Vec<f64> = inp.free.iter().map(|&d| inp.grad[d]).collect();
     // constraint rows: (pair, kind) with kind 0 normal, 1/2 stick along e_f/e_l
     let mut rows: Vec<Row> = Vec::new();
@@ -301,7 +306,7 @@ pub(super) fn polish(
         d.iter_mut().zip(ddj).for_each(|(a, b)| *a += b * dt[j]);
         nu.iter_mut().zip(dnu).for_each(|(a, b)| *a += b * dt[j]);
     }
-    let mut step = [0.0; 3];
+    let mut step = [0.0; 6];
     (0..nv).for_each(|j| step[j] = dt[j]);
     let mut tray_normal = vec![0.0; tr.tray.nodes.len()];
     for (a, (k, _, _)) in active.iter().enumerate() {
@@ -332,7 +337,7 @@ fn finish_polish(
     nu: Vec<f64>,
     sliding: &[bool],
     stuck: &[bool],
-    tray: Option<([f64; 3], Vec<f64>)>,
+    tray: Option<(Pose, Vec<f64>)>,
 ) -> Option<Polished> {
     let f = inp.force_scale;
     let np = inp.pairs.len();
@@ -381,6 +386,6 @@ fn finish_polish(
             }
         }
     }
-    let (ts, tn) = tray.unwrap_or(([0.0; 3], Vec::new()));
+    let (ts, tn) = tray.unwrap_or(([0.0; 6], Vec::new()));
     Some((d, normal, tangential, ts, tn))
 }

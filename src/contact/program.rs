@@ -29,20 +29,13 @@
 //! quadratic objectives*, arXiv:2405.12762.)
 
 use super::condense::{Condensed, Condenser};
+use super::cone_rows::{friction_force, slip_data, Rows, Tangential};
 use super::pairs::{Mode, Pair};
-use super::tray::TrayData;
+use super::tray::{is_length, Pose, TrayData};
 use crate::model::{node_position, Assembler};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::Vector3;
-
-/// Rows and variables of one pair's tangential part.
-#[derive(Debug, Clone, Copy)]
-enum Tangential {
-    None,
-    Stuck { rows: [usize; 2] },
-    Friction { var: usize, eq: usize, soc: usize },
-}
 
 /// A conic step that failed.
 #[derive(Debug, Clone)]
@@ -63,14 +56,16 @@ pub(super) struct StepInput<'a> {
     pub x_ref: &'a [f64],
     /// Gaps of the pairs at `x`.
     pub gaps: &'a [f64],
-    /// Lagged normal forces per pair (used by pairs in friction mode).
+    /// Lagged normal forces per pair (used by pairs in friction mode), then per tray pair.
     pub lagged: &'a [f64],
     pub force_scale: f64,
     pub length_scale: f64,
     pub tolerance: f64,
     pub max_iterations: u32,
     /// The rigid tray, its pose and the ramp parameter (its loads), if any.
-    pub tray: Option<(&'a TrayData, [f64; 3], f64)>,
+    pub tray: Option<(&'a TrayData, Pose, f64)>,
+    /// The tray's pose at the start of the load increment (its pairs' slip reference).
+    pub tray_ref: Pose,
     /// The condensed model of the step, when the program is condensed.
     pub condensed: Option<(&'a Condenser, &'a Condensed)>,
 }
@@ -85,9 +80,11 @@ pub(super) struct StepOutput {
     pub tangential: Vec<Vector3<f64>>,
     /// Interior-point iterations.
     pub iterations: u32,
-    /// Tray step `[dh, da, db]` and the tray nodes' normal forces (empty without a tray).
-    pub tray_step: [f64; 3],
+    /// Tray step `dt` and the tray nodes' normal forces (empty without a tray).
+    pub tray_step: Pose,
     pub tray_normal: Vec<f64>,
+    /// Friction forces of the tray on its nodes (empty without tray friction), N.
+    pub tray_tangential: Vec<Vector3<f64>>,
 }
 
 /// The pattern of the program for fixed pairs and modes; values are filled per step.
@@ -96,8 +93,9 @@ pub(super) struct Program {
     /// Full DOF index of every free DOF.
     free: Vec<usize>,
     nvar: usize,
-    /// Tray variables (`0`, `1`: height only, `3`: height and tilts) and tray rows.
-    tray_vars: usize,
+    /// Tray variables (none; `h`; `h` and tilts; then, with friction, the in-plane motion):
+    /// the pose component of each, and the tray rows.
+    tray_index: Vec<usize>,
     tray_row: usize,
     tray_nodes: usize,
     /// Triplets of A without the tray rows.
@@ -112,6 +110,10 @@ pub(super) struct Program {
     /// Gap row of every pair (`None`: left out of the program, see [`Self::new`]).
     gap_rows: Vec<Option<usize>>,
     tangential: Vec<Tangential>,
+    /// Tangential part of every tray pair, and the tray's in-plane entries of its slip rows
+    /// `(row, pose component, coefficient before scaling)`.
+    tray_tangential: Vec<Tangential>,
+    tray_entries: Vec<(usize, usize, f64)>,
     m: usize,
     /// The contact DOFs (free indices) when the program is condensed onto them
     /// ([`super::condense`]); the step's first `nf` variables are then theirs.
@@ -130,8 +132,8 @@ const CONDENSE_FRACTION: f64 = 0.25;
 
 impl Program {
     /// The pattern for the `included` `pairs` in the given `modes` on the assembler's free
-    /// DOFs, with the rigid `tray`'s variables and rows if any; with `condense`, condensed
-    /// onto the contact DOFs when they are few.
+    /// DOFs, with the rigid `tray`'s variables and rows if any (its pairs' modes follow the
+    /// pairs' in `modes`); with `condense`, condensed onto the contact DOFs when they are few.
     pub fn new(
         asm: &Assembler,
         pairs: &[Pair],
@@ -142,82 +144,69 @@ impl Program {
     ) -> Self {
         let nf_all = asm.dofs().free_count();
         let on = |j: usize| included[j];
-        let friction = (0..pairs.len()).filter(|&j| on(j) && modes[j] == Mode::Friction).count();
-        let stuck = (0..pairs.len()).filter(|&j| on(j) && modes[j] == Mode::Stuck).count();
-        let n_in = (0..pairs.len()).filter(|&j| on(j)).count();
-        let tray_vars = tray.map_or(0, |t| if t.tray.tilts { 3 } else { 1 });
+        let np = pairs.len();
+        let tray_pairs = tray.map_or(&[][..], |t| &t.pairs[..]);
+        let count = |m: Mode| {
+            (0..np).filter(|&j| on(j) && modes[j] == m).count()
+                + (0..tray_pairs.len()).filter(|&k| modes[np + k] == m).count()
+        };
+        let (friction, stuck) = (count(Mode::Friction), count(Mode::Stuck));
+        let n_in = (0..np).filter(|&j| on(j)).count();
+        let mut tray_index: Vec<usize> = match tray {
+            None => vec![],
+            Some(t) if t.tray.tilts => vec![0, 1, 2],
+            Some(_) => vec![0],
+        };
+        if !tray_pairs.is_empty() {
+            tray_index.extend([3, 4, 5]);
+        }
+        let tray_vars = tray_index.len();
         let tray_nodes = tray.map_or(0, |t| t.tray.nodes.len());
         let (n_zero, n_nonneg) = (friction + 2 * stuck, n_in + 2 * friction + tray_nodes);
         let m = n_zero + n_nonneg + 4 * friction;
-        // A by triplets
-        let (mut ri, mut cj, mut v) = (Vec::new(), Vec::new(), Vec::new());
-        let mut push_vec = |row: usize, p: &Pair, w: Vector3<f64>| {
-            for (c, f) in p.free.iter().enumerate() {
-                if let Some(col) = *f {
-                    if w[c] != 0.0 {
-                        ri.push(row);
-                        cj.push(col);
-                        v.push(w[c]);
-                    }
-                }
-            }
-        };
-        let mut scalars: Vec<(usize, usize, f64)> = Vec::new();
-        let (mut zero_row, mut nonneg_row, mut soc_row) = (0, n_zero, n_zero + n_nonneg);
         let tray_row = n_zero + n_nonneg - tray_nodes;
         // friction variables are numbered after the tray's, from `nf_all` (renumbered below
         // when condensed)
-        let mut var = nf_all + tray_vars;
-        let mut gap_rows = Vec::with_capacity(pairs.len());
-        let mut tangential = Vec::with_capacity(pairs.len());
+        let mut rows = Rows {
+            ri: Vec::new(),
+            cj: Vec::new(),
+            v: Vec::new(),
+            scalars: Vec::new(),
+            zero_row: 0,
+            nonneg_row: n_zero,
+            soc_row: n_zero + n_nonneg,
+            var: nf_all + tray_vars,
+            tray_entries: Vec::new(),
+        };
+        let mut gap_rows = Vec::with_capacity(np);
+        let mut tangential = Vec::with_capacity(np);
+        let no_columns = |_: &Vector3<f64>| Vec::new();
         for (j, (p, mode)) in pairs.iter().zip(modes).enumerate() {
             if !on(j) {
                 gap_rows.push(None);
                 tangential.push(Tangential::None);
                 continue;
             }
-            gap_rows.push(Some(nonneg_row));
-            push_vec(nonneg_row, p, -p.normal);
-            nonneg_row += 1;
-            let [e1, e2] = p.basis;
-            tangential.push(match mode {
-                Mode::Frictionless => Tangential::None,
-                Mode::Stuck => {
-                    push_vec(zero_row, p, e1);
-                    push_vec(zero_row + 1, p, e2);
-                    zero_row += 2;
-                    Tangential::Stuck { rows: [zero_row - 2, zero_row - 1] }
-                }
-                Mode::Friction => {
-                    let [mf, mb, ml] = p.mu.unwrap_or([0.0; 3]);
-                    let (t, pp, qq) = (var, var + 1, var + 2);
-                    // e_f . d - p + q = -e_f . (x - x_ref)
-                    push_vec(zero_row, p, e1);
-                    scalars.extend([(zero_row, pp, -1.0), (zero_row, qq, 1.0)]);
-                    // p >= 0, q >= 0
-                    scalars.extend([(nonneg_row, pp, -1.0), (nonneg_row + 1, qq, -1.0)]);
-                    // (t, mu_f p, mu_b q, mu_l e_l . slip) in SOC(4)
-                    scalars.extend([
-                        (soc_row, t, -1.0),
-                        (soc_row + 1, pp, -mf),
-                        (soc_row + 2, qq, -mb),
-                    ]);
-                    push_vec(soc_row + 3, p, -ml * e2);
-                    let out = Tangential::Friction { var, eq: zero_row, soc: soc_row };
-                    zero_row += 1;
-                    nonneg_row += 2;
-                    soc_row += 4;
-                    var += 3;
-                    out
-                }
-            });
+            gap_rows.push(Some(rows.nonneg_row));
+            rows.push_vec(rows.nonneg_row, p, -p.normal, &no_columns);
+            rows.nonneg_row += 1;
+            tangential.push(rows.tangential(p, *mode, &no_columns));
         }
+        // the tray pairs: the same rows, each slip row with the tray's in-plane columns
+        let mut tray_tangential = Vec::with_capacity(tray_pairs.len());
+        if let Some(t) = tray {
+            for (k, p) in tray_pairs.iter().enumerate() {
+                let columns = |e: &Vector3<f64>| t.slip_columns(p.node, e).to_vec();
+                tray_tangential.push(rows.tangential(p, modes[np + k], &columns));
+            }
+        }
+        let Rows { mut ri, mut cj, mut v, scalars, tray_entries, .. } = rows;
         // the contact DOFs: every free DOF a row touches (the tray's rows: its nodes' normal
         // components)
         let mut touched = vec![false; nf_all];
         cj.iter().for_each(|&c| touched[c] = true);
         if let Some(t) = tray {
-            let gx = TrayData::node_gradient(&[0.0; 3]);
+            let gx = TrayData::node_gradient(&[0.0; 6]);
             let fi = |d: usize| asm.dofs().free_index(d);
             for &i in &t.tray.nodes {
                 for (c, w) in gx.iter().enumerate() {
@@ -244,15 +233,17 @@ impl Program {
                 v.push(w);
             }
         }
-        let tangential = tangential
-            .into_iter()
-            .map(|t| match t {
-                Tangential::Friction { var, eq, soc } => {
-                    Tangential::Friction { var: shift_var(var), eq, soc }
-                }
-                t => t,
-            })
-            .collect();
+        let shift = |ts: Vec<Tangential>| -> Vec<Tangential> {
+            ts.into_iter()
+                .map(|t| match t {
+                    Tangential::Friction { var, eq, soc } => {
+                        Tangential::Friction { var: shift_var(var), eq, soc }
+                    }
+                    t => t,
+                })
+                .collect()
+        };
+        let (tangential, tray_tangential) = (shift(tangential), shift(tray_tangential));
         let nvar = nf + tray_vars + 3 * friction;
         // P: the upper triangle of the free-DOF block (dense `S` when condensed), then the
         // tray's columns (a proximal diagonal, set per step) and empty columns for t, p, q
@@ -300,7 +291,7 @@ impl Program {
             nf,
             free: asm.dofs().free_dofs().to_vec(),
             nvar,
-            tray_vars,
+            tray_index,
             tray_row,
             tray_nodes,
             triplets: (ri, cj, v),
@@ -311,6 +302,8 @@ impl Program {
             cones,
             gap_rows,
             tangential,
+            tray_tangential,
+            tray_entries,
             m,
             condensed,
         }
@@ -350,8 +343,9 @@ impl Program {
                 normal: vec![0.0; pairs.len()],
                 tangential: vec![Vector3::zeros(); pairs.len()],
                 iterations: 0,
-                tray_step: [0.0; 3],
+                tray_step: [0.0; 6],
                 tray_normal: Vec::new(),
+                tray_tangential: Vec::new(),
             });
         }
         let mut pv: Vec<f64> = self
@@ -392,19 +386,13 @@ impl Program {
             let Some(row) = self.gap_rows[j] else { continue };
             b[row] = inp.gaps[j] / l;
             let u = node_position(inp.x, p.node) - node_position(inp.x_ref, p.node);
-            let [e1, e2] = p.basis;
-            match self.tangential[j] {
-                Tangential::None => {}
-                Tangential::Stuck { rows } => {
-                    b[rows[0]] = -e1.dot(&u) / l;
-                    b[rows[1]] = -e2.dot(&u) / l;
-                }
-                Tangential::Friction { var, eq, soc } => {
-                    let ml = p.mu.map_or(0.0, |m| m[2]);
-                    b[eq] = -e1.dot(&u) / l;
-                    b[soc + 3] = ml * e2.dot(&u) / l;
-                    q[var] = inp.lagged[j] / f;
-                }
+            slip_data(p, self.tangential[j], &u, inp.lagged[j], (f, l), (&mut b, &mut q));
+        }
+        if let Some((tray, t, _)) = inp.tray {
+            for (k, (p, tan)) in tray.pairs.iter().zip(&self.tray_tangential).enumerate() {
+                let u = tray.relative_motion(k, inp.x, inp.x_ref, &t, &inp.tray_ref);
+                let lagged = inp.lagged[pairs.len() + k];
+                slip_data(p, *tan, &u, lagged, (f, l), (&mut b, &mut q));
             }
         }
         let (mut ri, mut cj, mut v) = self.triplets.clone();
@@ -428,9 +416,9 @@ impl Program {
                     }
                 }
                 let gt = tray.tray_gradient(inp.x, i);
-                for (j, w) in gt.iter().enumerate().take(self.tray_vars) {
-                    let scale = if j == 0 { 1.0 } else { 1.0 / l };
-                    if *w != 0.0 {
+                for (j, &pj) in self.tray_index.iter().enumerate().filter(|v| *v.1 < 3) {
+                    let (w, scale) = (gt[pj], if is_length(pj) { 1.0 } else { 1.0 / l });
+                    if w != 0.0 {
                         ri.push(row);
                         cj.push(self.nf + j);
                         v.push(-w * scale);
@@ -438,9 +426,18 @@ impl Program {
                 }
                 b[row] = tray.gap(inp.x, &t, i) / l;
             }
+            // the in-plane columns of the tray pairs' slip rows
+            for &(row, pj, w) in &self.tray_entries {
+                let col = self.tray_index.iter().position(|&i| i == pj).expect("in-plane");
+                if w != 0.0 {
+                    ri.push(row);
+                    cj.push(self.nf + col);
+                    v.push(if is_length(pj) { w } else { w / l });
+                }
+            }
             let g = tray.load_gradient(lambda);
-            for j in 0..self.tray_vars {
-                q[self.nf + j] = if j == 0 { g[0] / f } else { g[j] / (f * l) };
+            for (j, &pj) in self.tray_index.iter().enumerate() {
+                q[self.nf + j] = if is_length(pj) { g[pj] / f } else { g[pj] / (f * l) };
             }
         }
         let a = CscMatrix::new_from_triplets(self.m, self.nvar, ri, cj, v);
@@ -488,78 +485,27 @@ impl Program {
             None => dv,
         };
         let normal = self.gap_rows.iter().map(|r| r.map_or(0.0, |r| f * y[r])).collect();
-        let tangential = pairs
+        let tangential =
+            pairs.iter().zip(&self.tangential).map(|(p, t)| friction_force(p, *t, y, f)).collect();
+        let tray_pairs = inp.tray.map_or(&[][..], |t| &t.0.pairs[..]);
+        let tray_tangential = tray_pairs
             .iter()
-            .zip(&self.tangential)
-            .map(|(p, t)| {
-                let [e1, e2] = p.basis;
-                match *t {
-                    Tangential::None => Vector3::zeros(),
-                    Tangential::Stuck { rows } => -(e1 * y[rows[0]] + e2 * y[rows[1]]) * f,
-                    Tangential::Friction { eq, soc, .. } => {
-                        let ml = p.mu.map_or(0.0, |m| m[2]);
-                        (-e1 * y[eq] + e2 * (ml * y[soc + 3])) * f
-                    }
-                }
-            })
+            .zip(&self.tray_tangential)
+            .map(|(p, t)| friction_force(p, *t, y, f))
             .collect();
-        let mut tray_step = [0.0; 3];
-        for (j, s) in tray_step.iter_mut().enumerate().take(self.tray_vars) {
-            *s = if j == 0 { z[self.nf] * l } else { z[self.nf + j] };
+        let mut tray_step = [0.0; 6];
+        for (j, &pj) in self.tray_index.iter().enumerate() {
+            tray_step[pj] = if is_length(pj) { z[self.nf + j] * l } else { z[self.nf + j] };
         }
         let tray_normal = (0..self.tray_nodes).map(|k| f * y[self.tray_row + k]).collect();
-        Ok(StepOutput { d, normal, tangential, iterations: sol.iterations, tray_step, tray_normal })
-    }
-}
-
-/// One conic step with its program and the pairs left out of it (see
-/// [`CANDIDATE_DISTANCE`]).
-pub(super) struct ConicStep<'a> {
-    pub asm: &'a Assembler,
-    pub condenser: &'a mut Option<Condenser>,
-    pub program: &'a mut Program,
-    pub pairs: &'a [Pair],
-    pub modes: &'a [Mode],
-    pub tray: Option<&'a TrayData>,
-    pub included: &'a mut [bool],
-    pub condense: bool,
-}
-
-impl ConicStep<'_> {
-    /// Solves the step (condensed when the program is) with the free gradient `rf`; a pair
-    /// left out that the step would make penetrate is brought in and the step solved again,
-    /// so the step is that of the program with every pair.
-    pub fn solve(&mut self, inp: &StepInput, rf: &[f64]) -> Result<StepOutput, StepError> {
-        loop {
-            let condensed = match self.program.condensed_dofs() {
-                None => None,
-                Some(dofs) => {
-                    if self.condenser.is_none() {
-                        *self.condenser = Some(Condenser::new(self.asm).map_err(StepError::Other)?);
-                    }
-                    let c = self.condenser.as_mut().expect("made above");
-                    Some(
-                        c.condense(self.asm, inp.values, inp.shift, rf, dofs)
-                            .map_err(StepError::Other)?,
-                    )
-                }
-            };
-            let cd = self.condenser.as_ref();
-            let with = StepInput { condensed: cd.zip(condensed.as_ref()), ..*inp };
-            let step = self.program.solve(self.pairs, &with)?;
-            let missed = self.program.missed(self.pairs, inp.gaps, &step.d);
-            if missed.is_empty() {
-                return Ok(step);
-            }
-            missed.iter().for_each(|&j| self.included[j] = true);
-            *self.program = Program::new(
-                self.asm,
-                self.pairs,
-                self.modes,
-                self.tray,
-                self.included,
-                self.condense,
-            );
-        }
+        Ok(StepOutput {
+            d,
+            normal,
+            tangential,
+            iterations: sol.iterations,
+            tray_step,
+            tray_normal,
+            tray_tangential,
+        })
     }
 }

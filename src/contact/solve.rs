@@ -24,7 +24,7 @@ use super::newton::{Attempt, ContactNewton, Converged, FailKind, Failure};
 use super::obstacle::Obstacle;
 use super::pairs::{build_pairs, Mode};
 use super::settings::ContactSettings;
-use super::tray::{RigidTray, TrayData, TrayState};
+use super::tray::{Pose, RigidTray, TrayData, TrayState};
 use crate::model::assembly::EnergyParts;
 use crate::model::{node_position, Assembler, Model, ModelParameters};
 use crate::solve::newton::roundoff_floor;
@@ -189,10 +189,11 @@ pub fn solve_contact_with_tray(
     }
     // a tray without weight or payload carries nothing (and would float off)
     let weightless = tray.map(|t| t.weight + t.payload == 0.0).unwrap_or(false);
-    let tray_data = tray.map(|t| TrayData::new(t, &st.x0));
-    let tray = tray_data.clone().filter(|_| !weightless);
-    let mut pose = tray.as_ref().map_or([0.0; 3], |t| t.level_pose(&st.x0));
     let dofs = st.supports.dof_map(model);
+    let tray_data = tray.map(|t| TrayData::new(t, &st.x0).with_pairs(&dofs));
+    let tray = tray_data.clone().filter(|_| !weightless);
+    let mut pose = tray.as_ref().map_or([0.0; 6], |t| t.level_pose(&st.x0));
+    let tray_friction = tray.as_ref().is_some_and(|t| t.has_friction());
     let pairs = build_pairs(problem.obstacles, &dofs, model.node_count());
     let length_scale = model_size(&st.x0);
     let asm = Assembler::new(model, dofs);
@@ -205,6 +206,11 @@ pub fn solve_contact_with_tray(
                 let same = |c: &&NodeContact| c.obstacle == p.obstacle && c.node == p.node;
                 prev.iter().find(same).map_or(0.0, |c| c.normal_force)
             })
+            .chain(tray.iter().flat_map(|t| {
+                // the tray pairs start from an even share of the tray's loads
+                let share = t.load_gradient(1.0)[0] / t.tray.nodes.len() as f64;
+                vec![share; t.pairs.len()]
+            }))
             .collect()
     });
     let target = model.parameters();
@@ -233,7 +239,7 @@ pub fn solve_contact_with_tray(
                 pose = conv.tray_pose;
                 lambda = next;
                 stats.increments += 1;
-                lagged = Some(conv.normal.clone());
+                lagged = Some(conv.lag_normals(tray_friction));
                 last = Some(conv);
             }
             Err(IncrementError::Hard(e)) => return Err(e),
@@ -258,10 +264,15 @@ pub fn solve_contact_with_tray(
         return Err(ContactError::Settings("the ramp made no increment".into()));
     };
     let tray_state = match (&tray, &tray_data) {
-        (Some(t), _) => Some(t.state(&x, &conv.tray_pose, &conv.tray_normal)),
+        (Some(t), _) => {
+            let tol = settings.contact_distance * length_scale;
+            let pose = &conv.tray_pose;
+            let fr = t.friction_state(&x, &st.x0, pose, &conv.tray_tangential, tol);
+            Some(t.state(&x, pose, &conv.tray_normal, fr))
+        }
         (None, Some(t)) => {
             let pose = t.level_pose(&x);
-            Some(t.state(&x, &pose, &vec![0.0; t.tray.nodes.len()]))
+            Some(t.state(&x, &pose, &vec![0.0; t.tray.nodes.len()], None))
         }
         _ => None,
     };
@@ -303,13 +314,15 @@ fn increment(
     x: &mut [f64],
     lagged: &Option<Vec<f64>>,
     stats: &mut ContactStats,
-    tray: Option<(&TrayData, [f64; 3])>,
+    tray: Option<(&TrayData, Pose)>,
 ) -> Result<Converged, IncrementError> {
     let s = nw.settings;
     let limit = s.max_displacement * nw.length_scale;
-    let friction = nw.pairs.iter().any(|p| p.mu.is_some());
+    let tray_pairs = tray.map_or(&[][..], |t| &t.0.pairs[..]);
+    let tf = !tray_pairs.is_empty();
+    let friction = nw.pairs.iter().any(|p| p.mu.is_some()) || tf;
     let mut run = |nw: &mut ContactNewton, stuck: bool, lag: &[f64], x: &mut [f64], joint: bool| {
-        let modes: Vec<Mode> = nw.pairs.iter().map(|p| p.mode(stuck)).collect();
+        let modes: Vec<Mode> = nw.pairs.iter().chain(tray_pairs).map(|p| p.mode(stuck)).collect();
         let at = Attempt {
             model,
             obstacles,
@@ -335,13 +348,13 @@ fn increment(
             e => e,
         })
     };
-    let np = nw.pairs.len();
+    let np = nw.pairs.len() + tray_pairs.len();
     if !friction {
         return run(nw, false, &vec![0.0; np], x, false);
     }
     let mut lag = match lagged {
         Some(l) => l.clone(),
-        None => run(nw, true, &vec![0.0; np], x, false)?.normal,
+        None => run(nw, true, &vec![0.0; np], x, false)?.lag_normals(tf),
     };
     // first the joint iteration (normals updated after every Newton step); if it fails, the
     // plain fixed point of full solves from the increment's start
@@ -358,10 +371,11 @@ fn increment(
     for _ in 0..s.max_fixed_point_iterations {
         stats.fixed_point_iterations += 1;
         let conv = run(nw, false, &lag, x, false)?;
-        let nmax = conv.normal.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        change = conv.normal.iter().zip(&lag).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        let normal = conv.lag_normals(tf);
+        let nmax = normal.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        change = normal.iter().zip(&lag).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
         let ftol = s.relative_tolerance * conv.force_scale + s.absolute_tolerance;
-        lag.iter_mut().zip(&conv.normal).for_each(|(l, n)| *l = n.max(0.0));
+        lag.iter_mut().zip(&normal).for_each(|(l, n)| *l = n.max(0.0));
         if change <= s.fixed_point_tolerance * nmax.max(ftol) {
             return Ok(conv);
         }
@@ -387,7 +401,7 @@ fn finish(
     let contact_forces = nw.contact_forces(&conv.normal, &conv.tangential);
     let mut grad_tray = vec![0.0; model.dof_count()];
     if let Some(t) = tray {
-        t.add_forces(&conv.tray_pose, &conv.tray_normal, &mut grad_tray);
+        t.add_forces(&conv.tray_pose, &conv.tray_normal, &conv.tray_tangential, &mut grad_tray);
     }
     let mut grad = vec![0.0; model.dof_count()];
     nw.asm.gradient(model, &x, &mut grad)?;

@@ -34,9 +34,28 @@
 //! by lowering penetrating nodes. A tray whose slope exceeds `max_slope`
 //! has tipped off the structure (it rests on too few nodes for the payload's moment):
 //! [`super::ContactError::TrayTipped`].
+//!
+//! **Friction** (`friction = mu > 0`, [`super::tray_friction`]): the tray also gets its
+//! in-plane rigid motion `(x_t, y_t, phi)` (horizontal translation and a small rotation
+//! about z), so the pose is `t = (h, a, b, x_t, y_t, phi)`, and each tray node is a Coulomb pair whose
+//! slip is the node's horizontal motion relative to the tray point above it.
 
+use super::pairs::Pair;
 use crate::model::node_position;
 use serde::Serialize;
+
+/// The tray's pose `t = (h, a, b, x_t, y_t, phi)`: height, tilts, in-plane translation and
+/// rotation about z (the last three stay zero without friction).
+pub(super) type Pose = [f64; 6];
+
+/// Whether pose component `j` is a length (`h`, `x_t`, `y_t`; the others are slopes or angles).
+pub(super) fn is_length(j: usize) -> bool {
+    matches!(j, 0 | 3 | 4)
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
 
 /// A rigid tray on the nodes `nodes`, loaded by its weight and a payload.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -60,6 +79,10 @@ pub struct RigidTray {
     pub start_fraction: f64,
     /// Largest slope `max(|a|, |b|)` before the tray counts as tipped.
     pub max_slope: f64,
+    /// Coulomb coefficient `mu` between the tray and its nodes (`0`: frictionless, the tray
+    /// slides freely).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub friction: f64,
 }
 
 impl RigidTray {
@@ -75,6 +98,7 @@ impl RigidTray {
             tilts: true,
             start_fraction: 1.0,
             max_slope: 0.25,
+            friction: 0.0,
         }
     }
 
@@ -104,6 +128,12 @@ impl RigidTray {
         if !(self.max_slope > 0.0 && self.max_slope <= 1.0) {
             return Err(format!("max_slope {} must be in (0, 1]", self.max_slope));
         }
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return Err(format!(
+                "the tray's friction coefficient {} must be finite and >= 0",
+                self.friction
+            ));
+        }
         Ok(())
     }
 }
@@ -119,6 +149,9 @@ pub struct TrayState {
     pub contacts: Vec<(usize, f64, f64)>,
     /// `sum N_i`, N (equals `W_t + W_p` at equilibrium).
     pub total_force: f64,
+    /// With friction: the tray's in-plane motion and each pair's state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<super::tray_friction::TrayFrictionState>,
 }
 
 /// The tray inside one solve: reference point, current loads.
@@ -128,6 +161,9 @@ pub(super) struct TrayData {
     pub centre: [f64; 2],
     /// Lever arm `(X_i - x_c, Y_i - y_c)` of every node (`None`: not a tray node).
     arms: Vec<Option<[f64; 2]>>,
+    /// The Coulomb pairs of the tray nodes, in the order of `tray.nodes` (empty without
+    /// friction; made by [`Self::with_pairs`]).
+    pub pairs: Vec<Pair>,
 }
 
 impl TrayData {
@@ -145,17 +181,17 @@ impl TrayData {
             let p = node_position(x0, i);
             arms[i] = Some([p.x - centre[0], p.y - centre[1]]);
         }
-        Self { tray: tray.clone(), centre, arms }
+        Self { tray: tray.clone(), centre, arms, pairs: Vec::new() }
     }
 
-    fn arm(&self, node: usize) -> [f64; 2] {
+    pub(super) fn arm(&self, node: usize) -> [f64; 2] {
         self.arms[node].unwrap_or([0.0; 2])
     }
 
     /// The level pose touching the highest tray node at `x`.
-    pub fn level_pose(&self, x: &[f64]) -> [f64; 3] {
+    pub fn level_pose(&self, x: &[f64]) -> Pose {
         let h = self.tray.nodes.iter().map(|&i| x[3 * i + 2]).fold(f64::NEG_INFINITY, f64::max);
-        [h, 0.0, 0.0]
+        [h, 0.0, 0.0, 0.0, 0.0, 0.0]
     }
 
     /// Load scale at ramp parameter `lambda`.
@@ -164,28 +200,28 @@ impl TrayData {
         s0 + lambda * (1.0 - s0)
     }
 
-    /// `dPi_t/dt = [W_t + W_p, W_p v, -W_p u]` at `lambda`.
-    pub fn load_gradient(&self, lambda: f64) -> [f64; 3] {
+    /// `dPi_t/dt = [W_t + W_p, W_p v, -W_p u, 0, 0, 0]` at `lambda` (the loads are vertical).
+    pub fn load_gradient(&self, lambda: f64) -> Pose {
         let s = self.scale(lambda);
         let (wt, wp) = (s * self.tray.weight, s * self.tray.payload);
         let [u, v] = self.tray.offset;
-        [wt + wp, wp * v, -wp * u]
+        [wt + wp, wp * v, -wp * u, 0.0, 0.0, 0.0]
     }
 
     /// `Pi_t(t)` at `lambda`, J.
-    pub fn potential(&self, lambda: f64, t: &[f64; 3]) -> f64 {
+    pub fn potential(&self, lambda: f64, t: &Pose) -> f64 {
         let g = self.load_gradient(lambda);
         g[0] * t[0] + g[1] * t[1] + g[2] * t[2]
     }
 
     /// Gap `g_i` of `node` at `(x, t)`, m.
-    pub fn gap(&self, x: &[f64], t: &[f64; 3], node: usize) -> f64 {
+    pub fn gap(&self, x: &[f64], t: &Pose, node: usize) -> f64 {
         let [ax, ay] = self.arm(node);
         t[0] + t[1] * ay - t[2] * ax - x[3 * node + 2]
     }
 
     /// `dg_i/dx_i = (0, 0, -1)` (vertical normals, module notes).
-    pub fn node_gradient(_t: &[f64; 3]) -> [f64; 3] {
+    pub fn node_gradient(_t: &Pose) -> [f64; 3] {
         [0.0, 0.0, -1.0]
     }
 
@@ -199,9 +235,17 @@ impl TrayData {
         }
     }
 
-    /// The tray's residual `dPi_t/dt - sum_i N_i dg_i/dt`, with the moments divided by the
-    /// length scale `l` (so all three are forces), N.
-    pub fn residual(&self, lambda: f64, x: &[f64], normal: &[f64], l: f64) -> [f64; 3] {
+    /// The tray's residual `dPi_t/dt - sum_i N_i dg_i/dt` (and, with friction, the in-plane
+    /// part `sum_i W_i^T f_i` of the friction forces `f_i` on the nodes), with the moments
+    /// divided by the length scale `l` (so all are forces), N.
+    pub fn residual(
+        &self,
+        lambda: f64,
+        x: &[f64],
+        normal: &[f64],
+        tangential: &[nalgebra::Vector3<f64>],
+        l: f64,
+    ) -> Pose {
         let mut r = self.load_gradient(lambda);
         for (&i, n) in self.tray.nodes.iter().zip(normal) {
             let g = self.tray_gradient(x, i);
@@ -211,12 +255,16 @@ impl TrayData {
             r[1] = 0.0;
             r[2] = 0.0;
         }
-        [r[0], r[1] / l, r[2] / l]
+        for (&i, f) in self.tray.nodes.iter().zip(tangential) {
+            let w = self.carried_gradient(i, f);
+            (0..3).for_each(|k| r[3 + k] += w[k]);
+        }
+        [r[0], r[1] / l, r[2] / l, r[3], r[4], r[5] / l]
     }
 
     /// Lowers every tray node above the plane (`g_i < 0`) onto it; returns the largest
     /// penetration left (nodes whose z is prescribed), m.
-    pub fn project(&self, x: &mut [f64], t: &[f64; 3], z_free: &dyn Fn(usize) -> bool) -> f64 {
+    pub fn project(&self, x: &mut [f64], t: &Pose, z_free: &dyn Fn(usize) -> bool) -> f64 {
         let mut worst = 0.0_f64;
         for &i in &self.tray.nodes {
             let g = self.gap(x, t, i);
@@ -231,23 +279,46 @@ impl TrayData {
         worst
     }
 
-    /// Adds the tray's forces on the nodes, `N_i (0, 0, -1)`, to the full vector `f`.
-    pub fn add_forces(&self, t: &[f64; 3], normal: &[f64], f: &mut [f64]) {
+    /// Adds the tray's forces on the nodes, `N_i (0, 0, -1)` plus the friction forces
+    /// `tangential` (empty without friction), to the full vector `f`.
+    pub fn add_forces(
+        &self,
+        t: &Pose,
+        normal: &[f64],
+        tangential: &[nalgebra::Vector3<f64>],
+        f: &mut [f64],
+    ) {
         let g = Self::node_gradient(t);
         for (&i, n) in self.tray.nodes.iter().zip(normal) {
             (0..3).for_each(|c| f[3 * i + c] += n * g[c]);
         }
+        for (&i, ft) in self.tray.nodes.iter().zip(tangential) {
+            (0..3).for_each(|c| f[3 * i + c] += ft[c]);
+        }
     }
 
     /// Largest slope `max(|a|, |b|)`.
-    pub fn slope(t: &[f64; 3]) -> f64 {
+    pub fn slope(t: &Pose) -> f64 {
         t[1].abs().max(t[2].abs())
     }
 
-    /// The tray's state for the report.
-    pub fn state(&self, x: &[f64], t: &[f64; 3], normal: &[f64]) -> TrayState {
+    /// The tray's state for the report (`friction`: the pairs' states, with friction).
+    pub fn state(
+        &self,
+        x: &[f64],
+        t: &Pose,
+        normal: &[f64],
+        friction: Option<super::tray_friction::TrayFrictionState>,
+    ) -> TrayState {
         let contacts: Vec<(usize, f64, f64)> =
             self.tray.nodes.iter().zip(normal).map(|(&i, &n)| (i, self.gap(x, t, i), n)).collect();
-        TrayState { centre: self.centre, pose: *t, total_force: normal.iter().sum(), contacts }
+        let pose = [t[0], t[1], t[2]];
+        TrayState {
+            centre: self.centre,
+            pose,
+            total_force: normal.iter().sum(),
+            contacts,
+            friction,
+        }
     }
 }

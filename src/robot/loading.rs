@@ -41,6 +41,11 @@ pub struct LoadSpec {
     /// Whether the rigid tray may tilt (default true; false: a level, guided plate).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tray_tilts: Option<bool>,
+    /// Coulomb coefficient between the rigid tray and its nodes (default 0: frictionless;
+    /// `> 0`: the tray's in-plane motion is an unknown and each tray node sticks or slides
+    /// on it). Only with `tray = "rigid"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tray_friction: Option<f64>,
 }
 
 impl Default for LoadSpec {
@@ -52,6 +57,7 @@ impl Default for LoadSpec {
             tray: TrayKind::Nodes,
             tray_mass: None,
             tray_tilts: None,
+            tray_friction: None,
         }
     }
 }
@@ -196,8 +202,9 @@ pub enum TrayKind {
 /// Largest tray mass accepted, kg.
 pub const MAX_TRAY_MASS: f64 = 1e3;
 
-/// Checks the tray keys: `tray_mass` and `tray_tilts` only with `tray = "rigid"`, the mass
-/// finite, `>= 0` and at most [`MAX_TRAY_MASS`].
+/// Checks the tray keys: `tray_mass`, `tray_tilts` and `tray_friction` only with
+/// `tray = "rigid"`, the mass finite, `>= 0` and at most [`MAX_TRAY_MASS`], the friction
+/// coefficient finite and `>= 0`.
 pub fn validate_tray(spec: &LoadSpec) -> Result<(), RobotError> {
     let invalid =
         |key: &str, reason: &str| RobotError::Invalid { key: key.into(), reason: reason.into() };
@@ -205,6 +212,7 @@ pub fn validate_tray(spec: &LoadSpec) -> Result<(), RobotError> {
         for (key, given) in [
             ("load.tray_mass", spec.tray_mass.is_some()),
             ("load.tray_tilts", spec.tray_tilts.is_some()),
+            ("load.tray_friction", spec.tray_friction.is_some()),
         ] {
             if given {
                 return Err(invalid(
@@ -217,6 +225,11 @@ pub fn validate_tray(spec: &LoadSpec) -> Result<(), RobotError> {
     if let Some(m) = spec.tray_mass {
         crate::check::Range::closed(0.0, MAX_TRAY_MASS)
             .check("load.tray_mass", m)
+            .map_err(RobotError::OutOfRange)?;
+    }
+    if let Some(mu) = spec.tray_friction {
+        crate::check::Range::NON_NEGATIVE
+            .check("load.tray_friction", mu)
             .map_err(RobotError::OutOfRange)?;
     }
     Ok(())

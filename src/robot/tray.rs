@@ -1,11 +1,13 @@
 //! The `[load]` keys of the rigid loading tray: `tray = "rigid"` puts the payload on a rigid
-//! tray resting on the `tray` nodes by unilateral, frictionless contact
+//! tray resting on the `tray` nodes by unilateral contact, frictionless or with Coulomb
+//! friction `tray_friction`
 //! ([`crate::contact::RigidTray`]) instead of point loads on them (`tray = "nodes"`, the
 //! default, [`super::loading`]).
 //!
 //! The tray's reference point is the mean ground-plane position of the `tray` nodes at the
 //! start of every solve (the tray is carried along with the robot from one half cycle to the
-//! next; within a half it is frictionless); the payload sits at `load.centre` from it, as
+//! next; within a half it slides freely, or with `tray_friction > 0` its in-plane motion
+//! follows from the friction forces); the payload sits at `load.centre` from it, as
 //! the nodal kernel's centre; the tray's own weight `tray_mass g` acts at the reference point.
 
 use super::loading::{validate_tray, LoadSpec, TrayKind};
@@ -27,5 +29,6 @@ pub fn rigid_tray(
     let weight = spec.tray_mass.unwrap_or(0.0) * STANDARD_GRAVITY;
     let mut t = RigidTray::new(tray.to_vec(), weight, payload, spec.centre);
     t.tilts = spec.tray_tilts.unwrap_or(true);
+    t.friction = spec.tray_friction.unwrap_or(0.0);
     Ok(Some(t))
 }

@@ -111,6 +111,25 @@ fn tray_and_contact_keys_are_checked() {
     let text = DEFAULT_PROBLEM
         .replace("gravity = true", "gravity = true\ntray = \"rigid\"\ntray_mass = -1");
     assert_eq!(err(&text), "load.tray_mass = -1 is out of range: 0 <= tray_mass <= 1000");
+    let text = DEFAULT_PROBLEM.replace("gravity = true", "gravity = true\ntray_friction = 0.5");
+    assert_eq!(
+        err(&text),
+        "load.tray_friction: only a rigid tray has this key: set load.tray = \"rigid\" or remove it"
+    );
+    for (bad, shown) in [("-0.5", "-0.5"), ("nan", "NaN"), ("inf", "inf")] {
+        let text = DEFAULT_PROBLEM.replace(
+            "gravity = true",
+            &format!("gravity = true\ntray = \"rigid\"\ntray_friction = {bad}"),
+        );
+        assert_eq!(
+            err(&text),
+            format!("load.tray_friction = {shown} is out of range: 0 <= tray_friction (finite)")
+        );
+    }
+    let ok = DEFAULT_PROBLEM
+        .replace("gravity = true", "gravity = true\ntray = \"rigid\"\ntray_friction = 0.5");
+    let p = Problem::from_toml(&ok, Path::new("p.toml")).expect("tray friction");
+    assert_eq!(p.load.tray_friction, Some(0.5));
     let text = DEFAULT_PROBLEM.replace("gravity = true", "gravity = true\ntray = \"plate\"");
     assert!(
         err(&text).contains("unknown variant `plate`, expected `nodes` or `rigid`"),

@@ -23,3 +23,4 @@ fn add_bars(model: &mut Model, pairs: &[(usize, usize)], k: f64) {
     }
 }
 mod tray;
+mod tray_friction;
