@@ -20,6 +20,7 @@ mod newton;
 mod obstacle;
 mod pairs;
 mod polish;
+mod polish_tray;
 mod program;
 mod settings;
 mod solve;

@@ -381,6 +381,8 @@ impl<'s> ContactNewton<'s> {
                     lambda: at.lambda,
                     step: step.tray_step,
                     normal: &step.tray_normal,
+                    x_ref: at.x_ref,
+                    pose_ref: t_ref,
                 }),
             };
             let polished = polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin);
@@ -390,13 +392,19 @@ impl<'s> ContactNewton<'s> {
             let polished = polished.filter(|p| {
                 tray.is_none() || p.0.iter().all(|v| v.abs() <= 100.0 * ip_len + 1e-9 * l)
             });
-            let step_tt = step.tray_tangential.clone();
-            let (step_d, step_normal, step_tangential, step_t, step_tn) = match polished {
+            let (step_d, step_normal, step_tangential, step_t, step_tn, step_tt) = match polished {
                 Some(p) => {
                     polished_steps += 1;
                     p
                 }
-                None => (step.d, step.normal, step.tangential, step.tray_step, step.tray_normal),
+                None => (
+                    step.d,
+                    step.normal,
+                    step.tangential,
+                    step.tray_step,
+                    step.tray_normal,
+                    step.tray_tangential,
+                ),
             };
             // the polish may move a pair left out of the program into its obstacle: bring
             // it in and take this iteration's step again

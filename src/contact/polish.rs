@@ -91,21 +91,25 @@ pub(super) struct TrayPolish<'a> {
     /// Interior-point tray step and tray normal forces.
     pub step: Pose,
     pub normal: &'a [f64],
+    /// The slip reference of the tray pairs: the increment's start and the tray's pose there.
+    pub x_ref: &'a [f64],
+    pub pose_ref: Pose,
 }
 
 /// A constraint row: pair, kind (0 normal, 1 and 2 sticking along `e_f`, `e_l`), its
 /// entries over the free DOFs and its right-hand side.
-type Row = (usize, u8, Vec<(usize, f64)>, f64);
+pub(super) type Row = (usize, u8, Vec<(usize, f64)>, f64);
 
 /// The polished step: `(d, normal forces, friction forces, tray step, tray normal forces)`.
-pub(super) type Polished = (Vec<f64>, Vec<f64>, Vec<Vector3<f64>>, Pose, Vec<f64>);
+pub(super) type Polished =
+    (Vec<f64>, Vec<f64>, Vec<Vector3<f64>>, Pose, Vec<f64>, Vec<Vector3<f64>>);
 
 /// A constraint row on one node for the grouping: node, free index per component, the
 /// row's vector and its right-hand side.
-type NodeRow = (usize, [Option<usize>; 3], Vector3<f64>, f64);
+pub(super) type NodeRow = (usize, [Option<usize>; 3], Vector3<f64>, f64);
 
 /// Groups the rows by node and solves the constrained step; the multiplier of every row.
-fn solve_rows(
+pub(super) fn solve_rows(
     asm: &Assembler,
     lin: &mut TangentSolver,
     values: &[f64],
@@ -146,7 +150,7 @@ fn solve_rows(
     Some((d, nu))
 }
 
-fn slip_of(p: &Pair, d: &[f64], s: [f64; 2]) -> [f64; 2] {
+pub(super) fn slip_of(p: &Pair, d: &[f64], s: [f64; 2]) -> [f64; 2] {
     let mut out = s;
     for (c, f) in p.free.iter().enumerate() {
         if let Some(k) = *f {
@@ -166,6 +170,36 @@ fn row(p: &Pair, w: &Vector3<f64>) -> Vec<(usize, f64)> {
         .collect()
 }
 
+/// Adds a sliding pair's smooth dissipation model to the tangent `values` and the gradient
+/// `rho` on the free DOFs: gradient `N T^T (g + h s0)` at `d = 0` (`hs = h s0`, `h s_qp = 0`)
+/// and Hessian `N T^T h T` on the node block (`slots`).
+pub(super) fn add_sliding(
+    values: &mut [f64],
+    rho: &mut [f64],
+    p: &Pair,
+    slots: &[[Option<usize>; 3]; 3],
+    n: f64,
+    (g, hs, h): (Vector2<f64>, Vector2<f64>, Matrix2<f64>),
+) {
+    let gx = n * (g + hs);
+    let t = [p.basis[0], p.basis[1]];
+    for (c, fc) in p.free.iter().enumerate() {
+        let Some(k) = *fc else { continue };
+        rho[k] += t[0][c] * gx[0] + t[1][c] * gx[1];
+        for b in 0..3 {
+            if let Some(slot) = slots[c][b] {
+                let mut v = 0.0;
+                for a1 in 0..2 {
+                    for b1 in 0..2 {
+                        v += t[a1][c] * h[(a1, b1)] * t[b1][b];
+                    }
+                }
+                values[slot] += n * v;
+            }
+        }
+    }
+}
+
 /// Polishes the step; `values` hold the (modified) tangent, `shift` its diagonal shift.
 /// Returns `None` when the polish is not consistent.
 pub(super) fn polish(
@@ -176,11 +210,6 @@ pub(super) fn polish(
     inp: &PolishInput,
 ) -> Option<Polished> {
     let (f, l) = (inp.force_scale, inp.length_scale);
-    if inp.tray.as_ref().is_some_and(|t| t.tray.has_friction()) {
-        // the tray pairs' slips couple the nodes to the tray's in-plane unknowns, which the
-        // per-node rows below do not carry: the interior-point step is used
-        return None;
-    }
     let mut rho: Vec<f64> = inp.free.iter().map(|&d| inp.grad[d]).collect();
     // constraint rows: (pair, kind) with kind 0 normal, 1/2 stick along e_f/e_l
     let mut rows: Vec<Row> = Vec::new();
@@ -209,29 +238,11 @@ pub(super) fn polish(
             continue;
         }
         let (g, h) = dissipation_derivatives(p.mu?, s_qp)?;
-        let n = inp.lagged[j];
         sliding[j] = true;
-        // gradient of the smooth model at d = 0: T^T N (g + h s)  (h s_qp = 0)
         let s0 = Vector2::from(inp.slips[j]);
-        let gx = n * (g + h * s0);
-        let t = [p.basis[0], p.basis[1]];
-        for (c, fc) in p.free.iter().enumerate() {
-            let Some(k) = *fc else { continue };
-            rho[k] += t[0][c] * gx[0] + t[1][c] * gx[1];
-            for b in 0..3 {
-                if let Some(slot) = inp.slots[j][c][b] {
-                    let mut v = 0.0;
-                    for a1 in 0..2 {
-                        for b1 in 0..2 {
-                            v += t[a1][c] * h[(a1, b1)] * t[b1][b];
-                        }
-                    }
-                    values[slot] += n * v;
-                }
-            }
-        }
+        add_sliding(values, &mut rho, p, &inp.slots[j], inp.lagged[j], (g, h * s0, h));
     }
-    let mut node_rows: Vec<NodeRow> = rows
+    let node_rows: Vec<NodeRow> = rows
         .iter()
         .map(|r| {
             let p = &inp.pairs[r.0];
@@ -247,97 +258,29 @@ pub(super) fn polish(
         let (d, nu) = solve_rows(asm, lin, values, shift, &rho, &node_rows)?;
         return finish_polish(inp, &rows, d, nu, &sliding, &stuck, None);
     };
-    // the tray: its active rows `g_k + dg/dx . d_k + dg/dt . dt = 0` are per-node rows for a
-    // given dt, so the step and the multipliers are affine in dt: solve at dt = 0 and at
-    // each unit tray step, then fix dt by the tray's stationarity
-    // `dPi_t/dt = sum_k N_k(dt) dg_k/dt` (a 1x1 or 3x3 system)
-    let tr = tp.tray;
-    let nv = if tr.tray.tilts { 3 } else { 1 };
-    let gx = Vector3::from(TrayData::node_gradient(&tp.pose));
-    let free_of = |i: usize| [0, 1, 2].map(|c| inp.free.binary_search(&(3 * i + c)).ok());
-    let base = node_rows.len();
-    let mut active = Vec::new();
-    for (k, &i) in tr.tray.nodes.iter().enumerate() {
-        let fr = free_of(i);
-        let gt = tr.tray_gradient(tp.x, i);
-        let gap = tr.gap(tp.x, &tp.pose, i);
-        let dx: f64 = (0..3).filter_map(|c| fr[c].map(|f| gx[c] * inp.d[f])).sum();
-        let slack = gap + dx + (0..3).map(|j| gt[j] * tp.step[j]).sum::<f64>();
-        if tp.normal[k] / f > slack / l {
-            active.push((k, gt, gap));
-            node_rows.push((i, fr, gx, -gap));
-        }
-    }
-    let scales = [l, 1.0, 1.0];
-    let (d0, nu0) = solve_rows(asm, lin, values, shift, &rho, &node_rows)?;
-    let mut dd = Vec::with_capacity(nv);
-    for j in 0..nv {
-        for (a, (_, gt, gap)) in active.iter().enumerate() {
-            node_rows[base + a].3 = -gap - gt[j] * scales[j];
-        }
-        let (dj, nuj) = solve_rows(asm, lin, values, shift, &rho, &node_rows)?;
-        let ddj: Vec<f64> = dj.iter().zip(&d0).map(|(a, b)| (a - b) / scales[j]).collect();
-        let dnu: Vec<f64> = nuj.iter().zip(&nu0).map(|(a, b)| (a - b) / scales[j]).collect();
-        dd.push((ddj, dnu));
-    }
-    let g = tr.load_gradient(tp.lambda);
-    let mut m = nalgebra::DMatrix::<f64>::zeros(nv, nv);
-    let mut rhs = nalgebra::DVector::<f64>::zeros(nv);
-    for i in 0..nv {
-        rhs[i] = g[i] - active.iter().enumerate().map(|(a, r)| r.1[i] * nu0[base + a]).sum::<f64>();
-        for (j, (_, dnu)) in dd.iter().enumerate() {
-            m[(i, j)] = active.iter().enumerate().map(|(a, r)| r.1[i] * dnu[base + a]).sum();
-        }
-    }
-    // a tray on too few active rows (a point, or a line of nodes) leaves its stationarity
-    // singular: no polish
-    let sv = m.clone().svd(false, false).singular_values;
-    let (smax, smin) = (sv.max(), sv.min());
-    if !(smin > 1e-9 * smax) {
-        return None;
-    }
-    let dt = m.lu().solve(&rhs)?;
-    if !dt.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    let mut d = d0;
-    let mut nu = nu0;
-    for (j, (ddj, dnu)) in dd.iter().enumerate() {
-        d.iter_mut().zip(ddj).for_each(|(a, b)| *a += b * dt[j]);
-        nu.iter_mut().zip(dnu).for_each(|(a, b)| *a += b * dt[j]);
-    }
-    let mut step = [0.0; 6];
-    (0..nv).for_each(|j| step[j] = dt[j]);
-    let mut tray_normal = vec![0.0; tr.tray.nodes.len()];
-    for (a, (k, _, _)) in active.iter().enumerate() {
-        tray_normal[*k] = nu[base + a];
-    }
-    let force_tol = 1e-9 * f;
-    for (k, &i) in tr.tray.nodes.iter().enumerate() {
-        if tray_normal[k] < -force_tol {
-            return None;
-        }
-        let fr = free_of(i);
-        let gt = tr.tray_gradient(tp.x, i);
-        let dx: f64 = (0..3).filter_map(|c| fr[c].map(|ff| gx[c] * d[ff])).sum();
-        let gap = tr.gap(tp.x, &tp.pose, i) + dx + (0..3).map(|j| gt[j] * step[j]).sum::<f64>();
-        if gap < -inp.gap_tolerance {
-            return None;
-        }
-    }
-    nu.truncate(base);
-    finish_polish(inp, &rows, d, nu, &sliding, &stuck, Some((step, tray_normal)))
+    super::polish_tray::polish_tray(
+        asm,
+        lin,
+        values,
+        shift,
+        inp,
+        tp,
+        rho,
+        &rows,
+        node_rows,
+        (&sliding, &stuck),
+    )
 }
 
 /// The forces of the polished step from the multipliers, and its consistency checks.
-fn finish_polish(
+pub(super) fn finish_polish(
     inp: &PolishInput,
     rows: &[Row],
     d: Vec<f64>,
     nu: Vec<f64>,
     sliding: &[bool],
     stuck: &[bool],
-    tray: Option<(Pose, Vec<f64>)>,
+    tray: Option<(Pose, Vec<f64>, Vec<Vector3<f64>>)>,
 ) -> Option<Polished> {
     let f = inp.force_scale;
     let np = inp.pairs.len();
@@ -386,6 +329,6 @@ fn finish_polish(
             }
         }
     }
-    let (ts, tn) = tray.unwrap_or(([0.0; 6], Vec::new()));
-    Some((d, normal, tangential, ts, tn))
+    let (ts, tn, tt) = tray.unwrap_or(([0.0; 6], Vec::new(), Vec::new()));
+    Some((d, normal, tangential, ts, tn, tt))
 }
