@@ -25,10 +25,9 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 /// Tolerance of the conic steps with tray friction (at most; `program_tolerance` if
-/// smaller). The active-set polish does not cover the tray pairs (their slip rows couple the
-/// nodes to the tray's in-plane unknowns), so the interior point alone must reach the
-/// stopping test's force accuracy; at the default `1e-10` it stalls about `1e-7 F` short on
-/// a sticking tray.
+/// smaller). Set when the polish did not yet cover the tray pairs: the interior point alone
+/// then stalled about `1e-7 F` short of the stopping test at the default `1e-10` on a
+/// sticking tray (not re-measured with the polish, [`super::polish_tray`]).
 pub(super) const TRAY_PROGRAM_TOLERANCE: f64 = 1e-12;
 
 /// One tray node's friction at the equilibrium.
