@@ -3,17 +3,15 @@
 
 use super::newton::{Attempt, ContactNewton};
 use super::pairs::Mode;
+use super::tray::Pose;
 
 impl ContactNewton<'_> {
-    /// Merit `Pi(x) + Pi_t(t) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode.
-    pub(super) fn merit(
-        &self,
-        at: &Attempt,
-        lagged: &[f64],
-        x: &[f64],
-        t: &[f64; 3],
-    ) -> Option<f64> {
-        let tray = at.tray.map_or(0.0, |(tr, _)| tr.potential(at.lambda, t));
+    /// Merit `Pi(x) + Pi_t(t) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode
+    /// (the tray pairs' included).
+    pub(super) fn merit(&self, at: &Attempt, lagged: &[f64], x: &[f64], t: &Pose) -> Option<f64> {
+        let tray = at.tray.map_or(0.0, |(tr, t0)| {
+            tr.potential(at.lambda, t) + self.tray_dissipation(at, lagged, x, t, &t0)
+        });
         let e = self.asm.energy(at.model, x).ok()?.total() + tray;
         let d: f64 = self
             .pairs
@@ -26,15 +24,27 @@ impl ContactNewton<'_> {
         Some(e + d).filter(|v| v.is_finite())
     }
 
-    /// The merit's predicted change along the step `(d, dt)` from `x` (first order in the
-    /// potential, the exact change of the dissipation) and the sum of its terms' magnitudes;
-    /// `trial` receives `x + d`.
+    /// The tray pairs' dissipation `sum_k N_k mu |s_k|` (zero unless they are in friction
+    /// mode).
+    fn tray_dissipation(&self, at: &Attempt, lag: &[f64], x: &[f64], t: &Pose, t0: &Pose) -> f64 {
+        let np = self.pairs.len();
+        match at.tray {
+            Some((tr, _)) if at.modes.get(np) == Some(&Mode::Friction) => {
+                tr.dissipation(&lag[np..], x, at.x_ref, t, t0)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// The merit's predicted change along the step `(d, dt)` from `(x, t)` (first order in
+    /// the potential, the exact change of the dissipation) and the sum of its terms'
+    /// magnitudes; `trial` receives `x + d`.
     pub(super) fn predicted(
         &self,
         at: &Attempt,
         lagged: &[f64],
-        x: &[f64],
-        (d, dt): (&[f64], &[f64; 3]),
+        (x, t): (&[f64], &Pose),
+        (d, dt): (&[f64], &Pose),
         trial: &mut [f64],
     ) -> (f64, f64) {
         let free = self.asm.dofs().free_dofs();
@@ -42,7 +52,7 @@ impl ContactNewton<'_> {
         let mut scale: f64 = free.iter().zip(d).map(|(&k, u)| (self.grad[k] * u).abs()).sum();
         if let Some((tr, _)) = at.tray {
             let g = tr.load_gradient(at.lambda);
-            (0..3).for_each(|k| {
+            (0..6).for_each(|k| {
                 pred += g[k] * dt[k];
                 scale += (g[k] * dt[k]).abs();
             });
@@ -59,6 +69,13 @@ impl ContactNewton<'_> {
                 scale += n.abs() * (after + before);
             }
         }
+        if let Some((_, t0)) = at.tray {
+            let full: Pose = std::array::from_fn(|k| t[k] + dt[k]);
+            let after = self.tray_dissipation(at, lagged, trial, &full, &t0);
+            let before = self.tray_dissipation(at, lagged, x, t, &t0);
+            pred += after - before;
+            scale += after + before;
+        }
         (pred, scale)
     }
 
@@ -69,13 +86,12 @@ impl ContactNewton<'_> {
         &self,
         at: &Attempt,
         lagged: &[f64],
-        x: &[f64],
-        t: &[f64; 3],
-        (d, dt): (&[f64], &[f64; 3]),
+        (x, t): (&[f64], &Pose),
+        (d, dt): (&[f64], &Pose),
     ) -> bool {
         let mut trial = x.to_vec();
-        let (pred, _) = self.predicted(at, lagged, x, (d, dt), &mut trial);
-        let after = [t[0] + dt[0], t[1] + dt[1], t[2] + dt[2]];
+        let (pred, _) = self.predicted(at, lagged, (x, t), (d, dt), &mut trial);
+        let after: Pose = std::array::from_fn(|k| t[k] + dt[k]);
         match (self.merit(at, lagged, x, t), self.merit(at, lagged, &trial, &after)) {
             (Some(phi0), Some(phi)) => pred < 0.0 && phi <= phi0 + 1e-4 * pred,
             _ => false,

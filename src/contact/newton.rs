@@ -22,83 +22,20 @@
 //! The active set is never carried between iterations: each conic step decides it from
 //! scratch, so there is no active-set cycling to stall on.
 
+pub(super) use super::attempt::{Attempt, Converged, FailKind, Failure};
 use super::condense::Condenser;
-use super::obstacle::Obstacle;
+use super::conic_step::ConicStep;
 use super::pairs::{project, Mode, Pair};
 use super::polish::{node_block_slots, polish, PolishInput, Polished, TrayPolish};
-use super::program::{ConicStep, Program, StepError, StepInput, CANDIDATE_DISTANCE};
+use super::program::{Program, StepError, StepInput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
 use super::stopping::{separated_pair, Measures};
-use super::tray::TrayData;
-use crate::model::element::ElementError;
+use super::tray::{Pose, TrayData};
+use super::tray_friction::TRAY_PROGRAM_TOLERANCE;
 use crate::model::{Assembler, Model, TangentKind};
 use crate::solve::linear::{Factorization, TangentSolver};
 use crate::solve::newton::load_cap;
 use nalgebra::Vector3;
-
-/// Why an attempt failed.
-#[derive(Debug, Clone)]
-pub(super) enum FailKind {
-    /// No convergence (or no descent): retry with a smaller increment.
-    Stalled,
-    Unbounded {
-        node: usize,
-        displacement: f64,
-    },
-    Infeasible(String),
-    Element(ElementError),
-    /// The tray's slope exceeds its limit.
-    Tipped {
-        slope: f64,
-    },
-}
-
-/// A failed attempt.
-#[derive(Debug, Clone)]
-pub(super) struct Failure {
-    pub kind: FailKind,
-    pub reason: String,
-    pub iteration: usize,
-    pub residuals: Vec<f64>,
-    pub penetration: f64,
-    pub worst_node: usize,
-}
-
-/// A converged attempt.
-#[derive(Debug, Clone)]
-pub(super) struct Converged {
-    pub iterations: usize,
-    pub normal: Vec<f64>,
-    pub tangential: Vec<Vector3<f64>>,
-    pub residual: f64,
-    pub force_scale: f64,
-    pub penetration: f64,
-    pub program_iterations: usize,
-    pub modified: usize,
-    /// Steps whose interior-point solution was polished on its active set.
-    pub polished: usize,
-    /// Of those, polished with the exact tangent (the conic step took a modified one).
-    pub exact_polished: usize,
-    /// Tray pose and tray nodes' normal forces (empty without a tray).
-    pub tray_pose: [f64; 3],
-    pub tray_normal: Vec<f64>,
-}
-
-/// The fixed data of one attempt.
-pub(super) struct Attempt<'a> {
-    pub model: &'a Model,
-    pub obstacles: &'a [Obstacle],
-    pub lambda: f64,
-    pub x_ref: &'a [f64],
-    pub lagged: &'a [f64],
-    pub modes: &'a [Mode],
-    /// Update the lagged normals after every step (the fixed point and Newton converge
-    /// together; the stopping test then also asks `max|N - N_lagged| <= fixed_point_tolerance
-    /// max N`).
-    pub update_lagged: bool,
-    /// The rigid tray and its start pose, if any.
-    pub tray: Option<(&'a TrayData, [f64; 3])>,
-}
 
 /// Workspaces of the Newton iterations with contact.
 pub(super) struct ContactNewton<'s> {
@@ -208,9 +145,11 @@ impl<'s> ContactNewton<'s> {
         let s = self.settings;
         let l = self.length_scale;
         let tray = at.tray.map(|t| t.0);
-        let mut t = at.tray.map_or([0.0; 3], |t| t.1);
+        let t_ref = at.tray.map_or([0.0; 6], |t| t.1);
+        let mut t = t_ref;
         let mut t_trial = t;
         let mut tray_normal = vec![0.0; tray.map_or(0, |tr| tr.tray.nodes.len())];
+        let mut tray_tangential = vec![Vector3::zeros(); tray.map_or(0, |tr| tr.pairs.len())];
         let dofs = self.asm.dofs();
         let zf: Vec<bool> =
             (0..dofs.dof_count() / 3).map(|i| dofs.free_index(3 * i + 2).is_some()).collect();
@@ -266,7 +205,7 @@ impl<'s> ContactNewton<'s> {
             };
             self.contact_force(&normal, &tangential);
             if let Some(tr) = tray {
-                tr.add_forces(&t, &tray_normal, &mut self.force);
+                tr.add_forces(&t, &tray_normal, &tray_tangential, &mut self.force);
             }
             let (mut res, mut node) = (0.0_f64, 0);
             for &d in &free {
@@ -277,7 +216,7 @@ impl<'s> ContactNewton<'s> {
             }
             worst = node;
             if let Some(tr) = tray {
-                let rt = tr.residual(at.lambda, x, &tray_normal, l);
+                let rt = tr.residual(at.lambda, x, &tray_normal, &tray_tangential, l);
                 res = rt.iter().fold(res, |m, v| m.max(v.abs()));
             }
             residuals.push(res);
@@ -326,6 +265,7 @@ impl<'s> ContactNewton<'s> {
                     exact_polished: exact_steps,
                     tray_pose: t,
                     tray_normal,
+                    tray_tangential,
                 });
             }
             if it == s.max_iterations {
@@ -347,9 +287,17 @@ impl<'s> ContactNewton<'s> {
                 lagged: &lagged,
                 force_scale: if force_scale > 0.0 { force_scale } else { 1.0 },
                 length_scale: l,
-                tolerance: s.program_tolerance,
+                tolerance: match tray {
+                    // without the active-set polish (`super::polish`), the interior point
+                    // alone must reach the stopping test
+                    Some(tr) if tr.has_friction() => {
+                        s.program_tolerance.min(TRAY_PROGRAM_TOLERANCE)
+                    }
+                    _ => s.program_tolerance,
+                },
                 max_iterations: s.program_max_iterations,
                 tray: tray.map(|tr| (tr, t, at.lambda)),
+                tray_ref: t_ref,
                 condensed: None,
             };
             let rf: Vec<f64> = free.iter().map(|&d| self.grad[d]).collect();
@@ -410,6 +358,8 @@ impl<'s> ContactNewton<'s> {
                     lambda: at.lambda,
                     step: step.tray_step,
                     normal: &step.tray_normal,
+                    x_ref: at.x_ref,
+                    pose_ref: t_ref,
                 }),
             };
             // with a tray, a polish far longer than the interior-point step is an active set
@@ -427,7 +377,7 @@ impl<'s> ContactNewton<'s> {
                 let reg = 1e-12 * TangentSolver::max_diagonal(&self.asm, &self.exact);
                 polish(&self.asm, &mut self.lin, &mut self.exact, reg, &pin)
                     .filter(|p| standing(p))
-                    .filter(|p| self.full_step_descends(at, &lagged, x, &t, (&p.0, &p.3)))
+                    .filter(|p| self.full_step_descends(at, &lagged, (x, &t), (&p.0, &p.3)))
             } else {
                 None
             };
@@ -436,12 +386,19 @@ impl<'s> ContactNewton<'s> {
                 polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin)
                     .filter(|p| standing(p))
             });
-            let (step_d, step_normal, step_tangential, step_t, step_tn) = match polished {
+            let (step_d, step_normal, step_tangential, step_t, step_tn, step_tt) = match polished {
                 Some(p) => {
                     polished_steps += 1;
                     p
                 }
-                None => (step.d, step.normal, step.tangential, step.tray_step, step.tray_normal),
+                None => (
+                    step.d,
+                    step.normal,
+                    step.tangential,
+                    step.tray_step,
+                    step.tray_normal,
+                    step.tray_tangential,
+                ),
             };
             // the polish may move a pair left out of the program into its obstacle: bring
             // it in and take this iteration's step again
@@ -454,7 +411,7 @@ impl<'s> ContactNewton<'s> {
             if let Some(tr) = tray {
                 // a step that tilts the tray past its limit: it tips (the payload's moment
                 // exceeds what its contacts hold, and nothing else bounds the tilt)
-                let after = [t[0] + step_t[0], t[1] + step_t[1], t[2] + step_t[2]];
+                let after: Pose = std::array::from_fn(|k| t[k] + step_t[k]);
                 let slope = TrayData::slope(&after);
                 if slope > tr.tray.max_slope {
                     let r = format!("the tray's step tips it (slope {slope:.3})");
@@ -474,11 +431,15 @@ impl<'s> ContactNewton<'s> {
                 return Err(fail(k, r, it, &residuals, pen, dnode));
             }
             // predicted decrease of the merit (first order plus the exact dissipation change)
-            let (pred, pred_scale) = self.predicted(at, &lagged, x, (&step_d, &step_t), &mut trial);
-            if at.tray.is_some() && !(step_t[0].abs() <= s.max_displacement * l) {
-                let k = FailKind::Unbounded { node: dnode, displacement: step_t[0].abs() };
-                let r = "the tray's step runs away".to_string();
-                return Err(fail(k, r, it, &residuals, pen, dnode));
+            let (pred, pred_scale) =
+                self.predicted(at, &lagged, (x, &t), (&step_d, &step_t), &mut trial);
+            if at.tray.is_some() {
+                let tmax = [0, 3, 4].iter().fold(0.0_f64, |m, &k| m.max(step_t[k].abs()));
+                if !(tmax <= s.max_displacement * l) {
+                    let k = FailKind::Unbounded { node: dnode, displacement: tmax };
+                    let r = "the tray's step runs away".to_string();
+                    return Err(fail(k, r, it, &residuals, pen, dnode));
+                }
             }
             let phi0 = match self.merit(at, &lagged, x, &t) {
                 Some(v) => v,
@@ -503,7 +464,7 @@ impl<'s> ContactNewton<'s> {
                 for (&d, u) in free.iter().zip(&step_d) {
                     trial[d] += alpha * u;
                 }
-                (0..3).for_each(|k| t_trial[k] = t[k] + alpha * step_t[k]);
+                (0..6).for_each(|k| t_trial[k] = t[k] + alpha * step_t[k]);
                 if let Some(phi) = self.merit(at, &lagged, &trial, &t_trial) {
                     if phi <= phi0 + 1e-4 * alpha * pred.min(0.0) + allowance {
                         accepted = true;
@@ -531,9 +492,12 @@ impl<'s> ContactNewton<'s> {
             normal = step_normal;
             tangential = step_tangential;
             tray_normal = step_tn;
+            tray_tangential = step_tt;
             if at.update_lagged {
                 lag_change = 0.0;
-                for (l, n) in lagged.iter_mut().zip(&normal) {
+                let tray_lag =
+                    if tray.is_some_and(|tr| tr.has_friction()) { &tray_normal[..] } else { &[] };
+                for (l, n) in lagged.iter_mut().zip(normal.iter().chain(tray_lag)) {
                     lag_change = lag_change.max((n - *l).abs());
                     *l = n.max(0.0);
                 }
