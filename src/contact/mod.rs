@@ -21,6 +21,7 @@ mod newton;
 mod obstacle;
 mod pairs;
 mod polish;
+mod polish_rows;
 mod polish_tray;
 mod program;
 mod settings;
@@ -31,14 +32,14 @@ mod tray_friction;
 
 pub use error::{ContactDiagnostics, ContactError};
 pub use obstacle::{FrictionLaw, Obstacle};
-pub use polish::dissipation_derivatives;
+pub use pairs::ContactStatus;
+pub use polish_rows::dissipation_derivatives;
 pub use settings::ContactSettings;
 pub use solve::{
     model_size, solve_contact, solve_contact_with_tray, ContactEquilibrium, ContactProblem,
-    ContactStats, ContactStatus, NodeContact,
+    ContactStats, NodeContact,
 };
-pub use tray::{RigidTray, TrayState};
-pub use tray_friction::{TrayFrictionState, TrayPairState};
+pub use tray::{RigidTray, TrayFrictionState, TrayPairState, TrayState};
 
 #[cfg(test)]
 mod tests;

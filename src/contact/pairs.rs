@@ -4,6 +4,7 @@
 use super::obstacle::Obstacle;
 use crate::model::{node_position, DofMap};
 use nalgebra::Vector3;
+use serde::Serialize;
 
 /// How a pair's tangential behaviour enters a conic step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -129,4 +130,15 @@ pub(super) fn project(pairs: &[Pair], obstacles: &[Obstacle], x: &mut [f64], lam
 /// Largest penetration `max(0, max_j -g_j)`, m.
 pub(super) fn penetration(pairs: &[Pair], obstacles: &[Obstacle], x: &[f64], lambda: f64) -> f64 {
     pairs.iter().map(|p| -p.gap(obstacles, x, lambda)).fold(0.0, f64::max)
+}
+
+/// The state of one contact at the equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum ContactStatus {
+    /// Farther than `contact_distance L` from the obstacle.
+    Separated,
+    /// In contact and slipped at most `contact_distance L` over the solve.
+    Sticking,
+    /// In contact and slipped more than that.
+    Sliding,
 }

@@ -9,7 +9,7 @@
 //! with friction, `sum_k W_k^T f_k = 0` in the in-plane unknowns.
 
 use super::pairs::Mode;
-use super::polish::{
+use super::polish_rows::{
     add_sliding, dissipation_derivatives, finish_polish, node_block_slots, slip_of, solve_rows,
     NodeRow, PolishInput, Polished, Row, TrayPolish,
 };

@@ -22,7 +22,7 @@
 use super::error::{ContactDiagnostics, ContactError};
 use super::newton::{Attempt, ContactNewton, Converged, FailKind, Failure};
 use super::obstacle::Obstacle;
-use super::pairs::{build_pairs, Mode};
+use super::pairs::{build_pairs, ContactStatus, Mode};
 use super::settings::ContactSettings;
 use super::tray::{Pose, RigidTray, TrayData, TrayState};
 use crate::model::assembly::EnergyParts;
@@ -43,17 +43,6 @@ pub struct ContactProblem<'a> {
     /// Contacts of a previous solve (matched by obstacle and node): their normal forces are
     /// the first lagged normals (e.g. the previous half of a gait cycle).
     pub previous: Option<&'a [NodeContact]>,
-}
-
-/// The state of one contact at the equilibrium.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum ContactStatus {
-    /// Farther than `contact_distance L` from the obstacle.
-    Separated,
-    /// In contact and slipped at most `contact_distance L` over the solve.
-    Sticking,
-    /// In contact and slipped more than that.
-    Sliding,
 }
 
 /// One node on one obstacle at the equilibrium.

@@ -40,7 +40,7 @@
 //! about z), so the pose is `t = (h, a, b, x_t, y_t, phi)`, and each tray node is a Coulomb pair whose
 //! slip is the node's horizontal motion relative to the tray point above it.
 
-use super::pairs::Pair;
+use super::pairs::{ContactStatus, Pair};
 use crate::model::node_position;
 use serde::Serialize;
 
@@ -151,7 +151,7 @@ pub struct TrayState {
     pub total_force: f64,
     /// With friction: the tray's in-plane motion and each pair's state.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub friction: Option<super::tray_friction::TrayFrictionState>,
+    pub friction: Option<TrayFrictionState>,
 }
 
 /// The tray inside one solve: reference point, current loads.
@@ -308,7 +308,7 @@ impl TrayData {
         x: &[f64],
         t: &Pose,
         normal: &[f64],
-        friction: Option<super::tray_friction::TrayFrictionState>,
+        friction: Option<TrayFrictionState>,
     ) -> TrayState {
         let contacts: Vec<(usize, f64, f64)> =
             self.tray.nodes.iter().zip(normal).map(|(&i, &n)| (i, self.gap(x, t, i), n)).collect();
@@ -321,4 +321,30 @@ impl TrayData {
             friction,
         }
     }
+}
+
+/// One tray node's friction at the equilibrium.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrayPairState {
+    /// The node.
+    pub node: usize,
+    /// Separated (gap beyond `contact_distance L`), sticking or sliding on the tray.
+    pub status: ContactStatus,
+    /// Friction force of the tray on the node (horizontal), N.
+    pub friction_force: [f64; 3],
+    /// Slip of the node relative to the tray over the solve, m.
+    pub slip: [f64; 3],
+}
+
+/// The tray's friction at the equilibrium.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrayFrictionState {
+    /// `mu`.
+    pub coefficient: f64,
+    /// In-plane motion `(x_t, y_t, phi)` over the solve (m, m, rad).
+    pub motion: [f64; 3],
+    /// Sum of the friction forces on the nodes (zero at equilibrium), N.
+    pub total_force: [f64; 3],
+    /// Per tray node, in the order of the tray's nodes.
+    pub contacts: Vec<TrayPairState>,
 }

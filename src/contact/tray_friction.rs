@@ -17,44 +17,16 @@
 //! nodes sum to zero with their moment about z, `sum_i W_i^T f_i = 0`.
 
 use super::obstacle::FrictionLaw;
-use super::pairs::Pair;
-use super::solve::ContactStatus;
-use super::tray::{Pose, TrayData};
+use super::pairs::{ContactStatus, Pair};
+use super::tray::{Pose, TrayData, TrayFrictionState, TrayPairState};
 use crate::model::{node_position, DofMap};
 use nalgebra::Vector3;
-use serde::Serialize;
 
 /// Tolerance of the conic steps with tray friction (at most; `program_tolerance` if
 /// smaller). Set when the polish did not yet cover the tray pairs: the interior point alone
 /// then stalled about `1e-7 F` short of the stopping test at the default `1e-10` on a
 /// sticking tray (not re-measured with the polish, [`super::polish_tray`]).
 pub(super) const TRAY_PROGRAM_TOLERANCE: f64 = 1e-12;
-
-/// One tray node's friction at the equilibrium.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrayPairState {
-    /// The node.
-    pub node: usize,
-    /// Separated (gap beyond `contact_distance L`), sticking or sliding on the tray.
-    pub status: ContactStatus,
-    /// Friction force of the tray on the node (horizontal), N.
-    pub friction_force: [f64; 3],
-    /// Slip of the node relative to the tray over the solve, m.
-    pub slip: [f64; 3],
-}
-
-/// The tray's friction at the equilibrium.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrayFrictionState {
-    /// `mu`.
-    pub coefficient: f64,
-    /// In-plane motion `(x_t, y_t, phi)` over the solve (m, m, rad).
-    pub motion: [f64; 3],
-    /// Sum of the friction forces on the nodes (zero at equilibrium), N.
-    pub total_force: [f64; 3],
-    /// Per tray node, in the order of the tray's nodes.
-    pub contacts: Vec<TrayPairState>,
-}
 
 impl TrayData {
     /// With friction, the Coulomb pairs of the tray nodes on the DOFs `dofs`.
