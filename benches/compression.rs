@@ -1,12 +1,12 @@
 //! One full compression cycle of the woven corner (plate from the top of the rest shape to
 //! `to` of its height and back, ground and plate contact; issue 13, benchmark) at m = 1:
-//! to 0.85 H in 3 plate steps per stroke, and to the paper's quarter height in 10 with the
-//! step program at 1e-12 (with the default 1e-10 it stops at 0.325 H, docs/robustness.md).
+//! to 0.85 H in 3 plate steps per stroke, and to the paper's quarter height in 10 (before
+//! the step program's default went from 1e-10 to 1e-12 that stopped at 0.325 H,
+//! docs/robustness.md).
 //! m = 4 (1261 nodes) is timed by `cargo run --release --example compress_probe -- 4 3 60
 //! 0.85` (one run; docs/performance.md).
 //! Run: `cargo bench --bench compression`.
 
-use activeweave::contact::ContactSettings;
 use activeweave::robot::{compress, CompressionSpec};
 use activeweave::scene::Problem;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -28,8 +28,7 @@ fn bench(c: &mut Criterion) {
     group.bench_with_input(BenchmarkId::new("corner_to_0.85", m), &m, |b, _| {
         b.iter(|| compress(&robot, &spec, &newton).map(|c| c.peak_force).ok())
     });
-    let tight = ContactSettings { program_tolerance: 1e-12, ..Default::default() };
-    let quarter = CompressionSpec { to: 0.25, cycles: 1, increments: 10, contact: tight };
+    let quarter = CompressionSpec { to: 0.25, cycles: 1, increments: 10, ..Default::default() };
     group.bench_with_input(BenchmarkId::new("corner_to_0.25", m), &m, |b, _| {
         b.iter(|| compress(&robot, &quarter, &newton).map(|c| c.peak_force).ok())
     });

@@ -18,7 +18,7 @@ fn main() {
             program_tolerance: std::env::args()
                 .nth(5)
                 .and_then(|s| s.parse().ok())
-                .unwrap_or(1e-10),
+                .unwrap_or(activeweave::contact::ContactSettings::default().program_tolerance),
             ..Default::default()
         },
         ..Default::default()

@@ -5,6 +5,7 @@
 mod common;
 
 use activeweave::contact::ContactSettings;
+use activeweave::modal::{eigenpairs, ModalSettings};
 use activeweave::robot::{
     compress, steps_before_after, Compression, CompressionError, CompressionSpec, Robot, Stroke,
 };
@@ -17,17 +18,25 @@ fn corner() -> (Problem, Robot) {
     (problem, robot)
 }
 
-/// The invariants of every increment: plate force never negative (beyond the force
-/// tolerance of the peak), no node below the ground beyond the penetration tolerance, no
-/// foot pulled down.
-fn check_records(c: &Compression, settings: &ContactSettings) {
+/// The plate and ground invariants of every increment: plate force never negative (beyond
+/// the force tolerance of the peak), no node below the ground beyond the penetration
+/// tolerance, the plate between the rest height and the bottom.
+fn check_plate_and_ground(c: &Compression, settings: &ContactSettings) {
     let ftol = 1e-9 * c.peak_force.max(1e-3);
     let ltol = settings.penetration_tolerance * 0.2; // L < 0.2 m for the corner
     for r in &c.records {
         assert!(r.force.is_finite() && r.force >= -ftol, "{r:?}");
         assert!(r.lowest_node >= -ltol, "node below the ground: {r:?}");
-        assert!(r.least_foot_reaction >= -ftol, "a foot is pulled down: {r:?}");
         assert!(r.height >= c.bottom - 1e-15 && r.height <= c.height + 1e-15, "{r:?}");
+    }
+}
+
+/// Those and no foot pulled down (holding the feet on the ground is then consistent).
+fn check_records(c: &Compression, settings: &ContactSettings) {
+    check_plate_and_ground(c, settings);
+    let ftol = 1e-9 * c.peak_force.max(1e-3);
+    for r in &c.records {
+        assert!(r.least_foot_reaction >= -ftol, "a foot is pulled down: {r:?}");
     }
 }
 
@@ -60,42 +69,55 @@ fn corner_compressed_to_85_percent_twice_recovers_and_steps_the_same() {
     assert!((s1 - s0).abs() <= 1e-9, "step before {s0} m, after {s1} m");
 }
 
-#[test]
-fn corner_compressed_to_a_quarter_ends_in_equilibrium_or_a_typed_error() {
-    // at m = 1 the contact Newton stops near 0.35 H (docs/robustness.md): either way, no
-    // panic, no NaN, and an error names the plate heights and the last residual
-    let (problem, robot) = corner();
-    let spec = CompressionSpec { to: 0.25, cycles: 1, increments: 10, ..Default::default() };
-    match compress(&robot, &spec, &problem.solver.equilibrium) {
-        Ok(c) => {
-            check_records(&c, &spec.contact);
-            assert!(c.recovery.is_finite());
-        }
-        Err(CompressionError::Contact { cycle, from, to, residual, source, .. }) => {
-            let top =
-                robot.rest.positions.iter().skip(2).step_by(3).fold(0.0_f64, |m, z| m.max(*z));
-            assert_eq!(cycle, 1);
-            for h in [from, to] {
-                assert!(h.is_finite() && h >= 0.25 * top - 1e-12 && h <= top + 1e-12, "{h}");
-            }
-            assert!(residual.is_none_or(f64::is_finite), "{residual:?}");
-            let text = source.to_string();
-            assert!(!text.contains("NaN"), "{text}");
-        }
-        Err(e) => panic!("an unexpected error: {e}"),
-    }
+/// The free-standing shape `x` of the robot's unloaded model is a stable equilibrium: six
+/// rigid modes, then positive eigenvalues.
+fn assert_stable(robot: &Robot, x: &[f64], name: &str) {
+    let mut free = robot.model.clone();
+    free.clear_forces();
+    let settings = ModalSettings { count: 8, ..Default::default() };
+    let values = eigenpairs(&free, x, &settings).expect("eigenpairs").values;
+    let scale = values.last().unwrap().abs();
+    assert!(values[..6].iter().all(|v| v.abs() <= 1e-6 * scale), "{name}: {values:?}");
+    assert!(values[6] >= 1e-2 * scale, "{name}: {values:?}");
 }
 
-/// The paper's quarter height, three times, with the step program at 1e-12 (with the default
-/// 1e-10 the plate stops at 0.325 H: a multiplier left on an open gap, docs/robustness.md).
-/// Every increment converges. The model's finding, flagged here if it changes: the first
-/// cycle leaves the elastic weave on another equilibrium branch (the free-standing shape
-/// after is not the rest shape), and every later cycle repeats the second.
+/// With plate steps of 0.0375 H the weave under the plate snaps near 0.37 H: the reduced
+/// tangent on the active set turns indefinite, no equilibrium continues the branch, and the
+/// contact Newton stalls at the saddle (before the snap's jump the run stopped there with a
+/// typed error; docs/robustness.md). The jump lands on a stable equilibrium, the record
+/// says so, and the run goes on to the quarter height and back. The model's finding on this
+/// path, flagged here if it changes: from about half the height on the way down a foot
+/// carries a pull (it would lift off; the feet are held on the ground, docs/robustness.md),
+/// so only the plate and ground invariants are checked.
 #[test]
-fn corner_compressed_to_a_quarter_three_times_with_a_tight_step_program() {
+fn corner_compressed_to_a_quarter_in_small_steps_jumps_the_snap_under_the_plate() {
     let (problem, robot) = corner();
-    let contact = ContactSettings { program_tolerance: 1e-12, ..Default::default() };
-    let spec = CompressionSpec { to: 0.25, cycles: 3, increments: 10, contact };
+    let spec = CompressionSpec { to: 0.25, cycles: 1, increments: 20, ..Default::default() };
+    let c = compress(&robot, &spec, &problem.solver.equilibrium).expect("past the snap");
+    check_plate_and_ground(&c, &spec.contact);
+    assert_eq!(c.records.len(), 1 + 2 * 20);
+    let pulled = c.records.iter().find(|r| r.least_foot_reaction < -1e-9 * c.peak_force);
+    let pulled = pulled.expect("no foot pulled down: check all invariants, docs/robustness.md");
+    assert!(pulled.height < 0.6 * c.height, "{pulled:?}");
+    let snaps: Vec<_> = c.records.iter().filter(|r| r.snapped).collect();
+    assert!(!snaps.is_empty(), "no snap: update docs/robustness.md");
+    for r in &snaps {
+        assert_eq!((r.cycle, r.stroke), (1, Stroke::Down), "{r:?}");
+        assert!(r.iterations > spec.contact.max_iterations, "{r:?}");
+    }
+    assert_stable(&robot, &c.recovered_rest, "after");
+}
+
+/// The paper's quarter height, three times, at the default settings (before the step program
+/// was tightened to 1e-12 the plate stopped at 0.325 H: a multiplier left on an open gap,
+/// docs/robustness.md). Every increment converges. The model's finding, flagged here if it
+/// changes: the first cycle leaves the elastic weave on another equilibrium branch, a stable
+/// one (the free-standing shape after is not the rest shape, and its lowest elastic
+/// eigenvalue is positive), and every later cycle repeats the second.
+#[test]
+fn corner_compressed_to_a_quarter_three_times_lands_on_a_stable_second_branch() {
+    let (problem, robot) = corner();
+    let spec = CompressionSpec { to: 0.25, cycles: 3, increments: 10, ..Default::default() };
     let c = compress(&robot, &spec, &problem.solver.equilibrium).expect("to a quarter");
     check_records(&c, &spec.contact);
     assert_eq!(c.records.len(), 1 + 3 * 2 * 10);
@@ -110,6 +132,9 @@ fn corner_compressed_to_a_quarter_three_times_with_a_tight_step_program() {
         assert!((a - b).abs() <= 1e-6 * c.peak_force, "cycle 2 {a} N, cycle 3 {b} N");
     }
     assert!(c.recovery.is_finite() && c.recovery > 1e-3, "recovery {:.3e} m", c.recovery);
+    assert!(c.records.iter().all(|r| !r.snapped), "a jump: update docs/robustness.md");
+    assert_stable(&robot, &robot.rest.positions, "rest");
+    assert_stable(&robot, &c.recovered_rest, "after");
 }
 
 #[test]
@@ -140,7 +165,7 @@ fn cli_compress_writes_the_csv_and_the_plots() {
     assert!(stdout.contains("peak plate force") && stdout.contains("step after"), "{stdout}");
     let csv = std::fs::read_to_string(dir.join("compression.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], "cycle,direction,plate_height_m,displacement_m,force_n");
+    assert_eq!(lines[0], "cycle,direction,plate_height_m,displacement_m,force_n,snapped");
     assert_eq!(lines.len(), 1 + 1 + 2 * 2, "{csv}");
     assert!(lines[3].starts_with("1,up,") || lines[3].starts_with("1,down,"), "{csv}");
     for ext in ["png", "svg"] {

@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Columns of `compression.csv`.
-pub const CSV_HEADER: &str = "cycle,direction,plate_height_m,displacement_m,force_n";
+pub const CSV_HEADER: &str = "cycle,direction,plate_height_m,displacement_m,force_n,snapped";
 
 /// Arguments of `compress`.
 pub struct CompressArgs<'a> {
@@ -95,12 +95,13 @@ fn csv_text(c: &Compression) -> String {
     for r in &c.records {
         let _ = writeln!(
             s,
-            "{},{},{},{},{}",
+            "{},{},{},{},{},{}",
             r.cycle,
             r.stroke.word(),
             r.height,
             r.displacement,
-            r.force
+            r.force,
+            u8::from(r.snapped)
         );
     }
     s
@@ -154,4 +155,17 @@ fn print_summary(r: &CompressReport) {
     outln!("  step after                {} mm", fixed(r.step_after_m * 1e3, 6));
     outln!("  step change               {:.3e} m", r.step_after_m - r.step_before_m);
     outln!("  Newton iterations         {}", c.iterations);
+    let snaps: Vec<String> = c
+        .records
+        .iter()
+        .filter(|r| r.snapped)
+        .map(|r| format!("{} {} at {} mm", r.cycle, r.stroke.word(), fixed(r.height * 1e3, 3)))
+        .collect();
+    if !snaps.is_empty() {
+        outln!(
+            "  snaps under the plate     {} (cycle, stroke, plate: {})",
+            snaps.len(),
+            snaps.join("; ")
+        );
+    }
 }

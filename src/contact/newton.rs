@@ -32,7 +32,6 @@ use super::program::{Program, StepError, StepInput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
 use super::stopping::{separated_pair, Measures};
 use super::tray::{Pose, TrayData};
-use super::tray_friction::TRAY_PROGRAM_TOLERANCE;
 use crate::model::{Assembler, Model, TangentKind};
 use crate::solve::linear::{Factorization, TangentSolver};
 use crate::solve::newton::load_cap;
@@ -288,14 +287,7 @@ impl<'s> ContactNewton<'s> {
                 lagged: &lagged,
                 force_scale: if force_scale > 0.0 { force_scale } else { 1.0 },
                 length_scale: l,
-                tolerance: match tray {
-                    // without the active-set polish (`super::polish`), the interior point
-                    // alone must reach the stopping test
-                    Some(tr) if tr.has_friction() => {
-                        s.program_tolerance.min(TRAY_PROGRAM_TOLERANCE)
-                    }
-                    _ => s.program_tolerance,
-                },
+                tolerance: s.program_tolerance,
                 max_iterations: s.program_max_iterations,
                 tray: tray.map(|tr| (tr, t, at.lambda)),
                 tray_ref: t_ref,

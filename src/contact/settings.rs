@@ -47,7 +47,11 @@ pub struct ContactSettings {
     /// steeper than its friction angle): [`super::ContactError::Unbounded`].
     pub max_displacement: f64,
     /// Tolerance of the conic step (Clarabel's `tol_gap_abs`, `tol_gap_rel`, `tol_feas`),
-    /// on data scaled by `L` and `F`.
+    /// on data scaled by `L` and `F` (`1e-12`: at `1e-10` the program may stop with a
+    /// multiplier on a row its own gap calls open, force times gap inside the tolerance,
+    /// which stalled the quarter-height compression and the 50-cycle friction path;
+    /// docs/robustness.md). Cheaper steps converge no faster: the polish needs the right
+    /// active set.
     pub program_tolerance: f64,
     /// Interior-point iterations allowed per conic step.
     pub program_max_iterations: u32,
@@ -67,7 +71,7 @@ impl Default for ContactSettings {
             fixed_point_tolerance: 1e-8,
             max_fixed_point_iterations: 30,
             max_displacement: 10.0,
-            program_tolerance: 1e-10,
+            program_tolerance: 1e-12,
             program_max_iterations: 200,
         }
     }

@@ -22,12 +22,6 @@ use super::tray::{Pose, TrayData, TrayFrictionState, TrayPairState};
 use crate::model::{node_position, DofMap};
 use nalgebra::Vector3;
 
-/// Tolerance of the conic steps with tray friction (at most; `program_tolerance` if
-/// smaller). Set when the polish did not yet cover the tray pairs: the interior point alone
-/// then stalled about `1e-7 F` short of the stopping test at the default `1e-10` on a
-/// sticking tray (not re-measured with the polish, [`super::polish_tray`]).
-pub(super) const TRAY_PROGRAM_TOLERANCE: f64 = 1e-12;
-
 impl TrayData {
     /// With friction, the Coulomb pairs of the tray nodes on the DOFs `dofs`.
     pub fn with_pairs(mut self, dofs: &DofMap) -> Self {

@@ -9,6 +9,14 @@
 //! `min_step` of the step); the plate force is the sum of the plate's normal reactions,
 //! `P = sum_i N_i >= 0`.
 //!
+//! **Snaps under the plate.** Where the weave under the plate turns unstable (the tangent
+//! reduced to the active contacts is indefinite), no equilibrium continues the branch at the
+//! next plate height and the contact Newton stalls at the saddle. As for a snap under load
+//! control ([`crate::solve::snap`]), the increment is then solved again with
+//! [`SNAP_ITERATIONS`] energy-descent iterations, which settle in a stable equilibrium past
+//! the snap at the same plate height (the quasi-static end of the dynamic jump; where
+//! several exist, the one descent reaches), and the record says `snapped`.
+//!
 //! **Rigid-body modes.** The ground and the plate are frictionless unless the gait is
 //! `model = "friction"` (then the feet carry the gait's friction laws on the ground). A
 //! frictionless ground holds `z` and the two tilts only; the horizontal translations and
@@ -45,6 +53,11 @@ pub const MAX_CYCLES: usize = 1000;
 
 /// Most plate increments per stroke.
 pub const MAX_INCREMENTS: usize = 10_000;
+
+/// Contact Newton iterations of the jump of a snap under the plate (as
+/// [`crate::solve::snap`]: crossing a well of the energy takes many line-searched descent
+/// steps).
+pub const SNAP_ITERATIONS: usize = 400;
 
 /// How far, how often and in how many steps the plate moves.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -117,8 +130,11 @@ pub struct PlateRecord {
     /// Smallest vertical reaction of the ground on a foot, N (`>= 0`: no foot is pulled
     /// down, so holding the feet on the ground is consistent).
     pub least_foot_reaction: f64,
-    /// Newton iterations of the increment.
+    /// Newton iterations of the increment (of its snap's jump if it snapped).
     pub iterations: usize,
+    /// The weave snapped under the plate in this increment: the contact Newton did not
+    /// converge in `max_iterations` and the jump's [`SNAP_ITERATIONS`] found the equilibrium.
+    pub snapped: bool,
 }
 
 /// The outcome of [`compress`].
@@ -234,9 +250,14 @@ pub fn compress(
     let bottom = spec.to * top;
     let supports = feet_supports(robot, rest);
     let settings = ContactSettings { increments: 1, ..spec.contact.clone() };
+    let jump = ContactSettings {
+        max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
+        ..settings.clone()
+    };
     let mut iterations = 0;
     // one plate increment `from -> to` from the equilibrium `previous` (cycle 0: the robot
-    // put on the ground, its self-weight ramped from zero)
+    // put on the ground, its self-weight ramped from zero), with the snap's jump where its
+    // Newton stalls; `true` if it snapped
     let mut step = |x: &[f64], cycle, stroke, from, to, previous: Option<&ContactEquilibrium>| {
         let mut statics = StaticProblem::loads_from_zero(model, &supports);
         statics.x0 = x.to_vec();
@@ -246,7 +267,13 @@ pub fn compress(
         let obstacles = [ground(robot, model.node_count()), Obstacle::moving_plate(from, to)];
         let contacts = previous.map(|p| &p.contacts[..]);
         let problem = ContactProblem { statics, obstacles: &obstacles, previous: contacts };
-        let eq = solve_contact(&problem, &settings).map_err(|source| {
+        let (eq, snapped) = match solve_contact(&problem, &settings) {
+            Err(ContactError::NotConverged(_)) if previous.is_some() => {
+                (solve_contact(&problem, &jump), true)
+            }
+            other => (other, false),
+        };
+        let eq = eq.map_err(|source| {
             let residual = match &source {
                 ContactError::NotConverged(d) => d.residuals.last().copied(),
                 _ => None,
@@ -254,9 +281,9 @@ pub fn compress(
             CompressionError::Contact { cycle, stroke, from, to, residual, source }
         })?;
         iterations += eq.stats.iterations;
-        Ok::<_, CompressionError>(eq)
+        Ok::<_, CompressionError>((eq, snapped))
     };
-    let record = |eq: &ContactEquilibrium, cycle, stroke, height| PlateRecord {
+    let record = |(eq, snapped): &(ContactEquilibrium, bool), cycle, stroke, height| PlateRecord {
         cycle,
         stroke,
         height,
@@ -269,22 +296,23 @@ pub fn compress(
             .map(|f| eq.reactions[3 * f.node + 2])
             .fold(f64::INFINITY, f64::min),
         iterations: eq.stats.iterations,
+        snapped: *snapped,
     };
     let mut eq = step(rest, 0, Stroke::Down, top, top, None)?;
     let mut records = vec![record(&eq, 0, Stroke::Down, top)];
-    let before = eq.positions.clone();
+    let before = eq.0.positions.clone();
     for cycle in 1..=spec.cycles {
         for (stroke, from, to) in [(Stroke::Down, top, bottom), (Stroke::Up, bottom, top)] {
             let mut h = from;
             for next in stroke_heights(from, to, spec.increments) {
-                let x = eq.positions.clone();
-                eq = step(&x, cycle, stroke, h, next, Some(&eq))?;
+                let x = eq.0.positions.clone();
+                eq = step(&x, cycle, stroke, h, next, Some(&eq.0))?;
                 records.push(record(&eq, cycle, stroke, next));
                 h = next;
             }
         }
     }
-    let after = eq.positions.clone();
+    let after = eq.0.positions.clone();
     let recovered_rest = free_standing(robot, &after, newton)?;
     let peak_force = records.iter().map(|r| r.force).fold(0.0, f64::max);
     Ok(Compression {
