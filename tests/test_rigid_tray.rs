@@ -3,7 +3,7 @@
 //! cannot hold a tilting tray, and the gait with the tray.
 
 use activeweave::contact::ContactError;
-use activeweave::gait::{relax_on_ground, relax_on_ground_with_tray};
+use activeweave::gait::{relax_on_ground, relax_on_ground_with_tray, GaitError};
 use activeweave::model::STANDARD_GRAVITY;
 use activeweave::robot::{walk, GaitSpec, LoadSpec, Robot, RobotError, TrayKind};
 use activeweave::scene::Problem;
@@ -83,17 +83,18 @@ fn level_tray_on_the_corner_is_the_nodal_load_on_the_apex() {
 fn tilting_tray_on_the_corners_apex_has_no_equilibrium() {
     // the flat tray rests on the apex alone: its tilt is undetermined while the payload is
     // over the apex and it tips as soon as the apex moves under it; the contact solve
-    // reports either (`TrayTipped`, or no convergence on the undetermined tilt)
+    // reports either (`TrayTipped`, or no convergence on the undetermined tilt), in the
+    // loaded shape or, where that balances on the apex (the step program at 1e-12), in the
+    // heating half
     let (p, r) = robot("corner", rigid(10.0, 0.0, true));
     let e = walk(&r, &p.gait, &p.solver.equilibrium).expect_err("a point-supported tray");
+    let source = match &e {
+        RobotError::Contact { source, .. } => source,
+        RobotError::Gait(GaitError::Contact { half: "heating", source }) => source,
+        _ => panic!("an unexpected error: {e}"),
+    };
     assert!(
-        matches!(
-            e,
-            RobotError::Contact {
-                source: ContactError::TrayTipped { .. } | ContactError::NotConverged(_),
-                ..
-            }
-        ),
+        matches!(source, ContactError::TrayTipped { .. } | ContactError::NotConverged(_)),
         "{e}"
     );
 }

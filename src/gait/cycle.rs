@@ -73,8 +73,9 @@ pub enum GaitError {
         /// Count.
         count: usize,
     },
-    /// A half cycle of the friction model did not solve.
-    #[error("{half} half of the friction cycle: {source}")]
+    /// A half cycle with contact (the friction model, or the rule with a rigid tray) did not
+    /// solve.
+    #[error("{half} half of the cycle with contact: {source}")]
     Contact {
         /// "heating" or "cooling".
         half: &'static str,

@@ -1,8 +1,9 @@
 //! Compression between a rigid plate and the ground, and the recovery after it (issue 13,
 //! item 2; the paper compresses each robot to 1/4 of its height ten times).
 //!
-//! The robot stands on the ground `z >= 0` (every node) under its self-weight (gravity as
-//! the problem says; the payload is left off: the plate takes the tray's place). A rigid
+//! The robot stands on the ground `z >= 0` (its feet held on it, every other node in
+//! contact) under its self-weight (gravity as the problem says; the payload is left off: the
+//! plate takes the tray's place). A rigid
 //! plate `z <= h` (every node) is lowered from the top of the rest shape `H = max z` to
 //! `to H` in `increments` equal steps and raised back to `H`, `cycles` times. Each step is
 //! one [`solve_contact`] whose ramp moves the plate (halved there on a failure, down to
@@ -203,6 +204,24 @@ pub enum CompressionError {
     Recovery(#[from] SolveError),
 }
 
+/// A displacement-controlled contact solve, with the snap's jump (module documentation)
+/// where its Newton stalls: the solve again with [`SNAP_ITERATIONS`]; `true` if it jumped.
+fn solve_or_jump(
+    problem: &ContactProblem,
+    settings: &ContactSettings,
+) -> (Result<ContactEquilibrium, ContactError>, bool) {
+    match solve_contact(problem, settings) {
+        Err(ContactError::NotConverged(_)) => {
+            let jump = ContactSettings {
+                max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
+                ..settings.clone()
+            };
+            (solve_contact(problem, &jump), true)
+        }
+        other => (other, false),
+    }
+}
+
 /// The plate heights of one stroke after its start: `increments` equal steps to `end`.
 fn stroke_heights(start: f64, end: f64, increments: usize) -> impl Iterator<Item = f64> {
     (1..=increments).map(move |i| {
@@ -250,10 +269,6 @@ pub fn compress(
     let bottom = spec.to * top;
     let supports = feet_supports(robot, rest);
     let settings = ContactSettings { increments: 1, ..spec.contact.clone() };
-    let jump = ContactSettings {
-        max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
-        ..settings.clone()
-    };
     let mut iterations = 0;
     // one plate increment `from -> to` from the equilibrium `previous` (cycle 0: the robot
     // put on the ground, its self-weight ramped from zero), with the snap's jump where its
@@ -267,11 +282,9 @@ pub fn compress(
         let obstacles = [ground(robot, model.node_count()), Obstacle::moving_plate(from, to)];
         let contacts = previous.map(|p| &p.contacts[..]);
         let problem = ContactProblem { statics, obstacles: &obstacles, previous: contacts };
-        let (eq, snapped) = match solve_contact(&problem, &settings) {
-            Err(ContactError::NotConverged(_)) if previous.is_some() => {
-                (solve_contact(&problem, &jump), true)
-            }
-            other => (other, false),
+        let (eq, snapped) = match previous {
+            Some(_) => solve_or_jump(&problem, &settings),
+            None => (solve_contact(&problem, &settings), false),
         };
         let eq = eq.map_err(|source| {
             let residual = match &source {
