@@ -158,14 +158,14 @@ enum Command {
     /// is a contact solve, halved adaptively where it fails). Where the weave under the plate
     /// turns unstable and snaps, the step is solved again with 400 energy-descent iterations,
     /// which land on a stable equilibrium past the snap, and the summary lists the snaps.
-    /// Per step the plate force is the sum of its normal reactions. Afterwards the loads are removed, the free-standing
-    /// shape is solved and placed on its feet; recovery is its largest node distance from
-    /// the rest shape before. The robot then walks from both shapes (the file's [gait]) and
-    /// the two steps are printed. The model is elastic: it recovers unless the plate pushes
-    /// it onto another equilibrium branch (a snap; docs/robustness.md). --out writes
-    /// compression.csv (cycle, direction, plate height m, displacement m, force N, snapped
-    /// 0/1) and a
-    /// force-displacement plot compression.png/.svg with one curve per cycle.
+    /// Per step the plate force is the sum of its normal reactions. Afterwards the loads are
+    /// removed, the free-standing shape is solved and placed on its feet; recovery is its
+    /// largest node distance from the rest shape before. The robot then walks from both
+    /// shapes (the file's [gait]) and the two steps are printed. The model is elastic: it
+    /// recovers unless the plate pushes it onto another equilibrium branch (a snap;
+    /// docs/robustness.md). --out writes compression.csv (cycle, direction, plate height m,
+    /// displacement m, force N, snapped 0/1) and a force-displacement plot
+    /// compression.png/.svg with one curve per cycle.
     Compress {
         /// Problem file (default: the embedded woven corner).
         file: Option<PathBuf>,

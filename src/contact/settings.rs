@@ -50,8 +50,7 @@ pub struct ContactSettings {
     /// on data scaled by `L` and `F` (`1e-12`: at `1e-10` the program may stop with a
     /// multiplier on a row its own gap calls open, force times gap inside the tolerance,
     /// which stalled the quarter-height compression and the 50-cycle friction path;
-    /// docs/robustness.md). Cheaper steps converge no faster: the polish needs the right
-    /// active set.
+    /// docs/robustness.md).
     pub program_tolerance: f64,
     /// Interior-point iterations allowed per conic step.
     pub program_max_iterations: u32,
