@@ -30,7 +30,7 @@ use super::polish::polish;
 use super::polish_rows::{node_block_slots, PolishInput, Polished, TrayPolish};
 use super::program::{Program, StepError, StepInput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
-use super::stopping::{separated_pair, Measures};
+use super::stopping::{separated_pair, stall_summary, Measures};
 use super::tray::{Pose, TrayData};
 use crate::model::{Assembler, Model, TangentKind};
 use crate::solve::linear::{Factorization, TangentSolver};
@@ -496,11 +496,17 @@ impl<'s> ContactNewton<'s> {
                 }
             }
         }
+        let touching: Vec<usize> = (self.pairs.iter().zip(&gaps).zip(&normal))
+            .filter(|((_, g), n)| **g <= s.contact_distance * l && **n > 0.0)
+            .map(|((p, _), _)| p.node)
+            .collect();
+        let counts = (s.max_iterations, modified, exact_steps);
         Err(fail(
             FailKind::Stalled,
             format!(
-                "no convergence in {} iterations (unmet at the last iterate: {unmet})",
-                s.max_iterations
+                "no convergence in {} iterations (unmet at the last iterate: {unmet}; {})",
+                s.max_iterations,
+                stall_summary(&residuals, &touching, counts)
             ),
             s.max_iterations,
             &residuals,

@@ -75,3 +75,86 @@ impl Measures {
         .join(", ")
     }
 }
+
+/// The length of the shortest cycle (1 to 12 iterations; 1: a plateau) that the last three periods of
+/// `residuals` repeat to 1e-6 relative, if any: iterates that cycle, each step accepted by
+/// the line search within its round-off allowance, instead of converging.
+pub(super) fn residual_cycle(residuals: &[f64]) -> Option<usize> {
+    (1..=12).find(|&p| {
+        let n = residuals.len();
+        n >= 3 * p
+            && (n - 2 * p..n).all(|i| {
+                let (a, b) = (residuals[i], residuals[i - p]);
+                (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
+            })
+    })
+}
+
+/// Why a contact Newton that ran out of iterations did not converge, beyond its unmet
+/// conditions: whether the residuals cycle, the pairs in contact at the last iterate (a
+/// structure that rests on too few contacts to hold it stably stalls at its balance point),
+/// and whether the exact tangent was indefinite throughout with its active-set polish never
+/// applying (the unloaded cube, balanced on the one node of its bulge, stalls so: its
+/// tangent reduced to that contact is not positive definite; docs/validation.md). `(iterations, modified, exact_polished)` count the steps taken, those with a
+/// modified tangent and those polished with the exact one.
+pub(super) fn stall_summary(
+    residuals: &[f64],
+    touching: &[usize],
+    (iterations, modified, exact_polished): (usize, usize, usize),
+) -> String {
+    let mut out = Vec::new();
+    match residual_cycle(residuals) {
+        Some(1) => out.push("the residual no longer changes".to_string()),
+        Some(p) => out.push(format!("the iterates cycle with period {p}")),
+        None => {}
+    }
+    let shown: Vec<String> = touching.iter().take(8).map(|n| n.to_string()).collect();
+    let more = if touching.len() > 8 { ", ..." } else { "" };
+    out.push(format!("{} node(s) in contact ({}{more})", touching.len(), shown.join(", ")));
+    if iterations > 0 && modified == iterations && exact_polished == 0 {
+        out.push(
+            "the exact tangent was indefinite at every iterate and no step was polished with it"
+                .to_string(),
+        );
+    }
+    out.join("; ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_residual_sequence_that_repeats_is_a_cycle_of_its_shortest_period() {
+        let period3 = [1.0, 5e-6, 1e-3, 2e-2];
+        let r: Vec<f64> = (0..14).map(|i| if i < 2 { 7.0 } else { period3[(i - 2) % 3] }).collect();
+        assert_eq!(residual_cycle(&r), Some(3));
+        let plateau = vec![2.93e-8; 10];
+        assert_eq!(residual_cycle(&plateau), Some(1));
+    }
+
+    #[test]
+    fn a_converging_or_short_sequence_is_no_cycle() {
+        let r: Vec<f64> = (0..30).map(|i| 0.3_f64.powi(i)).collect();
+        assert_eq!(residual_cycle(&r), None);
+        assert_eq!(residual_cycle(&[1.0, 2.0, 1.0, 2.0, 1.0]), None);
+        let creeping: Vec<f64> = (0..40).map(|i| 2.88e-8 * (1.0 + 3e-4 * i as f64)).collect();
+        assert_eq!(residual_cycle(&creeping), None);
+    }
+
+    #[test]
+    fn the_stall_summary_names_the_contacts_and_an_indefinite_tangent_throughout() {
+        let s = stall_summary(&[1.0, 0.5, 0.2], &[12], (60, 60, 0));
+        assert_eq!(
+            s,
+            "1 node(s) in contact (12); the exact tangent was indefinite at every iterate and no \
+             step was polished with it"
+        );
+        let nodes: Vec<usize> = (0..10).collect();
+        let s = stall_summary(&[3.0, 1.0, 3.0, 1.0, 3.0, 1.0], &nodes, (60, 58, 2));
+        assert_eq!(
+            s,
+            "the iterates cycle with period 2; 10 node(s) in contact (0, 1, 2, 3, 4, 5, 6, 7, ...)"
+        );
+    }
+}
