@@ -8,7 +8,6 @@ use plotters::coord::Shift;
 use plotters::drawing::DrawingArea;
 use plotters::element::{Circle, EmptyElement, PathElement};
 use plotters::prelude::DrawingBackend;
-use plotters::series::LineSeries;
 use plotters::style::Color;
 
 use super::axis::{equal_aspect, extent, log_padded, padded, Axis};
@@ -173,7 +172,12 @@ impl Figure for XyFigure<'_> {
                         .draw_series(run.iter().map(|&p| Circle::new(p, marker, pale.filled())))?;
                     continue;
                 }
-                chart.draw_series(LineSeries::new(run.iter().copied(), c.stroke_width(2)))?;
+                // one path per segment: plotters joins a wide polyline with unbounded miters,
+                // so a sharp reversal (a compression stroke turning at the plate's lowest
+                // point) drew a spike far past its points (plotters-rs/plotters#549)
+                let segments =
+                    run.windows(2).map(|w| PathElement::new(w.to_vec(), c.stroke_width(2)));
+                chart.draw_series(segments)?;
                 chart.draw_series(run.iter().map(|&p| Circle::new(p, marker, c.filled())))?;
             }
             if !curve.name.is_empty() && !curve.runs.is_empty() {
@@ -201,5 +205,52 @@ impl Figure for XyFigure<'_> {
             draw_legend(&mut chart, corner)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::{BitMapBackend, IntoDrawingArea};
+    use plotters::style::WHITE;
+
+    /// The lowest pixel row drawn in the first series' colour when `points` are plotted as
+    /// one unnamed series (no legend) on a 400 x 300 bitmap.
+    fn lowest_row(points: Vec<(f64, f64)>) -> usize {
+        super::super::canvas::ensure_plot_fonts().unwrap();
+        let spec = PlotSpec::new("t", "x", "y");
+        let series = [Series::new("", points)];
+        let figure = XyFigure::prepare(&spec, &series, false, false).unwrap();
+        let (w, h) = (400_usize, 300_usize);
+        let mut buf = vec![0_u8; 3 * w * h];
+        {
+            let root =
+                BitMapBackend::with_buffer(&mut buf, (w as u32, h as u32)).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            figure.draw(&root).unwrap();
+            root.present().unwrap();
+        }
+        let c = color(0);
+        let hit = |i: usize| buf[3 * i..3 * i + 3] == [c.0, c.1, c.2];
+        (0..w * h).filter(|&i| hit(i)).map(|i| i / w).max().unwrap()
+    }
+
+    #[test]
+    fn a_sharp_reversal_draws_no_spike_below_its_points() {
+        // a compression stroke: down to the plate's lowest point, force peak, back up
+        let stroke: Vec<(f64, f64)> = vec![
+            (0.0, 0.0),
+            (41.0, 41.0),
+            (43.3, 100.0),
+            (45.6, 925.0),
+            (43.3, 69.6),
+            (41.0, 5.1),
+            (0.0, 0.0),
+        ];
+        // the same points in x order (the same axes), whose lines turn gently
+        let mut gentle = stroke.clone();
+        gentle.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let (sharp, smooth) = (lowest_row(stroke), lowest_row(gentle));
+        assert!(sharp <= smooth + 1, "lowest row {sharp} against {smooth} without the reversal");
     }
 }
