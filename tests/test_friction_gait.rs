@@ -194,6 +194,35 @@ fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
     assert!(fric.motion().theta2.abs() < 1e-6, "a symmetric gait goes straight");
 }
 
+/// The dog (m = 1) at 40 x its self-weight, nodal payload, ratchet feet, two cycles. In the
+/// first (from the frictionless relaxed shape) the back feet slide forward while heating and
+/// every foot sticks while cooling, so the cooled dog keeps the friction's stresses; in the
+/// second every foot sticks in both halves and the step is exactly zero: the friction that
+/// grows with the payload stops the dog (its step falls from 2.93 mm unloaded to 0.70 mm at
+/// 30 x, docs/validation.md). Until the polish classified a sliding foot whose polished slip
+/// reverses as sticking (and expanded a sliding foot's dissipation at its own slip), the
+/// contact Newton stalled in the first heating half at 99.8 % of the SMA ramp, where the back
+/// feet's slip per increment is a few times the stick distance.
+#[test]
+fn the_dog_at_forty_times_its_weight_stops_under_friction() {
+    let p = Problem::read(Path::new("problems/woven_dog.toml")).unwrap();
+    let robot = p.assemble_robot().unwrap().with_payload(40.0).unwrap();
+    let gait = GaitSpec { cycles: 2, ..friction_gait(&p, RATCHET) };
+    let fric = walk(&robot, &gait, &p.solver.equilibrium).unwrap();
+    let sticking = |c: usize| {
+        let halves = fric.cycles[c].friction.as_ref().expect("the friction model records the feet");
+        [halves.heating_sticking(), halves.cooling_sticking()].map(|mut v| {
+            v.sort_unstable();
+            v.join(" ")
+        })
+    };
+    let all = "back_left back_right front_left front_right";
+    assert_eq!(sticking(0), ["front_left front_right", all]);
+    assert_eq!(sticking(1), [all, all]);
+    assert!(fric.cycles[0].motion.step > 1e-4, "{:?}", fric.cycles[0].motion);
+    assert!(fric.motion().step.abs() < 1e-12, "{:?}", fric.motion());
+}
+
 #[test]
 fn friction_paths_steer_as_mirror_images() {
     let (p, robot) = corner();

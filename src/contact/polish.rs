@@ -9,7 +9,8 @@
 //! * normal contact active where the dual exceeds the slack (`N_j / F > (g_j + n . d_j) / L`);
 //! * a frictional pair sticks where its predicted slip `|s_j + T d_j| <= contact_distance L`
 //!   (the rows `T d_j = -s_j`), else it slides: its dissipation `N D(s)` is smooth there and
-//!   enters with its gradient and Hessian at the predicted slip
+//!   enters with its gradient and Hessian at the iterate's slip (the predicted one where the
+//!   iterate's is not on its smooth side: [`super::polish_rows::expansion_slip`])
 //!   (`D = N |M s|`, `grad = N M^T M s / |M s|`, `Hess = N (M^T M / |M s| - (M^T M s)(M^T M s)^T / |M s|^3)`,
 //!   `M = diag(mu_f or mu_b, mu_l)`, PSD).
 //!
@@ -21,16 +22,24 @@
 
 use super::pairs::Mode;
 use super::polish_rows::{
-    add_sliding, dissipation_derivatives, finish_polish, row, slip_of, solve_rows, NodeRow,
-    PolishInput, Polished, Row,
+    add_sliding, dissipation_derivatives, expansion_slip, finish_polish, row, slip_of, solve_rows,
+    NodeRow, PolishInput, Polished, Reject, Row,
 };
 use super::polish_tray::polish_tray;
 use crate::model::Assembler;
 use crate::solve::linear::TangentSolver;
 use nalgebra::Vector2;
 
-/// Polishes the step; `values` hold the (modified) tangent, `shift` its diagonal shift.
-/// Returns `None` when the polish is not consistent.
+/// Re-classifications of sliding pairs as sticking that one polish may try.
+const MAX_RECLASSIFIED: usize = 4;
+
+/// Polishes the step; `values` hold the (modified) tangent, `shift` its diagonal shift (the
+/// polish adds the sliding pairs' dissipation Hessians to them). A pair classified as sliding
+/// whose polished slip reverses its forward direction has no slip of its own side at the
+/// solution of this active set: it is classified as sticking and the polish solved again (up
+/// to [`MAX_RECLASSIFIED`] pairs), which is consistent where its friction force is then
+/// admissible (a foot coming to rest under a slip the interior-point step put just past the
+/// stick distance). Returns `None` when no tried active set is consistent.
 pub(super) fn polish(
     asm: &Assembler,
     lin: &mut TangentSolver,
@@ -38,6 +47,32 @@ pub(super) fn polish(
     shift: f64,
     inp: &PolishInput,
 ) -> Option<Polished> {
+    let tangent = values.to_vec();
+    let mut stick = vec![false; inp.pairs.len()];
+    for _ in 0..=MAX_RECLASSIFIED {
+        match polish_on(asm, lin, values, shift, inp, &stick) {
+            Ok(p) => return Some(p),
+            Err(Reject::Reversed(j)) if !stick[j] => {
+                stick[j] = true;
+                values.copy_from_slice(&tangent);
+            }
+            Err(_) => return None,
+        }
+    }
+    None
+}
+
+/// The polish on the active set the interior-point step identifies, with the pairs `stick`
+/// sticking whatever their predicted slip.
+fn polish_on(
+    asm: &Assembler,
+    lin: &mut TangentSolver,
+    values: &mut [f64],
+    shift: f64,
+    inp: &PolishInput,
+    stick: &[bool],
+) -> Result<Polished, Reject> {
+    let inconsistent = Reject::Inconsistent;
     let (f, l) = (inp.force_scale, inp.length_scale);
     let mut rho: Vec<f64> = inp.free.iter().map(|&d| inp.grad[d]).collect();
     // constraint rows: (pair, kind) with kind 0 normal, 1/2 stick along e_f/e_l
@@ -59,17 +94,19 @@ pub(super) fn polish(
             continue;
         }
         let s_qp = slip_of(p, inp.d, inp.slips[j]);
-        let stick = inp.modes[j] == Mode::Stuck || Vector2::from(s_qp).norm() <= inp.stick_slip;
-        if stick {
+        let sticks =
+            inp.modes[j] == Mode::Stuck || stick[j] || Vector2::from(s_qp).norm() <= inp.stick_slip;
+        if sticks {
             stuck[j] = true;
             rows.push((j, 1, row(p, &p.basis[0]), -inp.slips[j][0]));
             rows.push((j, 2, row(p, &p.basis[1]), -inp.slips[j][1]));
             continue;
         }
-        let (g, h) = dissipation_derivatives(p.mu?, s_qp)?;
+        let s_e = expansion_slip(inp.slips[j], s_qp, inp.stick_slip);
+        let (g, h) = dissipation_derivatives(p.mu.ok_or(inconsistent)?, s_e).ok_or(inconsistent)?;
         sliding[j] = true;
-        let s0 = Vector2::from(inp.slips[j]);
-        add_sliding(values, &mut rho, p, &inp.slots[j], inp.lagged[j], (g, h * s0, h));
+        let hs = h * (Vector2::from(inp.slips[j]) - Vector2::from(s_e));
+        add_sliding(values, &mut rho, p, &inp.slots[j], inp.lagged[j], (g, hs, h));
     }
     let node_rows: Vec<NodeRow> = rows
         .iter()
@@ -84,7 +121,7 @@ pub(super) fn polish(
         })
         .collect();
     let Some(tp) = &inp.tray else {
-        let (d, nu) = solve_rows(asm, lin, values, shift, &rho, &node_rows)?;
+        let (d, nu) = solve_rows(asm, lin, values, shift, &rho, &node_rows).ok_or(inconsistent)?;
         return finish_polish(inp, &rows, d, nu, &sliding, &stuck, None);
     };
     polish_tray(asm, lin, values, shift, inp, tp, rho, &rows, node_rows, (&sliding, &stuck))

@@ -42,6 +42,21 @@ pub fn dissipation_derivatives(mu: [f64; 3], s: [f64; 2]) -> Option<(Vector2<f64
     Some((g, h))
 }
 
+/// The slip at which a sliding pair's dissipation is expanded in the polish: the iterate's
+/// own slip `s0` where `D` is smooth there on the predicted slip's side (`|s0| >` the stick
+/// distance, the same sign of the forward slip), so that the polished steps are Newton
+/// steps of the smooth problem; else (the first iterate of an increment, `s0 = 0`, or a
+/// reversal) the interior-point step's predicted slip `s_qp`. Expanded at `s_qp` alone, the
+/// model's second-order error at the polished slip stays in the residual wherever the
+/// interior-point prediction is off (the dog at 50 x plateaued at 3.8e-4 N so).
+pub(super) fn expansion_slip(s0: [f64; 2], s_qp: [f64; 2], stick_slip: f64) -> [f64; 2] {
+    if Vector2::from(s0).norm() > stick_slip && s0[0] * s_qp[0] > 0.0 {
+        s0
+    } else {
+        s_qp
+    }
+}
+
 /// Everything the polish needs about the conic step.
 pub(super) struct PolishInput<'a> {
     pub pairs: &'a [Pair],
@@ -153,8 +168,8 @@ pub(super) fn row(p: &Pair, w: &Vector3<f64>) -> Vec<(usize, f64)> {
 }
 
 /// Adds a sliding pair's smooth dissipation model to the tangent `values` and the gradient
-/// `rho` on the free DOFs: gradient `N T^T (g + h s0)` at `d = 0` (`hs = h s0`, `h s_qp = 0`)
-/// and Hessian `N T^T h T` on the node block (`slots`).
+/// `rho` on the free DOFs: gradient `N T^T (g + h (s0 - s_e))` at `d = 0` (`hs`, with `g`, `h`
+/// at the expansion slip `s_e`) and Hessian `N T^T h T` on the node block (`slots`).
 pub(super) fn add_sliding(
     values: &mut [f64],
     rho: &mut [f64],
@@ -182,6 +197,16 @@ pub(super) fn add_sliding(
     }
 }
 
+/// Why a polish is not consistent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Reject {
+    /// The sliding pair's polished slip reverses its forward direction.
+    Reversed(usize),
+    /// Another check fails (a pulling normal force, a penetrating gap, an inadmissible
+    /// sticking force, a singular system).
+    Inconsistent,
+}
+
 /// The forces of the polished step from the multipliers, and its consistency checks.
 pub(super) fn finish_polish(
     inp: &PolishInput,
@@ -191,7 +216,7 @@ pub(super) fn finish_polish(
     sliding: &[bool],
     stuck: &[bool],
     tray: Option<(Pose, Vec<f64>, Vec<Vector3<f64>>)>,
-) -> Option<Polished> {
+) -> Result<Polished, Reject> {
     let f = inp.force_scale;
     let np = inp.pairs.len();
     let (mut normal, mut tangential) = (vec![0.0; np], vec![Vector3::zeros(); np]);
@@ -206,23 +231,24 @@ pub(super) fn finish_polish(
     let force_tol = 1e-9 * f;
     for (j, p) in inp.pairs.iter().enumerate() {
         if normal[j] < -force_tol {
-            return None;
+            return Err(Reject::Inconsistent);
         }
         let gap: f64 = inp.gaps[j] + row(p, &p.normal).iter().map(|(k, w)| w * d[*k]).sum::<f64>();
         if gap < -inp.gap_tolerance {
-            return None;
+            return Err(Reject::Inconsistent);
         }
         if sliding[j] {
             let s_new = slip_of(p, &d, inp.slips[j]);
             let s_qp = slip_of(p, inp.d, inp.slips[j]);
             if s_new[0] * s_qp[0] < 0.0 {
-                return None;
+                return Err(Reject::Reversed(j));
             }
-            let (g, _) = dissipation_derivatives(p.mu?, s_new)?;
+            let mu = p.mu.ok_or(Reject::Inconsistent)?;
+            let (g, _) = dissipation_derivatives(mu, s_new).ok_or(Reject::Inconsistent)?;
             tangential[j] = -(p.basis[0] * g[0] + p.basis[1] * g[1]) * inp.lagged[j];
         } else if stuck[j] && inp.modes[j] == Mode::Friction {
             // admissible: the resistance -f lies in the half-ellipses of radius N
-            let mu = p.mu?;
+            let mu = p.mu.ok_or(Reject::Inconsistent)?;
             let (rf, rl) = (-p.basis[0].dot(&tangential[j]), -p.basis[1].dot(&tangential[j]));
             let mf = if rf >= 0.0 { mu[0] } else { mu[1] };
             let q = |r: f64, m: f64| {
@@ -235,10 +261,10 @@ pub(super) fn finish_polish(
                 }
             };
             if q(rf, mf).hypot(q(rl, mu[2])) > inp.lagged[j] * (1.0 + 1e-9) + force_tol {
-                return None;
+                return Err(Reject::Inconsistent);
             }
         }
     }
     let (ts, tn, tt) = tray.unwrap_or(([0.0; 6], Vec::new(), Vec::new()));
-    Some((d, normal, tangential, ts, tn, tt))
+    Ok((d, normal, tangential, ts, tn, tt))
 }

@@ -10,8 +10,8 @@
 
 use super::pairs::Mode;
 use super::polish_rows::{
-    add_sliding, dissipation_derivatives, finish_polish, node_block_slots, slip_of, solve_rows,
-    NodeRow, PolishInput, Polished, Row, TrayPolish,
+    add_sliding, dissipation_derivatives, expansion_slip, finish_polish, node_block_slots, slip_of,
+    solve_rows, NodeRow, PolishInput, Polished, Reject, Row, TrayPolish,
 };
 use super::tray::{is_length, Pose, TrayData};
 use crate::model::Assembler;
@@ -24,8 +24,16 @@ enum TrayPair {
     Off,
     /// Sticking: its two slip rows start at this node row.
     Stick { row: usize },
-    /// Sliding: the smooth model `(g, h)` at the predicted slip, the slip `s0` at the iterate.
-    Slide { g: Vector2<f64>, h: Matrix2<f64>, s0: Vector2<f64>, s_qp: Vector2<f64> },
+    /// Sliding: the smooth model `(g, h)` at the expansion slip `s_e`
+    /// ([`super::polish_rows::expansion_slip`]), the slip `s0` at the iterate and the
+    /// predicted slip `s_qp`.
+    Slide {
+        g: Vector2<f64>,
+        h: Matrix2<f64>,
+        s0: Vector2<f64>,
+        s_e: Vector2<f64>,
+        s_qp: Vector2<f64>,
+    },
 }
 
 /// `[e_1 . c, e_2 . c]` of the tray's motion `c` above pair `k`'s node.
@@ -55,7 +63,7 @@ pub(super) fn polish_tray(
     rows: &[Row],
     mut node_rows: Vec<NodeRow>,
     (sliding, stuck): (&[bool], &[bool]),
-) -> Option<Polished> {
+) -> Result<Polished, Reject> {
     let (f, l) = (inp.force_scale, inp.length_scale);
     let tr = tp.tray;
     let friction = tr.has_friction();
@@ -96,10 +104,12 @@ pub(super) fn polish_tray(
             node_rows.push((p.node, p.free, p.basis[0], -s0[0]));
             node_rows.push((p.node, p.free, p.basis[1], -s0[1]));
         } else {
-            let (g, h) = dissipation_derivatives(p.mu?, s_qp.into())?;
+            let s_e = Vector2::from(expansion_slip(s0, s_qp.into(), inp.stick_slip));
+            let (g, h) = dissipation_derivatives(p.mu.ok_or(Reject::Inconsistent)?, s_e.into())
+                .ok_or(Reject::Inconsistent)?;
             let (s0, slots) = (Vector2::from(s0), node_block_slots(asm, &p.free));
-            add_sliding(values, &mut rho, p, &slots, n, (g, h * s0, h));
-            pairs.push(TrayPair::Slide { g, h, s0, s_qp });
+            add_sliding(values, &mut rho, p, &slots, n, (g, h * (s0 - s_e), h));
+            pairs.push(TrayPair::Slide { g, h, s0, s_e, s_qp });
         }
     }
     // the data of the solve at the tray step `dt`: gap and stick right-hand sides, gradient
@@ -139,10 +149,10 @@ pub(super) fn polish_tray(
                 match tpair {
                     TrayPair::Off => Vector3::zeros(),
                     TrayPair::Stick { row } => p.basis[0] * nu[*row] + p.basis[1] * nu[*row + 1],
-                    TrayPair::Slide { g, h, s0, s_qp } => {
+                    TrayPair::Slide { g, h, s0, s_e, .. } => {
                         let s =
                             Vector2::from(slip_of(p, d, (*s0).into())) - carried_slip(tr, k, dt);
-                        let gr = (g + h * (s - s_qp)) * inp.lagged[np + k];
+                        let gr = (g + h * (s - s_e)) * inp.lagged[np + k];
                         -(p.basis[0] * gr[0] + p.basis[1] * gr[1])
                     }
                 }
@@ -161,13 +171,15 @@ pub(super) fn polish_tray(
     let scale = |j: usize| if is_length(j) { l } else { 1.0 };
     let mut rho_dt = rho.clone();
     with_step(&mut node_rows, &mut rho_dt, &[0.0; 6]);
-    let (d0, nu0) = solve_rows(asm, lin, values, shift, &rho_dt, &node_rows)?;
+    let (d0, nu0) =
+        solve_rows(asm, lin, values, shift, &rho_dt, &node_rows).ok_or(Reject::Inconsistent)?;
     let r0 = in_plane(&forces(&d0, &nu0, &[0.0; 6]));
     let mut dd = Vec::with_capacity(nv);
     for &j in &index {
         let sc = scale(j);
         with_step(&mut node_rows, &mut rho_dt, &unit(j, sc));
-        let (dj, nuj) = solve_rows(asm, lin, values, shift, &rho_dt, &node_rows)?;
+        let (dj, nuj) =
+            solve_rows(asm, lin, values, shift, &rho_dt, &node_rows).ok_or(Reject::Inconsistent)?;
         let rj = in_plane(&forces(&dj, &nuj, &unit(j, sc)));
         let ddj: Vec<f64> = dj.iter().zip(&d0).map(|(a, b)| (a - b) / sc).collect();
         let dnu: Vec<f64> = nuj.iter().zip(&nu0).map(|(a, b)| (a - b) / sc).collect();
@@ -201,7 +213,7 @@ pub(super) fn polish_tray(
         let bs = DVector::from_fn(nv, |i, _| rhs[i] / rs[i]);
         let svd = ms.svd(true, true);
         let smax = svd.singular_values.max();
-        let y = svd.solve(&bs, 1e-9 * smax).ok()?;
+        let y = svd.solve(&bs, 1e-9 * smax).map_err(|_| Reject::Inconsistent)?;
         DVector::from_fn(nv, |j, _| y[j] * scale(index[j]))
     } else {
         // a tray on too few active rows (a point, or a line of nodes) leaves its
@@ -209,12 +221,12 @@ pub(super) fn polish_tray(
         let sv = m.clone().svd(false, false).singular_values;
         let (smax, smin) = (sv.max(), sv.min());
         if !(smin > 1e-9 * smax) {
-            return None;
+            return Err(Reject::Inconsistent);
         }
-        m.lu().solve(&rhs)?
+        m.lu().solve(&rhs).ok_or(Reject::Inconsistent)?
     };
     if !dt.iter().all(|v| v.is_finite()) {
-        return None;
+        return Err(Reject::Inconsistent);
     }
     let mut d = d0;
     let mut nu = nu0;
@@ -231,14 +243,14 @@ pub(super) fn polish_tray(
     let force_tol = 1e-9 * f;
     for (k, &i) in tr.tray.nodes.iter().enumerate() {
         if tray_normal[k] < -force_tol {
-            return None;
+            return Err(Reject::Inconsistent);
         }
         let fr = free_of(i);
         let gt = tr.tray_gradient(tp.x, i);
         let dx: f64 = (0..3).filter_map(|c| fr[c].map(|ff| gx[c] * d[ff])).sum();
         let gap = tr.gap(tp.x, &tp.pose, i) + dx + (0..3).map(|j| gt[j] * step[j]).sum::<f64>();
         if gap < -inp.gap_tolerance {
-            return None;
+            return Err(Reject::Inconsistent);
         }
     }
     // the tray pairs' forces: sticking ones admissible, sliding ones keep their direction
@@ -249,18 +261,19 @@ pub(super) fn polish_tray(
         match tpair {
             TrayPair::Off => {}
             TrayPair::Stick { .. } => {
-                let admissible =
-                    tray_tangential[k].norm() <= n * p.mu?[0] * (1.0 + 1e-9) + force_tol;
+                let admissible = tray_tangential[k].norm()
+                    <= n * p.mu.ok_or(Reject::Inconsistent)?[0] * (1.0 + 1e-9) + force_tol;
                 if inp.modes[np + k] == Mode::Friction && !admissible {
-                    return None;
+                    return Err(Reject::Inconsistent);
                 }
             }
             TrayPair::Slide { s0, s_qp, .. } => {
                 let s = Vector2::from(slip_of(p, &d, (*s0).into())) - carried_slip(tr, k, &step);
                 if s.dot(s_qp) <= 0.0 {
-                    return None;
+                    return Err(Reject::Inconsistent);
                 }
-                let (gs, _) = dissipation_derivatives(p.mu?, s.into())?;
+                let (gs, _) = dissipation_derivatives(p.mu.ok_or(Reject::Inconsistent)?, s.into())
+                    .ok_or(Reject::Inconsistent)?;
                 tray_tangential[k] = -(p.basis[0] * gs[0] + p.basis[1] * gs[1]) * n;
             }
         }
