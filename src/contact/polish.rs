@@ -47,14 +47,15 @@ pub(super) fn polish(
     shift: f64,
     inp: &PolishInput,
 ) -> Option<Polished> {
-    let tangent = values.to_vec();
+    // only frictional pairs slide, so only with them can a retry need the tangent back
+    let tangent = inp.modes.contains(&Mode::Friction).then(|| values.to_vec());
     let mut stick = vec![false; inp.pairs.len()];
     for _ in 0..=MAX_RECLASSIFIED {
         match polish_on(asm, lin, values, shift, inp, &stick) {
             Ok(p) => return Some(p),
             Err(Reject::Reversed(j)) if !stick[j] => {
                 stick[j] = true;
-                values.copy_from_slice(&tangent);
+                values.copy_from_slice(tangent.as_deref()?);
             }
             Err(_) => return None,
         }
