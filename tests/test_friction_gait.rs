@@ -223,6 +223,31 @@ fn the_dog_at_forty_times_its_weight_stops_under_friction() {
     assert!(fric.motion().step.abs() < 1e-12, "{:?}", fric.motion());
 }
 
+/// The refined corner (m = 4, 1261 nodes) at 10 x its self-weight, nodal payload, ratchet
+/// feet, two cycles: it converges, and from the second cycle every foot sticks in both
+/// halves (step 0, as the corner at m = 1 from 10 x; docs/validation.md). In the second
+/// heating half the side feet stand on the edge of their friction cone (forward force 0.987
+/// of `mu_f N`). Two defects stalled it: the polish kept a foot classified as sliding whose
+/// polished slip came to rest (6.7e-12 m, far inside the stick distance), so its friction
+/// force took the direction of that round-off slip (residual 1.29 N after a step of 1e-11 m),
+/// and the fixed point on the lagged normals alternated between sticking and a slip just
+/// past the stick distance, whose normals differ by 6.4e-8 N, above `fixed_point_tolerance`
+/// (1e-8 of N) but within what that distance resolves (`fixed_point_resolution`).
+#[test]
+fn the_refined_corner_at_ten_times_its_weight_stops_under_friction() {
+    let mut p = Problem::read(Path::new("problems/woven_corner.toml")).unwrap();
+    p.robot = p.robot.with_refinement(4);
+    let robot = p.assemble_robot().unwrap().with_payload(10.0).unwrap();
+    let gait = GaitSpec { cycles: 2, ..friction_gait(&p, RATCHET) };
+    let fric = walk(&robot, &gait, &p.solver.equilibrium).unwrap();
+    let halves = fric.cycles[1].friction.as_ref().expect("the friction model records the feet");
+    for mut feet in [halves.heating_sticking(), halves.cooling_sticking()] {
+        feet.sort_unstable();
+        assert_eq!(feet.join(" "), "back_left back_right front");
+    }
+    assert!(fric.motion().step.abs() < 1e-12, "{:?}", fric.motion());
+}
+
 #[test]
 fn friction_paths_steer_as_mirror_images() {
     let (p, robot) = corner();

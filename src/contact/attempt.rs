@@ -12,6 +12,9 @@ use nalgebra::Vector3;
 pub(super) enum FailKind {
     /// No convergence (or no descent): retry with a smaller increment.
     Stalled,
+    /// The joint iteration's forces balance but its lagged normals do not settle: the plain
+    /// fixed point takes over (the full programs would not help).
+    LagCycle,
     Unbounded {
         node: usize,
         displacement: f64,

@@ -30,7 +30,7 @@ use super::polish::polish;
 use super::polish_rows::{node_block_slots, PolishInput, Polished, TrayPolish};
 use super::program::{Program, StepError, StepInput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
-use super::stopping::{separated_pair, stall_summary, Measures};
+use super::stopping::{residual_cycle, separated_pair, stall_summary, Measures};
 use super::tray::{Pose, TrayData};
 use crate::model::{Assembler, Model, TangentKind};
 use crate::solve::linear::{Factorization, TangentSolver};
@@ -168,6 +168,7 @@ impl<'s> ContactNewton<'s> {
         let (mut polished_steps, mut exact_steps) = (0, 0);
         let mut lagged = at.lagged.to_vec();
         let mut lag_change = 0.0_f64;
+        let mut balanced_at = None;
         let mut pen = project(&self.pairs, at.obstacles, x, at.lambda);
         if let Some(tr) = tray {
             pen = pen.max(tr.project(x, &t, &z_free));
@@ -238,7 +239,7 @@ impl<'s> ContactNewton<'s> {
                 let r = "the residual is not finite".to_string();
                 return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
             }
-            unmet = Measures {
+            let measures = Measures {
                 residual: res,
                 force_tolerance: ftol,
                 cap,
@@ -249,8 +250,25 @@ impl<'s> ContactNewton<'s> {
                 dissipation_holds: full_step || !friction,
                 lag_change,
                 lag_tolerance: s.fixed_point_tolerance * nmax.max(ftol),
+            };
+            unmet = measures.unmet();
+            // a joint iteration whose iterates cycle through a balance of the forces on
+            // normals that keep moving (a foot on the verge of slipping): the plain fixed
+            // point settles the normals
+            if at.update_lagged && measures.balanced() {
+                balanced_at = Some(it);
             }
-            .unmet();
+            // (near the balance round-off leaves the residuals repeating to about 1e-4)
+            let cycle = residual_cycle(&residuals, 1e-3).filter(|_| at.update_lagged);
+            if let (Some(p), Some(b), false) = (cycle, balanced_at, unmet.is_empty()) {
+                if it - b < p {
+                    let r = format!(
+                        "the iterates cycle with period {p} through a balance of the forces, \
+                         the lagged normal forces moving by {lag_change:.3e} N"
+                    );
+                    return Err(fail(FailKind::LagCycle, r, it, &residuals, pen, worst));
+                }
+            }
             if unmet.is_empty() {
                 return Ok(Converged {
                     iterations: it,

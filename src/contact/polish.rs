@@ -35,11 +35,12 @@ const MAX_RECLASSIFIED: usize = 4;
 
 /// Polishes the step; `values` hold the (modified) tangent, `shift` its diagonal shift (the
 /// polish adds the sliding pairs' dissipation Hessians to them). A pair classified as sliding
-/// whose polished slip reverses its forward direction has no slip of its own side at the
-/// solution of this active set: it is classified as sticking and the polish solved again (up
-/// to [`MAX_RECLASSIFIED`] pairs), which is consistent where its friction force is then
-/// admissible (a foot coming to rest under a slip the interior-point step put just past the
-/// stick distance). Returns `None` when no tried active set is consistent.
+/// whose polished slip reverses its forward direction, or stays within the stick distance, has
+/// no slip of its own side at the solution of this active set (at rest its friction force
+/// would take the direction of a round-off slip): it is classified as sticking and the polish
+/// solved again (up to [`MAX_RECLASSIFIED`] pairs), which is consistent where its friction
+/// force is then admissible (a foot coming to rest under a slip the interior-point step put
+/// just past the stick distance). Returns `None` when no tried active set is consistent.
 pub(super) fn polish(
     asm: &Assembler,
     lin: &mut TangentSolver,
@@ -53,7 +54,7 @@ pub(super) fn polish(
     for _ in 0..=MAX_RECLASSIFIED {
         match polish_on(asm, lin, values, shift, inp, &stick) {
             Ok(p) => return Some(p),
-            Err(Reject::Reversed(j)) if !stick[j] => {
+            Err(Reject::Rests(j)) if !stick[j] => {
                 stick[j] = true;
                 values.copy_from_slice(tangent.as_deref()?);
             }

@@ -200,8 +200,9 @@ pub(super) fn add_sliding(
 /// Why a polish is not consistent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Reject {
-    /// The sliding pair's polished slip reverses its forward direction.
-    Reversed(usize),
+    /// The sliding pair's polished slip reverses its forward direction or comes to rest
+    /// within the stick distance: the pair has no slip of the side it was expanded on.
+    Rests(usize),
     /// Another check fails (a pulling normal force, a penetrating gap, an inadmissible
     /// sticking force, a singular system).
     Inconsistent,
@@ -240,8 +241,10 @@ pub(super) fn finish_polish(
         if sliding[j] {
             let s_new = slip_of(p, &d, inp.slips[j]);
             let s_qp = slip_of(p, inp.d, inp.slips[j]);
-            if s_new[0] * s_qp[0] < 0.0 {
-                return Err(Reject::Reversed(j));
+            // at rest (|s| <= stick distance) the friction force has no direction of its
+            // own: the slip's is that of a round-off, far from the expansion point
+            if s_new[0] * s_qp[0] < 0.0 || Vector2::from(s_new).norm() <= inp.stick_slip {
+                return Err(Reject::Rests(j));
             }
             let mu = p.mu.ok_or(Reject::Inconsistent)?;
             let (g, _) = dissipation_derivatives(mu, s_new).ok_or(Reject::Inconsistent)?;

@@ -40,6 +40,14 @@ pub struct ContactSettings {
     /// Lagged normal forces are converged when `max_j |N_j - N_lagged_j| <=
     /// fixed_point_tolerance max(max_j N_j, force tolerance)`.
     pub fixed_point_tolerance: f64,
+    /// The plain fixed point (after a joint iteration that failed) also stops where its
+    /// change no longer halves from one iteration to the next and is at most
+    /// `fixed_point_resolution max(max_j N_j, force tolerance)`: at a foot on the verge of
+    /// slipping the stick distance (`contact_distance`) decides between sticking and a slip
+    /// just past it, and the normals of the two differ by about the structure's stiffness
+    /// times that distance (1.7e-7 of `N` on the corner at m = 4 under 10 x), which no
+    /// tighter fixed point resolves (`1e-6`; docs/robustness.md).
+    pub fixed_point_resolution: f64,
     /// Fixed-point iterations on the lagged normal forces per increment.
     pub max_fixed_point_iterations: usize,
     /// A Newton step longer than this (relative to `L`, infinity norm) means the loads
@@ -68,6 +76,7 @@ impl Default for ContactSettings {
             increments: 1,
             min_step: 1e-3,
             fixed_point_tolerance: 1e-8,
+            fixed_point_resolution: 1e-6,
             max_fixed_point_iterations: 30,
             max_displacement: 10.0,
             program_tolerance: 1e-12,
@@ -87,6 +96,7 @@ impl ContactSettings {
             ("contact_distance", self.contact_distance, Range::positive_up_to(1e-2)),
             ("min_step", self.min_step, Range::closed(1e-12, 1.0)),
             ("fixed_point_tolerance", self.fixed_point_tolerance, Range::positive_up_to(1e-2)),
+            ("fixed_point_resolution", self.fixed_point_resolution, Range::closed(0.0, 1e-2)),
             ("max_displacement", self.max_displacement, Range::closed(1e-3, 1e6)),
             ("program_tolerance", self.program_tolerance, Range::closed(1e-14, 1e-4)),
         ];

@@ -77,6 +77,9 @@ pub struct ContactStats {
     pub program_iterations: usize,
     /// Fixed-point iterations on the lagged normals (solves with friction).
     pub fixed_point_iterations: usize,
+    /// Increments whose plain fixed point stopped at its resolution (the change no longer
+    /// contracting below `fixed_point_resolution`; [`ContactSettings`]).
+    pub fixed_points_at_resolution: usize,
     /// Increments halved after a failure.
     pub step_cuts: usize,
     /// Steps taken with a modified or shifted tangent.
@@ -280,7 +283,7 @@ enum IncrementError {
 
 fn classify(f: Box<Failure>, lambda: f64, limit: f64) -> IncrementError {
     match f.kind.clone() {
-        FailKind::Stalled => IncrementError::Soft(f),
+        FailKind::Stalled | FailKind::LagCycle => IncrementError::Soft(f),
         FailKind::Unbounded { node, displacement } => {
             IncrementError::Hard(ContactError::Unbounded { lambda, node, displacement, limit })
         }
@@ -366,10 +369,16 @@ fn increment(
         let conv = run(nw, false, &lag, x, false)?;
         let normal = conv.lag_normals(tf);
         let nmax = normal.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let before = change;
         change = normal.iter().zip(&lag).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-        let ftol = s.relative_tolerance * conv.force_scale + s.absolute_tolerance;
+        let scale = nmax.max(s.relative_tolerance * conv.force_scale + s.absolute_tolerance);
         lag.iter_mut().zip(&normal).for_each(|(l, n)| *l = n.max(0.0));
-        if change <= s.fixed_point_tolerance * nmax.max(ftol) {
+        if change <= s.fixed_point_tolerance * scale {
+            return Ok(conv);
+        }
+        // no longer contracting, at the resolution the stick distance allows
+        if change > 0.5 * before && change <= s.fixed_point_resolution * scale {
+            stats.fixed_points_at_resolution += 1;
             return Ok(conv);
         }
     }

@@ -46,6 +46,20 @@ pub(super) fn separated_pair(
 impl Measures {
     /// The conditions that fail, in words, comma-separated; empty when the iterate converged.
     pub fn unmet(&self) -> String {
+        self.conditions()
+            .into_iter()
+            .filter_map(|(met, what)| (!met).then_some(what))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Every condition but the fixed point holds: the forces balance on the lagged normals.
+    pub fn balanced(&self) -> bool {
+        self.conditions()[..4].iter().all(|c| c.0)
+    }
+
+    /// The conditions with their descriptions, the fixed point last.
+    fn conditions(&self) -> [(bool, String); 5] {
         let m = self;
         [
             (
@@ -69,23 +83,19 @@ impl Measures {
                 format!("lagged normal forces moved {:.3e} N", m.lag_change),
             ),
         ]
-        .into_iter()
-        .filter_map(|(met, what)| (!met).then_some(what))
-        .collect::<Vec<_>>()
-        .join(", ")
     }
 }
 
 /// The length of the shortest cycle (1 to 12 iterations; 1: a plateau) that the last three periods of
-/// `residuals` repeat to 1e-6 relative, if any: iterates that cycle, each step accepted by
+/// `residuals` repeat to `rel` relative, if any: iterates that cycle, each step accepted by
 /// the line search within its round-off allowance, instead of converging.
-pub(super) fn residual_cycle(residuals: &[f64]) -> Option<usize> {
+pub(super) fn residual_cycle(residuals: &[f64], rel: f64) -> Option<usize> {
     (1..=12).find(|&p| {
         let n = residuals.len();
         n >= 3 * p
             && (n - 2 * p..n).all(|i| {
                 let (a, b) = (residuals[i], residuals[i - p]);
-                (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
+                (a - b).abs() <= rel * a.abs().max(b.abs())
             })
     })
 }
@@ -103,7 +113,7 @@ pub(super) fn stall_summary(
     (iterations, modified, exact_polished): (usize, usize, usize),
 ) -> String {
     let mut out = Vec::new();
-    match residual_cycle(residuals) {
+    match residual_cycle(residuals, 1e-6) {
         Some(1) => out.push("the residual no longer changes".to_string()),
         Some(p) => out.push(format!("the iterates cycle with period {p}")),
         None => {}
@@ -128,18 +138,18 @@ mod tests {
     fn a_residual_sequence_that_repeats_is_a_cycle_of_its_shortest_period() {
         let period3 = [1.0, 5e-6, 1e-3, 2e-2];
         let r: Vec<f64> = (0..14).map(|i| if i < 2 { 7.0 } else { period3[(i - 2) % 3] }).collect();
-        assert_eq!(residual_cycle(&r), Some(3));
+        assert_eq!(residual_cycle(&r, 1e-6), Some(3));
         let plateau = vec![2.93e-8; 10];
-        assert_eq!(residual_cycle(&plateau), Some(1));
+        assert_eq!(residual_cycle(&plateau, 1e-6), Some(1));
     }
 
     #[test]
     fn a_converging_or_short_sequence_is_no_cycle() {
         let r: Vec<f64> = (0..30).map(|i| 0.3_f64.powi(i)).collect();
-        assert_eq!(residual_cycle(&r), None);
-        assert_eq!(residual_cycle(&[1.0, 2.0, 1.0, 2.0, 1.0]), None);
+        assert_eq!(residual_cycle(&r, 1e-6), None);
+        assert_eq!(residual_cycle(&[1.0, 2.0, 1.0, 2.0, 1.0], 1e-6), None);
         let creeping: Vec<f64> = (0..40).map(|i| 2.88e-8 * (1.0 + 3e-4 * i as f64)).collect();
-        assert_eq!(residual_cycle(&creeping), None);
+        assert_eq!(residual_cycle(&creeping, 1e-6), None);
     }
 
     #[test]
