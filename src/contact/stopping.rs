@@ -144,6 +144,16 @@ mod tests {
     }
 
     #[test]
+    fn a_cycle_near_round_off_repeats_only_to_its_noise() {
+        // the corner at m = 4 under 10 x: a period-5 cycle whose values agree to about 1e-4
+        let period5 = [1.793032e-6, 5.950262e-7, 1.879498e-7, 7.352158e-8, 1.091707e-9];
+        let noise = [1.0, 1.0 - 2e-6, 1.0 + 3e-6, 1.0 - 1e-5, 1.0 + 2.6e-4, 1.0 - 1e-4];
+        let r: Vec<f64> = (0..20).map(|i| period5[i % 5] * noise[i % 6]).collect();
+        assert_eq!(residual_cycle(&r, 1e-6), None);
+        assert_eq!(residual_cycle(&r, 1e-3), Some(5));
+    }
+
+    #[test]
     fn a_converging_or_short_sequence_is_no_cycle() {
         let r: Vec<f64> = (0..30).map(|i| 0.3_f64.powi(i)).collect();
         assert_eq!(residual_cycle(&r, 1e-6), None);
