@@ -37,6 +37,10 @@ use crate::solve::linear::{Factorization, TangentSolver};
 use crate::solve::newton::load_cap;
 use nalgebra::Vector3;
 
+/// A stalled attempt of condensed programs whose last residual is at most this times the
+/// force tolerance is retried with the full programs ([`ContactNewton::solve`]).
+const FULL_RETRY: f64 = 100.0;
+
 /// Workspaces of the Newton iterations with contact.
 pub(super) struct ContactNewton<'s> {
     pub asm: Assembler,
@@ -56,6 +60,8 @@ pub(super) struct ContactNewton<'s> {
     condenser: Option<Condenser>,
     /// Condensed steps of the last attempt.
     condensed_steps: usize,
+    /// Force tolerance at the last iterate of the last attempt, N.
+    last_tolerance: f64,
 }
 
 impl<'s> ContactNewton<'s> {
@@ -80,6 +86,7 @@ impl<'s> ContactNewton<'s> {
             roundoff_floor,
             condenser: None,
             condensed_steps: 0,
+            last_tolerance: 0.0,
         })
     }
 
@@ -121,14 +128,25 @@ impl<'s> ContactNewton<'s> {
 
     /// Newton iterations from `x` (feasible or projected) to the stopping test, with the
     /// step programs condensed where they are small ([`super::condense`]); an attempt of
-    /// condensed programs that stalls is run again from `x` with the full ones (the
-    /// condensed and the full program have the same solution, but not always the same
-    /// interior-point accuracy).
+    /// condensed programs that stalls on a step (no descent, no decrease) or runs out of
+    /// iterations near the tolerance (last residual at most [`FULL_RETRY`] times it) is run
+    /// again from `x` with the full ones (the condensed and the full program have the same
+    /// solution, but not always the same interior-point accuracy). One that runs out of
+    /// iterations farther from it takes the same iterates with the full programs at about
+    /// twice the cost: over the friction tests none of the 34 such retries converged, and
+    /// on the corner at m = 4 under 40 x one took 70 s to end where the condensed one had.
     pub fn solve(&mut self, at: &Attempt, x: &mut [f64]) -> Result<Converged, Box<Failure>> {
         let start = x.to_vec();
         self.condensed_steps = 0;
         match self.solve_with(at, x, true) {
-            Err(f) if matches!(f.kind, FailKind::Stalled) && self.condensed_steps > 0 => {
+            Err(f)
+                if matches!(f.kind, FailKind::Stalled)
+                    && self.condensed_steps > 0
+                    && (f.iteration < self.settings.max_iterations
+                        || f.residuals
+                            .last()
+                            .is_some_and(|r| *r <= FULL_RETRY * self.last_tolerance)) =>
+            {
                 x.copy_from_slice(&start);
                 self.solve_with(at, x, false)
             }
@@ -222,6 +240,7 @@ impl<'s> ContactNewton<'s> {
             }
             residuals.push(res);
             let ftol = s.relative_tolerance * scale + s.absolute_tolerance + self.roundoff_floor;
+            self.last_tolerance = ftol;
             for (g, p) in gaps.iter_mut().zip(&self.pairs) {
                 *g = p.gap(at.obstacles, x, at.lambda);
             }
