@@ -45,7 +45,7 @@ pub struct ContactSettings {
     /// `fixed_point_resolution max(max_j N_j, force tolerance)`: at a foot on the verge of
     /// slipping the stick distance (`contact_distance`) decides between sticking and a slip
     /// just past it, and the normals of the two differ by about the structure's stiffness
-    /// times that distance (1.7e-7 of `N` on the corner at m = 4 under 10 x), which no
+    /// times that distance (1.8e-7 of `N` on the corner at m = 4 under 10 x), which no
     /// tighter fixed point resolves (`1e-6`; docs/robustness.md).
     pub fixed_point_resolution: f64,
     /// Fixed-point iterations on the lagged normal forces per increment.
