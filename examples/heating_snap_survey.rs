@@ -1,8 +1,10 @@
 //! Failure survey of SMA placements on the woven corner: every `STRIDE`-th mirror pair of
 //! grid holes (all pairs, no length filter), the paper's spring, walked at the default 20 x
 //! self-weight with the stick-slip rule, m = 1; failures grouped by named reason.
-//! Run: `cargo run --release --example heating_snap_survey -- [STRIDE] [plain]` (default
-//! 20; `plain` without `limit_points`). Every failure's full message goes to stderr.
+//! Run: `cargo run --release --example heating_snap_survey -- [STRIDE] [plain|positive|negative]`
+//! (default 20; `plain` without `limit_points`; `positive` or `negative`: with the branch
+//! chosen at bifurcations, `[solver.equilibrium] bifurcation`). Every failure's full message
+//! goes to stderr.
 
 use activeweave::model::{node_position, CoilSpring};
 use activeweave::robot::{install, walk, ActuatorSpec, HoleRef, Robot};
@@ -21,7 +23,13 @@ fn main() -> anyhow::Result<()> {
     let stride: usize = std::env::args().nth(1).map_or(Ok(20), |s| s.parse())?;
     let mut problem = Problem::default_corner();
     // `-- STRIDE plain`: the load-controlled Newton only (the default of the solver)
-    problem.solver.equilibrium.limit_points = std::env::args().nth(2).as_deref() != Some("plain");
+    let mode = std::env::args().nth(2).unwrap_or_default();
+    problem.solver.equilibrium.limit_points = mode != "plain";
+    problem.solver.equilibrium.bifurcation = match mode.as_str() {
+        "positive" => activeweave::solve::BranchChoice::Positive,
+        "negative" => activeweave::solve::BranchChoice::Negative,
+        _ => activeweave::solve::BranchChoice::Stop,
+    };
     let base =
         Robot::assemble(problem.robot.build()?, &[], &problem.load, &problem.solver.form_finding)?;
     let x = &base.rest.positions;

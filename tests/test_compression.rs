@@ -160,8 +160,15 @@ fn cli_compress_writes_the_csv_and_the_plots() {
     let dir = scratch("compress");
     let out = dir.to_str().unwrap();
     let (code, stdout, stderr) =
-        activeweave(&["compress", "--to", "0.85", "--increments", "2", "--out", out]);
+        activeweave(&["compress", "--to", "0.85", "--increments", "2", "--progress", "--out", out]);
     assert_eq!(code, 0, "{stderr}");
+    // --progress: one line per plate step (2 down, 2 up) as it is found
+    let steps: Vec<&str> = stderr.lines().filter(|l| l.contains(" s  cycle 1 ")).collect();
+    assert_eq!(steps.len(), 4, "{stderr}");
+    assert!(
+        steps[0].contains("cycle 1 down: plate") && steps[3].contains("cycle 1 up: plate"),
+        "{stderr}"
+    );
     assert!(stdout.contains("peak plate force") && stdout.contains("step after"), "{stdout}");
     let csv = std::fs::read_to_string(dir.join("compression.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();

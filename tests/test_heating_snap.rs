@@ -7,7 +7,7 @@ use activeweave::gait::GaitError;
 use activeweave::model::CoilSpring;
 use activeweave::robot::{install, walk, ActuatorSpec, HoleRef, Robot, RobotError};
 use activeweave::scene::Problem;
-use activeweave::solve::{NewtonSettings, SolveError};
+use activeweave::solve::{BranchChoice, NewtonSettings, SolveError};
 
 fn corner_with(from: HoleRef, to: HoleRef) -> (Robot, Problem) {
     let problem = Problem::default_corner();
@@ -84,7 +84,7 @@ fn a_symmetric_corner_that_buckles_without_a_limit_point_is_a_typed_bifurcation(
     };
     assert_eq!(*half, "cooling");
     match source {
-        SolveError::Bifurcation { lambda, eigenvalue, positions } => {
+        SolveError::Bifurcation { lambda, eigenvalue, positions, .. } => {
             assert!((0.9..=1.0).contains(lambda), "{err}");
             assert!(*eigenvalue < 0.0, "{err}");
             assert_eq!(positions.len(), r.model.dof_count());
@@ -100,4 +100,35 @@ fn a_symmetric_corner_that_buckles_without_a_limit_point_is_a_typed_bifurcation(
         }
         other => panic!("expected Bifurcation, got {other}"),
     }
+}
+
+#[test]
+fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_snaps() {
+    // with a branch chosen, the path's bifurcation is located by bisection (ramp fraction
+    // 0.8271, before the limit point at 0.8276 the symmetric path reaches) and the switch
+    // converges onto the branch along +phi; that branch is unstable from there on (the load
+    // falls along it), so the structure snaps at the bifurcation. The jump, now started off
+    // the symmetric saddle, still does not settle: the typed error says all this.
+    let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
+    let settings = NewtonSettings {
+        limit_points: true,
+        bifurcation: BranchChoice::Positive,
+        ..problem.solver.equilibrium.clone()
+    };
+    let err = walk(&r, &problem.gait, &settings).unwrap_err();
+    let RobotError::Gait(GaitError::Solve { half, source }) = &err else {
+        panic!("expected a gait solve error, got {err}");
+    };
+    assert_eq!(*half, "heating");
+    let SolveError::SubcriticalSnap { lambda, positions, .. } = source else {
+        panic!("expected SubcriticalSnap, got {err}");
+    };
+    assert!((0.826..0.8276).contains(lambda), "{err}");
+    assert_eq!(positions.len(), r.model.dof_count());
+    assert!(
+        err.to_string().starts_with(
+            "heating half of the cycle: snap-through at the bifurcation at ramp fraction 0.827"
+        ),
+        "{err}"
+    );
 }

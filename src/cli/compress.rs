@@ -6,7 +6,9 @@ use super::output::{ensure_dir, outln, refuse_overwrite, source_name, write_json
 use super::run::{assemble, load_problem, spinner};
 use activeweave::check::fixed;
 use activeweave::io::plot::{line_plot, PlotSpec, Series};
-use activeweave::robot::{compress, steps_before_after, Compression, CompressionSpec};
+use activeweave::robot::{
+    compress_with_progress, steps_before_after, Compression, CompressionSpec, PlateRecord,
+};
 use anyhow::Context;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -25,6 +27,8 @@ pub struct CompressArgs<'a> {
     pub cycles: usize,
     /// Plate increments per stroke.
     pub increments: usize,
+    /// `--progress`: every plate step to standard error as it is found.
+    pub progress: bool,
     /// `--out DIR`.
     pub out: Option<&'a Path>,
     /// `--json[=FILE]`.
@@ -62,7 +66,27 @@ pub fn run(args: CompressArgs) -> anyhow::Result<()> {
     let robot = assemble(&problem, args.file)?;
     let newton = &problem.solver.equilibrium;
     let bar = spinner(&format!("compressing to {} of the height, {} cycles", args.to, args.cycles));
-    let c = compress(&robot, &spec, newton).with_context(|| source_name(args.file));
+    let t0 = std::time::Instant::now();
+    let mut on_step = |r: &PlateRecord| {
+        let message = format!(
+            "cycle {} {}: plate {:.3} mm, force {:.4e} N",
+            r.cycle,
+            r.stroke.word(),
+            r.height * 1e3,
+            r.force
+        );
+        if args.progress {
+            let snapped = if r.snapped { "  snapped" } else { "" };
+            eprintln!(
+                "{:>8.1} s  {message}  ({} iterations){snapped}",
+                t0.elapsed().as_secs_f64(),
+                r.iterations
+            );
+        }
+        bar.set_message(format!("compressing: {message}"));
+    };
+    let c = compress_with_progress(&robot, &spec, newton, &mut on_step)
+        .with_context(|| source_name(args.file));
     bar.finish_and_clear();
     let c = c?;
     let bar = spinner("walking before and after");

@@ -179,6 +179,9 @@ enum Command {
         /// Plate steps per stroke (down or up).
         #[arg(long, default_value_t = 20)]
         increments: usize,
+        /// Print every plate step to standard error as it is found (long runs, m = 4).
+        #[arg(long)]
+        progress: bool,
         /// Write compression.csv, compression.png and compression.svg into this folder.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
@@ -383,12 +386,13 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
                 plots: plots.as_deref(),
             }))
         }
-        Command::Compress { file, to, cycles, increments, out, json } => {
+        Command::Compress { file, to, cycles, increments, progress, out, json } => {
             done(compress::run(compress::CompressArgs {
                 file: file.as_deref(),
                 to,
                 cycles,
                 increments,
+                progress,
                 out: out.as_deref(),
                 json: json.json.as_deref(),
             }))

@@ -134,23 +134,7 @@ impl ContactEquilibrium {
     }
 }
 
-/// The model size `L` the length tolerances are relative to: the diagonal of the bounding
-/// box of `x` (1 for an empty or degenerate box), m.
-pub fn model_size(x: &[f64]) -> f64 {
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for p in x.chunks_exact(3) {
-        let v = Vector3::new(p[0], p[1], p[2]);
-        lo = lo.inf(&v);
-        hi = hi.sup(&v);
-    }
-    let d = (hi - lo).norm();
-    if d.is_finite() && d > 0.0 {
-        d
-    } else {
-        1.0
-    }
-}
+pub use crate::model::model_size;
 
 /// Solves a static problem with contact and friction by incremental Newton.
 pub fn solve_contact(

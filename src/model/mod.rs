@@ -180,3 +180,21 @@ impl ModelParameters {
 pub fn node_position(x: &[f64], i: usize) -> Vector3<f64> {
     Vector3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2])
 }
+
+/// The model size `L` the length tolerances are relative to: the diagonal of the bounding
+/// box of `x` (1 for an empty or degenerate box), m.
+pub fn model_size(x: &[f64]) -> f64 {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in x.chunks_exact(3) {
+        let v = Vector3::new(p[0], p[1], p[2]);
+        lo = lo.inf(&v);
+        hi = hi.sup(&v);
+    }
+    let d = (hi - lo).norm();
+    if d.is_finite() && d > 0.0 {
+        d
+    } else {
+        1.0
+    }
+}

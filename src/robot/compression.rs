@@ -261,6 +261,17 @@ pub fn compress(
     spec: &CompressionSpec,
     newton: &NewtonSettings,
 ) -> Result<Compression, CompressionError> {
+    compress_with_progress(robot, spec, newton, &mut |_| {})
+}
+
+/// [`compress`], calling `on_step` with every plate step's record as it is found (long runs:
+/// the quarter height at m = 4).
+pub fn compress_with_progress(
+    robot: &Robot,
+    spec: &CompressionSpec,
+    newton: &NewtonSettings,
+    on_step: &mut dyn FnMut(&PlateRecord),
+) -> Result<Compression, CompressionError> {
     spec.validate().map_err(CompressionError::OutOfRange)?;
     let unloaded = robot.with_payload(0.0)?;
     let model = &unloaded.model;
@@ -321,6 +332,7 @@ pub fn compress(
                 let x = eq.0.positions.clone();
                 eq = step(&x, cycle, stroke, h, next, Some(&eq.0))?;
                 records.push(record(&eq, cycle, stroke, next));
+                on_step(&records[records.len() - 1]);
                 h = next;
             }
         }

@@ -18,8 +18,8 @@ pub mod walk;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
 pub use compression::{
-    compress, steps_before_after, Compression, CompressionError, CompressionSpec, PlateRecord,
-    Stroke,
+    compress, compress_with_progress, steps_before_after, Compression, CompressionError,
+    CompressionSpec, PlateRecord, Stroke,
 };
 pub use crush::{crush, crush_with_progress, Crush, CrushPoint, CrushSettings, CrushStop};
 pub use form_finding::{form_find, placement, rest_shape, support_feet, RestShape};

@@ -7,10 +7,9 @@
 //! The structure itself buckles sideways onto another branch. [`bifurcation`] names the
 //! event with the critical mode `phi` (the tangent's lowest eigenvector at the first
 //! unstable state of the path), found by shifted inverse iteration with the sparse
-//! Cholesky. Moving onto the buckled branch (`x + a phi`, `a = 1e-3` x the model size,
-//! either sign, from the first unstable or the last stable state, then the energy-descent
-//! Newton of the rest of the ramp) was tried on the corner and stalled in every case
-//! (docs/robustness.md), so it is not done.
+//! Cholesky. [`crate::solve::arc_length::follow_branch`] switches onto the branch along
+//! `+phi` or `-phi` (with the load factor free; at fixed load the energy-descent Newton from
+//! `x + a phi` stalled on every case of the corner, docs/robustness.md).
 //!
 //! Inverse iteration: with `tau` the smallest shift of the sequence `10^k 1e-10 max|K_ii|`
 //! that makes `K + tau I` positive definite, refined by 10 bisections towards `-mu_1`,
@@ -101,15 +100,41 @@ pub fn critical_mode(model: &Model, supports: &Supports, x: &[f64]) -> Option<Cr
 /// stable point and it, or before the path's start when that is unstable already); `None`
 /// when every point is stable.
 pub fn bifurcation(problem: &StaticProblem, path: &LoadPath) -> Option<SolveError> {
+    let (i, critical) = first_unstable(problem, path)?;
+    let (lambda, x) = (path.points[i].lambda, &path.states[i]);
+    Some(SolveError::Bifurcation {
+        lambda,
+        eigenvalue: critical.eigenvalue,
+        positions: x.clone(),
+        switch: None,
+    })
+}
+
+/// The index of the first unstable point of `path`, if no limit point comes before it, and
+/// the critical mode there ([`CriticalMode::oriented`]).
+pub fn first_unstable(problem: &StaticProblem, path: &LoadPath) -> Option<(usize, CriticalMode)> {
     let i = path.points.iter().position(|p| !p.stable)?;
     if path.limit_points.iter().any(|&l| l < i) {
         return None;
     }
-    let (lambda, x) = (path.points[i].lambda, &path.states[i]);
     let mut at = problem.model.clone();
+    let lambda = path.points[i].lambda;
     at.set_parameters(&ModelParameters::lerp(&problem.start, &problem.model.parameters(), lambda));
-    let critical = critical_mode(&at, problem.supports, x)?;
-    Some(SolveError::Bifurcation { lambda, eigenvalue: critical.eigenvalue, positions: x.clone() })
+    let critical = critical_mode(&at, problem.supports, &path.states[i])?;
+    Some((i, critical.oriented()))
+}
+
+impl CriticalMode {
+    /// The mode signed so that its largest component (the first of equal ones) is positive:
+    /// the convention that names the branches `+phi` and `-phi`.
+    pub fn oriented(mut self) -> Self {
+        let largest =
+            self.mode.iter().copied().fold(0.0_f64, |m, v| if v.abs() > m.abs() { v } else { m });
+        if largest < 0.0 {
+            self.mode.iter_mut().for_each(|v| *v = -*v);
+        }
+        self
+    }
 }
 
 fn normalize(v: &mut [f64]) {

@@ -56,6 +56,9 @@ pub struct SolveStats {
     /// Ramp fractions of the limit points passed by path following or snap-through
     /// ([`crate::solve::solve_through_limit_points`]; empty for a plain ramp).
     pub limit_points: Vec<f64>,
+    /// Ramp fractions of the bifurcations where the path switched onto the chosen branch
+    /// ([`crate::solve::NewtonSettings::bifurcation`]).
+    pub bifurcations: Vec<f64>,
 }
 
 /// Where and how Newton failed.
@@ -175,12 +178,27 @@ pub enum SolveError {
         /// Node positions at the limit point, flattened (empty when none was reached).
         positions: Vec<f64>,
     },
+    /// The branch chosen at a bifurcation ([`crate::solve::NewtonSettings::bifurcation`]) is
+    /// unstable from the bifurcation on (subcritical: the load falls along it), so the
+    /// structure snaps there, and no stable state past the jump was found.
+    #[error(
+        "snap-through at the bifurcation at ramp fraction {lambda:.6}: the chosen branch is          unstable from there on (a subcritical bifurcation) and no stable state past it was          found ({reason})"
+    )]
+    SubcriticalSnap {
+        /// Ramp fraction (load factor) of the bifurcation (of the switched state).
+        lambda: f64,
+        /// Why the jump failed.
+        reason: String,
+        /// Node positions at the switched state, flattened.
+        positions: Vec<f64>,
+    },
     /// The ramp loses stability at a bifurcation: the tangent turns indefinite while the
     /// load keeps rising, with no limit point before it ([`crate::solve::bifurcation`]).
     #[error(
         "bifurcation: the equilibrium path is unstable from ramp fraction {lambda:.6} on, \
          with no limit point before (critical eigenvalue {eigenvalue:.3e} N/m): the \
-         structure buckles onto another branch, which the solver does not follow"
+         structure buckles onto another branch, which the solver does not follow{}",
+        .switch.as_ref().map(|s| format!(" (the switch onto the chosen branch failed: {s})")).unwrap_or_default()
     )]
     Bifurcation {
         /// Ramp fraction (load factor) of the first unstable state on the path (the
@@ -190,6 +208,8 @@ pub enum SolveError {
         eigenvalue: f64,
         /// Node positions at the first unstable state, flattened.
         positions: Vec<f64>,
+        /// Why the switch onto the chosen branch failed, where one was chosen.
+        switch: Option<String>,
     },
     /// The tangent at the equilibrium is singular or indefinite.
     #[error(

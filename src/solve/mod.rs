@@ -11,9 +11,11 @@ pub mod settings;
 pub mod snap;
 pub mod supports;
 
-pub use arc_length::{follow_path, LoadPath, PathControl, PathError, PathSettings, PathStop};
+pub use arc_length::{
+    follow_branch, follow_path, LoadPath, PathControl, PathError, PathSettings, PathStop,
+};
 pub use equilibrium::{Diagnostics, Equilibrium, SolveError, SolveStats, StaticProblem};
 pub use path::solve_static;
-pub use settings::NewtonSettings;
+pub use settings::{BranchChoice, NewtonSettings};
 pub use snap::solve_through_limit_points;
 pub use supports::{parse_dofs, Support, SupportError, Supports};

@@ -47,6 +47,34 @@ pub struct NewtonSettings {
     /// path through the limit point and the snap ([`crate::solve::solve_through_limit_points`]);
     /// off by default: a failing ramp then costs up to ~15 x more.
     pub limit_points: bool,
+    /// With `limit_points`: what a followed path that loses stability at a bifurcation does
+    /// (default: stop with [`crate::solve::SolveError::Bifurcation`]).
+    pub bifurcation: BranchChoice,
+}
+
+/// Which way a path goes at a bifurcation ([`NewtonSettings::bifurcation`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BranchChoice {
+    /// Stop with the bifurcation error (the fraction, the critical eigenvalue, the state).
+    #[default]
+    Stop,
+    /// Switch onto the branch along `+phi`, the critical mode signed so that its largest
+    /// component is positive ([`crate::solve::arc_length::follow_branch`]).
+    Positive,
+    /// The mirror choice: along `-phi`.
+    Negative,
+}
+
+impl BranchChoice {
+    /// The sign of the mode the switch follows (`None` for [`BranchChoice::Stop`]).
+    pub fn sign(self) -> Option<f64> {
+        match self {
+            BranchChoice::Stop => None,
+            BranchChoice::Positive => Some(1.0),
+            BranchChoice::Negative => Some(-1.0),
+        }
+    }
 }
 
 impl Default for NewtonSettings {
@@ -67,6 +95,7 @@ impl Default for NewtonSettings {
             check_every_increment: false,
             bar_softening: 1.0,
             limit_points: false,
+            bifurcation: BranchChoice::Stop,
         }
     }
 }
@@ -151,5 +180,25 @@ impl NewtonSettings {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_branch_choice_reads_from_a_file_and_an_unknown_one_is_named() {
+        let s: NewtonSettings =
+            toml::from_str("limit_points = true\nbifurcation = \"negative\"").unwrap();
+        assert_eq!(s.bifurcation, BranchChoice::Negative);
+        assert_eq!(s.bifurcation.sign(), Some(-1.0));
+        assert_eq!(NewtonSettings::default().bifurcation.sign(), None);
+        let err = toml::from_str::<NewtonSettings>("bifurcation = \"left\"").unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("unknown variant `left`, expected one of `stop`, `positive`, `negative`"),
+            "{err}"
+        );
     }
 }

@@ -7,10 +7,13 @@
 //! where several exist, the one descent reaches). If neither works the error is
 //! [`SolveError::SnapThrough`] with the ramp fraction and the state at the limit point.
 //! A path that loses stability with no limit point (a bifurcation of a symmetric
-//! structure) ends in [`SolveError::Bifurcation`] ([`super::bifurcation`]); where it has a
-//! limit point after the bifurcation, the snap's error says so.
+//! structure) ends in [`SolveError::Bifurcation`] ([`super::bifurcation`]), or, where
+//! [`NewtonSettings::bifurcation`] chooses a branch, goes on along it
+//! ([`super::arc_length::follow_branch`]: to the end of the ramp, or to its limit point and
+//! the snap); where the path has a limit point after the bifurcation, the snap's error says
+//! so.
 
-use super::arc_length::{follow_path, LoadPath, PathSettings, PathStop};
+use super::arc_length::{follow_path, switch_branch, LoadPath, PathSettings, PathStop};
 use super::bifurcation::bifurcation;
 use super::equilibrium::{Equilibrium, SolveError, StaticProblem};
 use super::path::solve_static;
@@ -70,32 +73,61 @@ pub fn solve_through_limit_points(
     let rest = StaticProblem { start: from, x0: x_reached, ..problem.clone() };
     let problem = &rest;
     let fraction = |l: f64| reached + l * (1.0 - reached);
+    // the load factor of the ramp's start (fraction 0) on the path's scale
+    let fraction_zero = if reached < 1.0 { -reached / (1.0 - reached) } else { 0.0 };
     let path = follow_path(problem, &path_settings);
     let end_state = |p: &LoadPath| {
         let last = p.points.last()?;
         (p.stop == PathStop::LambdaEnd && last.stable).then(|| p.states.last().cloned())?
     };
-    if let Some(x) = path.as_ref().ok().and_then(end_state) {
-        let end = StaticProblem { start: model.parameters(), x0: x, ..problem.clone() };
-        if let Ok(mut eq) = solve_static(&end, settings) {
-            eq.stats.limit_points =
-                limit_lambdas(path.as_ref().ok()).into_iter().map(fraction).collect();
-            return Ok(eq);
-        }
+    let polish = |p: &LoadPath| {
+        let end = StaticProblem { start: model.parameters(), x0: end_state(p)?, ..problem.clone() };
+        let mut eq = solve_static(&end, settings).ok()?;
+        eq.stats.limit_points = limit_lambdas(Some(p)).into_iter().map(fraction).collect();
+        Some(eq)
+    };
+    if let Some(eq) = path.as_ref().ok().and_then(polish) {
+        return Ok(eq);
+    }
+    // at a bifurcation, the chosen branch (where the settings choose one) replaces the path
+    let switched = match (settings.bifurcation.sign(), &path) {
+        (Some(sign), Ok(p)) => switch_branch(problem, &path_settings, p, sign, fraction_zero),
+        _ => None,
+    };
+    let switch_failure = switched.as_ref().and_then(|r| r.as_ref().err()).map(|e| e.to_string());
+    let branch = switched.and_then(Result::ok);
+    let bifurcations = || branch.iter().map(|b| fraction(b.lambda)).collect::<Vec<_>>();
+    if let Some(mut eq) = branch.as_ref().and_then(|b| b.path.as_ref().ok()).and_then(polish) {
+        eq.stats.bifurcations = bifurcations();
+        return Ok(eq);
     }
     let patient = NewtonSettings {
         max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
         ..settings.clone()
     };
-    let limit = path.as_ref().ok().and_then(|p| {
+    // the jump starts where the followed path turns back, or at the switched state where the
+    // chosen branch is unstable from the bifurcation on (subcritical: the structure snaps
+    // there, to the side of the chosen sign)
+    let first_limit = |p: &LoadPath| {
         let i = *p.limit_points.first()?;
         Some((p.points[i].lambda, p.states[i].clone()))
-    });
+    };
+    let subcritical = branch.as_ref().is_some_and(|b| !b.stable);
+    let limit = match &branch {
+        Some(b) if !b.stable => Some((b.lambda, b.state.clone())),
+        Some(b) => b.path.as_ref().ok().and_then(first_limit),
+        None => path.as_ref().ok().and_then(first_limit),
+    };
     // the bifurcation of a path that lost stability before any limit point: the error where
     // the path has no limit point, a note in the snap's error where it has one
     let bifurcated = || match path.as_ref().ok().and_then(|p| bifurcation(problem, p)) {
-        Some(SolveError::Bifurcation { lambda, eigenvalue, positions }) => {
-            Some(SolveError::Bifurcation { lambda: fraction(lambda), eigenvalue, positions })
+        Some(SolveError::Bifurcation { lambda, eigenvalue, positions, .. }) => {
+            Some(SolveError::Bifurcation {
+                lambda: fraction(lambda),
+                eigenvalue,
+                positions,
+                switch: switch_failure.clone(),
+            })
         }
         other => other,
     };
@@ -117,8 +149,14 @@ pub fn solve_through_limit_points(
     match solve_static(&jump, &patient) {
         Ok(mut eq) => {
             eq.stats.limit_points = vec![fraction(f)];
+            eq.stats.bifurcations = bifurcations();
             Ok(eq)
         }
+        Err(e) if subcritical => Err(SolveError::SubcriticalSnap {
+            lambda: fraction(f),
+            reason: e.to_string(),
+            positions: x,
+        }),
         Err(e) => {
             let mut reason = e.to_string();
             if let Some(SolveError::Bifurcation { lambda, eigenvalue, .. }) = bifurcated() {

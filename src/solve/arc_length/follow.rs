@@ -23,70 +23,84 @@ pub fn follow_path(
     let mut t = Tracer::new(problem, settings)?;
     let mut x = problem.x0.clone();
     let start = t.correct_fixed(&mut x, 0.0).map_err(|f| t.failure(f, 0.0, 0.0, 0, 0.0))?;
-    let mut path = LoadPath {
-        points: vec![PathPoint {
-            lambda: 0.0,
-            displacement: x[settings.monitor] - problem.x0[settings.monitor],
-            iterations: start,
-            stable: t.stable(&x, 0.0),
-            gsp: 1.0,
-        }],
-        states: vec![x.clone()],
-        limit_points: Vec::new(),
-        stop: PathStop::MaxSteps,
-    };
-    let mut lambda = 0.0;
-    let nominal = settings.step.abs();
-    let mut size = nominal;
-    let mut memory =
-        Memory { direction: settings.step.signum(), first: None, previous: None, last_norm: None };
-    let mut last_dlambda = 0.0;
-    while path.points.len() <= settings.max_steps {
-        let (ok, x_new, lambda_new, iterations, landing) =
-            match t.attempt(&x, lambda, size, &memory) {
-                Ok(accepted) => accepted,
-                Err(f) => {
-                    size *= 0.5;
-                    if size < settings.min_step_ratio * nominal {
-                        let u = path.points.last().map_or(0.0, |p| p.displacement);
-                        return Err(t.failure(f, lambda, u, path.points.len(), size));
+    t.trace(x, 0.0, start, settings.step.signum())
+}
+
+impl Tracer<'_> {
+    /// The path from the equilibrium `(x, lambda)` (found in `iterations`), its first load
+    /// increment of sign `direction`.
+    pub(super) fn trace(
+        &mut self,
+        mut x: Vec<f64>,
+        mut lambda: f64,
+        iterations: usize,
+        direction: f64,
+    ) -> Result<LoadPath, PathError> {
+        let settings = self.settings;
+        let displacement = x[settings.monitor] - self.x0[settings.monitor];
+        let mut path = LoadPath {
+            points: vec![PathPoint {
+                lambda,
+                displacement,
+                iterations,
+                stable: self.stable(&x, lambda),
+                gsp: 1.0,
+            }],
+            states: vec![x.clone()],
+            limit_points: Vec::new(),
+            stop: PathStop::MaxSteps,
+        };
+        let nominal = settings.step.abs();
+        let mut size = nominal;
+        let mut memory = Memory { direction, first: None, previous: None, last_norm: None };
+        let mut last_dlambda = 0.0;
+        while path.points.len() <= settings.max_steps {
+            let (ok, x_new, lambda_new, iterations, landing) =
+                match self.attempt(&x, lambda, size, &memory) {
+                    Ok(accepted) => accepted,
+                    Err(f) => {
+                        size *= 0.5;
+                        if size < settings.min_step_ratio * nominal {
+                            let u = path.points.last().map_or(0.0, |p| p.displacement);
+                            return Err(self.failure(f, lambda, u, path.points.len(), size));
+                        }
+                        continue;
                     }
-                    continue;
-                }
-            };
-        let dlambda = ok.lambda - lambda;
-        if dlambda * last_dlambda < 0.0 {
-            path.limit_points.push(path.points.len() - 1);
+                };
+            let dlambda = ok.lambda - lambda;
+            if dlambda * last_dlambda < 0.0 {
+                path.limit_points.push(path.points.len() - 1);
+            }
+            memory.direction = ok.direction;
+            memory.first.get_or_insert_with(|| ok.hat.iter().map(|h| h * h).sum());
+            memory.previous = Some(ok.hat);
+            memory.last_norm = Some(distance(&x_new, &x));
+            last_dlambda = dlambda;
+            let u = x_new[settings.monitor] - self.x0[settings.monitor];
+            path.points.push(PathPoint {
+                lambda: lambda_new,
+                displacement: u,
+                iterations,
+                stable: self.stable(&x_new, lambda_new),
+                gsp: ok.gsp,
+            });
+            path.states.push(x_new.clone());
+            x = x_new;
+            lambda = lambda_new;
+            if landing {
+                path.stop = PathStop::LambdaEnd;
+                return Ok(path);
+            }
+            if u.abs() > settings.control_limit {
+                path.stop = PathStop::ControlLimit;
+                return Ok(path);
+            }
+            if ok.iterations <= settings.easy_iterations {
+                size = (size * settings.growth).min(settings.max_step_ratio * nominal);
+            }
         }
-        memory.direction = ok.direction;
-        memory.first.get_or_insert_with(|| ok.hat.iter().map(|h| h * h).sum());
-        memory.previous = Some(ok.hat);
-        memory.last_norm = Some(distance(&x_new, &x));
-        last_dlambda = dlambda;
-        let u = x_new[settings.monitor] - problem.x0[settings.monitor];
-        path.points.push(PathPoint {
-            lambda: lambda_new,
-            displacement: u,
-            iterations,
-            stable: t.stable(&x_new, lambda_new),
-            gsp: ok.gsp,
-        });
-        path.states.push(x_new.clone());
-        x = x_new;
-        lambda = lambda_new;
-        if landing {
-            path.stop = PathStop::LambdaEnd;
-            return Ok(path);
-        }
-        if u.abs() > settings.control_limit {
-            path.stop = PathStop::ControlLimit;
-            return Ok(path);
-        }
-        if ok.iterations <= settings.easy_iterations {
-            size = (size * settings.growth).min(settings.max_step_ratio * nominal);
-        }
+        Ok(path)
     }
-    Ok(path)
 }
 
 /// What the generalized displacement control remembers between steps.
@@ -118,33 +132,35 @@ struct StepOk {
 }
 
 /// A failed attempt.
-struct Failure {
+pub(super) struct Failure {
     reason: String,
     residuals: Vec<f64>,
     crushed: bool,
 }
 
 impl Failure {
-    fn new(reason: impl Into<String>, residuals: &[f64]) -> Self {
+    pub(super) fn new(reason: impl Into<String>, residuals: &[f64]) -> Self {
         Self { reason: reason.into(), residuals: residuals.to_vec(), crushed: false }
     }
 }
 
 /// Workspaces of one path: the ramped model, the assembler and the factorizations.
-struct Tracer<'a> {
+pub(super) struct Tracer<'a> {
     model: &'a Model,
+    /// The problem's start positions (displacements are measured from them).
+    x0: Vec<f64>,
     work: Model,
     start: ModelParameters,
     end: ModelParameters,
     /// `q = f_end - f_start` on the free DOFs when only the forces are ramped.
     exact_load: Option<Vec<f64>>,
     asm: Assembler,
-    free: Vec<usize>,
+    pub(super) free: Vec<usize>,
     symbolic: SymbolicLu<usize>,
     cholesky: TangentSolver,
     values: Vec<f64>,
     grad: Vec<f64>,
-    settings: &'a PathSettings,
+    pub(super) settings: &'a PathSettings,
     floor: f64,
     control: Option<usize>,
 }
@@ -187,7 +203,10 @@ impl<'a> Tracer<'a> {
         Ok((ok, y, end, iterations, true))
     }
 
-    fn new(problem: &'a StaticProblem, settings: &'a PathSettings) -> Result<Self, PathError> {
+    pub(super) fn new(
+        problem: &'a StaticProblem,
+        settings: &'a PathSettings,
+    ) -> Result<Self, PathError> {
         let model = problem.model;
         let asm = Assembler::new(model, problem.supports.dof_map(model));
         let free = asm.dofs().free_dofs().to_vec();
@@ -220,6 +239,7 @@ impl<'a> Tracer<'a> {
         work.set_parameters(&start);
         Ok(Self {
             model,
+            x0: problem.x0.clone(),
             work,
             floor: roundoff_floor(model, &problem.x0),
             exact_load,
@@ -242,7 +262,7 @@ impl<'a> Tracer<'a> {
 
     /// The reference load `q = -dr/dlambda` on the free DOFs: exact for a pure load ramp,
     /// else a central difference of the gradient with `h = 1e-6 max(1, |lambda|)`.
-    fn reference_load(&mut self, x: &[f64], lambda: f64) -> Result<Vec<f64>, String> {
+    pub(super) fn reference_load(&mut self, x: &[f64], lambda: f64) -> Result<Vec<f64>, String> {
         if let Some(q) = &self.exact_load {
             return Ok(q.clone());
         }
@@ -259,7 +279,11 @@ impl<'a> Tracer<'a> {
 
     /// Residual on the free DOFs, its max norm and the convergence tolerance, with the exact
     /// tangent assembled into `values`.
-    fn residual(&mut self, x: &[f64], lambda: f64) -> Result<(Vec<f64>, f64, f64), String> {
+    pub(super) fn residual(
+        &mut self,
+        x: &[f64],
+        lambda: f64,
+    ) -> Result<(Vec<f64>, f64, f64), String> {
         self.set_lambda(lambda);
         let scale = self
             .asm
@@ -273,7 +297,7 @@ impl<'a> Tracer<'a> {
     }
 
     /// Solves `K [du_hat, du_bar] = [q, -r]` with an LU of the tangent in `values`.
-    fn solve_pair(&self, q: &[f64], r: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
+    pub(super) fn solve_pair(&self, q: &[f64], r: &[f64]) -> Result<(Vec<f64>, Vec<f64>), String> {
         let n = self.free.len();
         let lu = Lu::try_new_with_symbolic(self.symbolic.clone(), self.asm.matrix(&self.values))
             .map_err(|e| format!("the LU factorization of the tangent failed: {e:?}"))?;
@@ -286,14 +310,14 @@ impl<'a> Tracer<'a> {
         Ok((rhs, bar))
     }
 
-    fn add(&self, x: &mut [f64], dlambda: f64, hat: &[f64], bar: &[f64]) {
+    pub(super) fn add(&self, x: &mut [f64], dlambda: f64, hat: &[f64], bar: &[f64]) {
         for (k, &d) in self.free.iter().enumerate() {
             x[d] += dlambda * hat[k] + bar[k];
         }
     }
 
     /// Newton at fixed `lambda` from `x` (LU of the exact tangent); the iterations.
-    fn correct_fixed(&mut self, x: &mut [f64], lambda: f64) -> Result<usize, Failure> {
+    pub(super) fn correct_fixed(&mut self, x: &mut [f64], lambda: f64) -> Result<usize, Failure> {
         let mut residuals = Vec::new();
         for it in 0..=self.settings.max_iterations {
             let (r, res, tol) =
@@ -398,7 +422,7 @@ impl<'a> Tracer<'a> {
     }
 
     /// Whether `K - singular_ratio max|K_ii| I` is positive definite at `(x, lambda)`.
-    fn stable(&mut self, x: &[f64], lambda: f64) -> bool {
+    pub(super) fn stable(&mut self, x: &[f64], lambda: f64) -> bool {
         self.set_lambda(lambda);
         if self.asm.hessian(&self.work, x, &mut self.values).is_err() {
             return false;
@@ -411,7 +435,7 @@ impl<'a> Tracer<'a> {
         )
     }
 
-    fn failure(
+    pub(super) fn failure(
         &self,
         f: Failure,
         lambda: f64,
@@ -441,6 +465,6 @@ fn norm(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(p, q)| p * q).sum()
 }

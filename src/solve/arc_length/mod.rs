@@ -23,9 +23,14 @@
 //! (at most `easy_iterations`) lets the next grow by `growth`. The path stops when `lambda`
 //! reaches `lambda_end` (the last point is then solved at exactly `lambda_end`), after
 //! `max_steps` points, or when the monitored displacement passes `control_limit`.
+//!
+//! [`follow_branch`] switches at a bifurcation onto the branch along a chosen sign of the
+//! critical mode and follows it (`branch.rs`).
 
+mod branch;
 mod follow;
 
+pub use branch::{follow_branch, switch_branch, Switched, SWITCH_AMPLITUDE};
 pub use follow::follow_path;
 
 use super::equilibrium::SolveError;
