@@ -29,24 +29,6 @@ use crate::solve::bifurcation::critical_mode;
 use crate::solve::equilibrium::StaticProblem;
 use crate::solve::path::validate_problem;
 
-/// The equilibrium path of `problem` that leaves the bifurcation next to the point
-/// `(x, lambda)` of the fundamental branch along `amplitude * mode` (`mode` on all DOFs, as
-/// [`crate::solve::bifurcation::critical_mode`] gives it; the sign of `amplitude` chooses
-/// the branch, its size, m, how far from `x` the first point lies along the unit mode). The
-/// path's first point is the switched state; it is followed as [`super::follow_path`]
-/// follows (displacements from `problem.x0`), first in the direction in which the mode's
-/// amplitude grows.
-pub fn follow_branch(
-    problem: &StaticProblem,
-    settings: &PathSettings,
-    x: &[f64],
-    lambda: f64,
-    mode: &[f64],
-    amplitude: f64,
-) -> Result<LoadPath, PathError> {
-    switch_onto(problem, settings, x, lambda, mode, amplitude)?.path
-}
-
 /// A switch onto a branch: the switched equilibrium and the path from it.
 #[derive(Debug, Clone)]
 pub struct Switched {
@@ -60,8 +42,14 @@ pub struct Switched {
     pub path: Result<LoadPath, PathError>,
 }
 
-/// [`follow_branch`], with the switched state apart from the path (which may fail after it).
-fn switch_onto(
+/// The switch onto the equilibrium path of `problem` that leaves the bifurcation next to the point
+/// `(x, lambda)` of the fundamental branch along `amplitude * mode` (`mode` on all DOFs, as
+/// [`crate::solve::bifurcation::critical_mode`] gives it; the sign of `amplitude` chooses
+/// the branch, its size, m, how far from `x` the first point lies along the unit mode), and
+/// that path (its first point is the switched state), followed as [`super::follow_path`]
+/// follows (displacements from `problem.x0`), first in the direction in which the mode's
+/// amplitude grows.
+pub fn follow_branch(
     problem: &StaticProblem,
     settings: &PathSettings,
     x: &[f64],
@@ -167,7 +155,7 @@ pub fn switch_branch(
         return Some(Err(t.failure(Failure::new(reason, &[]), lambda, 0.0, 0, 0.0)));
     };
     let amplitude = sign * SWITCH_AMPLITUDE * model_size(&x);
-    Some(switch_onto(problem, settings, &x, lambda, &critical.oriented().mode, amplitude))
+    Some(follow_branch(problem, settings, &x, lambda, &critical.oriented().mode, amplitude))
 }
 
 impl Tracer<'_> {

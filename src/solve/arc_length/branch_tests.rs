@@ -115,7 +115,10 @@ fn the_switch_follows_either_buckled_branch_of_a_hinged_column_on_its_closed_for
     let settings = PathSettings::generalized(0.05, 3 * TIP);
     let mut ends = Vec::new();
     for sign in [1.0, -1.0] {
-        let path = follow_branch(&problem, &settings, &x, lambda, &mode, sign * 1e-3).unwrap();
+        let path = follow_branch(&problem, &settings, &x, lambda, &mode, sign * 1e-3)
+            .unwrap()
+            .path
+            .unwrap();
         let side = sign * mode[3 * TIP].signum();
         check_buckled(&path, side);
         // the first point is the switched one: the amplitude along the mode is 1e-3 m
