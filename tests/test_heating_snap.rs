@@ -128,6 +128,9 @@ fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_sn
     assert!(
         err.to_string().starts_with(
             "heating half of the cycle: snap-through at the bifurcation at ramp fraction 0.827"
+        ) && err.to_string().contains(
+            "the chosen branch is unstable from there on (a subcritical bifurcation) and no \
+             stable state past it was found (Newton did not converge"
         ),
         "{err}"
     );

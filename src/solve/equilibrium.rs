@@ -182,7 +182,9 @@ pub enum SolveError {
     /// unstable from the bifurcation on (subcritical: the load falls along it), so the
     /// structure snaps there, and no stable state past the jump was found.
     #[error(
-        "snap-through at the bifurcation at ramp fraction {lambda:.6}: the chosen branch is          unstable from there on (a subcritical bifurcation) and no stable state past it was          found ({reason})"
+        "snap-through at the bifurcation at ramp fraction {lambda:.6}: the chosen branch is \
+         unstable from there on (a subcritical bifurcation) and no stable state past it was \
+         found ({reason})"
     )]
     SubcriticalSnap {
         /// Ramp fraction (load factor) of the bifurcation (of the switched state).
