@@ -29,11 +29,41 @@ fn corner_with(from: HoleRef, to: HoleRef) -> (Robot, Problem) {
     (r, problem)
 }
 
+/// The typed error of a snap whose jump lands below the ground: the heating half, the ramp
+/// fraction in `fractions`, the apex (node 0) more than 40 mm deep, the state.
+fn assert_snaps_through_the_ground(err: &RobotError, fractions: std::ops::Range<f64>, r: &Robot) {
+    let RobotError::Gait(GaitError::SnapThroughGround { half, lambda, node, depth, positions }) =
+        err
+    else {
+        panic!("expected a snap through the ground, got {err}");
+    };
+    assert_eq!(*half, "heating");
+    assert!(fractions.contains(lambda), "{err}");
+    // the corner turns inside out: its apex ends below the plane of its feet
+    assert_eq!(*node, 0, "{err}");
+    assert!(*depth > 0.04, "{err}");
+    assert_eq!(positions.len(), r.model.dof_count());
+    assert!(positions.iter().all(|p| p.is_finite()));
+    assert!((positions[2] + depth).abs() < 1e-15, "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("heating half of the cycle: the snap-through at ramp fraction 0.8")
+            && err.to_string().ends_with(
+                "mm below the ground (this gait model has no ground contact: the weave snaps \
+                 through the plane of its feet)"
+            ),
+        "{err}"
+    );
+}
+
 #[test]
-fn the_heating_of_xy55_zx12_stops_at_its_limit_point_with_a_typed_snap_through() {
+fn the_heating_snap_of_xy55_zx12_turns_the_corner_inside_out_through_the_ground() {
     // load-controlled Newton stops near 83 % of the SMA ramp; path following from 90 % of
-    // that fraction finds the limit point there (the path turns back), and no stable state
-    // past it is reached by the patient descent: the error names the fraction and the state
+    // that fraction finds the limit point there (the path turns back), and the jump past it
+    // (the descent with negative-curvature steps) settles: in a state with the apex 53 mm
+    // below the ground, which the rule's model (no ground contact) cannot exclude. Before
+    // the negative-curvature steps the jump crept near a saddle and stopped after 400
+    // iterations (a typed SnapThrough)
     let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
     let plain = walk(&r, &problem.gait, &problem.solver.equilibrium).unwrap_err().to_string();
     assert!(
@@ -44,30 +74,7 @@ fn the_heating_of_xy55_zx12_stops_at_its_limit_point_with_a_typed_snap_through()
     );
     let settings = NewtonSettings { limit_points: true, ..problem.solver.equilibrium.clone() };
     let err = walk(&r, &problem.gait, &settings).unwrap_err();
-    let RobotError::Gait(GaitError::Solve { half, source }) = &err else {
-        panic!("expected a gait solve error, got {err}");
-    };
-    assert_eq!(*half, "heating");
-    match source {
-        SolveError::SnapThrough { lambda, positions, .. } => {
-            assert!((0.80..0.86).contains(lambda), "{err}");
-            assert_eq!(positions.len(), r.model.dof_count());
-            assert!(positions.iter().all(|p| p.is_finite()));
-            assert!(
-                err.to_string()
-                    .starts_with("heating half of the cycle: snap-through at ramp fraction 0.8"),
-                "{err}"
-            );
-            // the symmetric path lost stability just before its limit point
-            assert!(
-                err.to_string().contains(
-                    "before the limit point the path is unstable from ramp fraction 0.82"
-                ),
-                "{err}"
-            );
-        }
-        other => panic!("expected SnapThrough, got {other}"),
-    }
+    assert_snaps_through_the_ground(&err, 0.8272..0.86, &r);
 }
 
 #[test]
@@ -103,12 +110,13 @@ fn a_symmetric_corner_that_buckles_without_a_limit_point_is_a_typed_bifurcation(
 }
 
 #[test]
-fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_snaps() {
+fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_snaps_there() {
     // with a branch chosen, the path's bifurcation is located by bisection (ramp fraction
     // 0.8271, before the limit point at 0.8276 the symmetric path reaches) and the switch
     // converges onto the branch along +phi; that branch is unstable from there on (the load
-    // falls along it), so the structure snaps at the bifurcation. The jump, now started off
-    // the symmetric saddle, still does not settle: the typed error says all this.
+    // falls along it), so the structure snaps at the bifurcation, before the limit point. The
+    // jump from the switched state lands where the one from the limit point does: the corner
+    // inside out, through the ground.
     let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
     let settings = NewtonSettings {
         limit_points: true,
@@ -116,22 +124,5 @@ fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_sn
         ..problem.solver.equilibrium.clone()
     };
     let err = walk(&r, &problem.gait, &settings).unwrap_err();
-    let RobotError::Gait(GaitError::Solve { half, source }) = &err else {
-        panic!("expected a gait solve error, got {err}");
-    };
-    assert_eq!(*half, "heating");
-    let SolveError::SubcriticalSnap { lambda, positions, .. } = source else {
-        panic!("expected SubcriticalSnap, got {err}");
-    };
-    assert!((0.826..0.8276).contains(lambda), "{err}");
-    assert_eq!(positions.len(), r.model.dof_count());
-    assert!(
-        err.to_string().starts_with(
-            "heating half of the cycle: snap-through at the bifurcation at ramp fraction 0.827"
-        ) && err.to_string().contains(
-            "the chosen branch is unstable from there on (a subcritical bifurcation) and no \
-             stable state past it was found (Newton did not converge"
-        ),
-        "{err}"
-    );
+    assert_snaps_through_the_ground(&err, 0.826..0.8272, &r);
 }

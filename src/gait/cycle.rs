@@ -82,6 +82,26 @@ pub enum GaitError {
         /// Contact solver error.
         source: crate::contact::ContactError,
     },
+    /// The snap of a half cycle lands with part of the robot below the ground: the rule's
+    /// model has no ground contact, so the jump's equilibrium is not one the robot can take.
+    #[error(
+        "{half} half of the cycle: the snap-through at ramp fraction {lambda:.6} carries node \
+         {node} {depth_mm:.2} mm below the ground (this gait model has no ground contact: the \
+         weave snaps through the plane of its feet)",
+        depth_mm = depth * 1e3
+    )]
+    SnapThroughGround {
+        /// "heating" or "cooling".
+        half: &'static str,
+        /// Ramp fraction of the (first) snap.
+        lambda: f64,
+        /// The lowest node of the landing state.
+        node: usize,
+        /// Its depth below the ground plane `z = 0` of the feet, m.
+        depth: f64,
+        /// The landing state, m.
+        positions: Vec<f64>,
+    },
     /// A half cycle did not solve.
     #[error("{half} half of the cycle: {source}")]
     Solve {
@@ -163,6 +183,7 @@ fn half_cycle(
     };
     let mut eq =
         solve_ramp(&problem, &newton).map_err(|source| GaitError::Solve { half, source })?;
+    above_ground_after_snap(half, x0, &eq)?;
     let gauge_reaction = gauge.map_or(0.0, |(f, axis)| eq.reactions[3 * feet[f].node + axis].abs());
     let slip = minimum_slip(x0, &mut eq.positions, feet, stick);
     Ok((eq, gauge_reaction, slip))
@@ -182,6 +203,45 @@ pub fn relax_on_ground(
     let mut eq = solve_ramp(&problem, settings)?;
     let slip = minimum_slip(x0, &mut eq.positions, feet, &[]);
     Ok((eq, slip))
+}
+
+/// Depth below the lowest node of the start, as a fraction of the model size, beyond which
+/// a snap's landing state is taken to pass through the ground.
+const GROUND_ALLOWANCE: f64 = 0.01;
+
+/// After a snap (a limit point or a bifurcation passed): no node deeper below the ground
+/// `z = 0` than the lowest one of the start, `x0`, plus [`GROUND_ALLOWANCE`] times the model
+/// size. Without ground contact the jump's descent may turn the weave inside out through
+/// the plane of its feet (the corner with SMAs xy [5, 5] - zx [1, 2], docs/robustness.md).
+fn above_ground_after_snap(
+    half: &'static str,
+    x0: &[f64],
+    eq: &Equilibrium,
+) -> Result<(), GaitError> {
+    let snaps = eq.stats.limit_points.iter().chain(&eq.stats.bifurcations);
+    let Some(&lambda) = snaps.min_by(|a, b| a.total_cmp(b)) else {
+        return Ok(());
+    };
+    let lowest = |x: &[f64]| {
+        x.chunks_exact(3).map(|p| p[2]).enumerate().fold((0, f64::INFINITY), |m, (i, z)| {
+            if z < m.1 {
+                (i, z)
+            } else {
+                m
+            }
+        })
+    };
+    let floor = lowest(x0).1.min(0.0) - GROUND_ALLOWANCE * crate::model::model_size(x0);
+    match lowest(&eq.positions) {
+        (node, z) if z < floor => Err(GaitError::SnapThroughGround {
+            half,
+            lambda,
+            node,
+            depth: -z,
+            positions: eq.positions.clone(),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// [`solve_through_limit_points`] with `settings.limit_points`, else [`solve_static`].

@@ -47,12 +47,29 @@ pub fn critical_mode(model: &Model, supports: &Supports, x: &[f64]) -> Option<Cr
     let mut values = asm.new_values();
     asm.hessian(model, x, &mut values).ok()?;
     let mut chol = TangentSolver::new(&asm).ok()?;
-    let dmax = TangentSolver::max_diagonal(&asm, &values);
-    let pd = |chol: &mut TangentSolver, tau: f64| {
-        chol.factorize(&asm, &values, tau).map(|f| matches!(f, Factorization::PositiveDefinite))
+    let (eigenvalue, v) = lowest_mode(&asm, &values, &mut chol)?;
+    let mut mode = vec![0.0; model.dof_count()];
+    for (&d, &vi) in asm.dofs().free_dofs().iter().zip(&v) {
+        mode[d] = vi;
+    }
+    Some(CriticalMode { mode, eigenvalue })
+}
+
+/// The lowest eigenpair `(mu_1, v)` of the tangent `values` on the free DOFs of `asm`
+/// (`v` of unit length, on the free DOFs), by shifted inverse iteration with `chol` (whose
+/// factorization it overwrites); `None` where no shift up to `max|K_ii|` makes the tangent
+/// positive definite or a solve fails.
+pub(super) fn lowest_mode(
+    asm: &Assembler,
+    values: &[f64],
+    chol: &mut TangentSolver,
+) -> Option<(f64, Vec<f64>)> {
+    let dmax = TangentSolver::max_diagonal(asm, values);
+    let mut pd = |tau: f64| {
+        chol.factorize(asm, values, tau).map(|f| matches!(f, Factorization::PositiveDefinite))
     };
     let mut tau = 1e-10 * dmax;
-    while !pd(&mut chol, tau).ok()? {
+    while !pd(tau).ok()? {
         tau *= 10.0;
         if tau > dmax {
             return None;
@@ -63,12 +80,12 @@ pub fn critical_mode(model: &Model, supports: &Supports, x: &[f64]) -> Option<Cr
     let (mut lo, mut hi) = (tau / 10.0, tau);
     for _ in 0..BISECTIONS {
         let mid = 0.5 * (lo + hi);
-        match pd(&mut chol, mid).ok()? {
+        match pd(mid).ok()? {
             true => hi = mid,
             false => lo = mid,
         }
     }
-    pd(&mut chol, hi).ok()?.then_some(())?;
+    pd(hi).ok()?.then_some(())?;
     let n = asm.dofs().free_count();
     // a fixed start with components along every mode (not symmetric about any plane)
     let mut v: Vec<f64> = (0..n).map(|i| (1.0 + 0.618_034 * i as f64).sin()).collect();
@@ -79,19 +96,15 @@ pub fn critical_mode(model: &Model, supports: &Supports, x: &[f64]) -> Option<Cr
             return None;
         }
         normalize(&mut v);
-        let mu = rayleigh(&asm, &values, &v);
+        let mu = rayleigh(asm, values, &v);
         if (mu - last).abs() <= 1e-13 * dmax {
             break;
         }
         last = mu;
     }
     normalize(&mut v);
-    let mut mode = vec![0.0; model.dof_count()];
-    for (&d, &vi) in asm.dofs().free_dofs().iter().zip(&v) {
-        mode[d] = vi;
-    }
-    let eigenvalue = rayleigh(&asm, &values, &v);
-    mode.iter().all(|m| m.is_finite()).then_some(CriticalMode { mode, eigenvalue })
+    let eigenvalue = rayleigh(asm, values, &v);
+    (eigenvalue.is_finite() && v.iter().all(|a| a.is_finite())).then_some((eigenvalue, v))
 }
 
 /// The bifurcation of `path` (a path of `problem`): its first unstable point, if no limit

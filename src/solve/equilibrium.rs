@@ -38,6 +38,9 @@ pub struct SolveStats {
     pub shifted_factorizations: usize,
     /// Numeric factorizations in all (including shift trials and the final stability check).
     pub factorizations: usize,
+    /// Steps along a direction of negative curvature out of a saddle
+    /// ([`crate::solve::NewtonSettings::negative_curvature`]).
+    pub negative_curvature_steps: usize,
     /// Final `max|r_free|`, N.
     pub residual: f64,
     /// Residual level of coordinate round-off, added to the tolerance, N.

@@ -5,6 +5,7 @@ pub mod arc_length;
 pub mod bifurcation;
 pub mod equilibrium;
 pub mod linear;
+mod negative_curvature;
 pub mod newton;
 pub mod path;
 pub mod settings;

@@ -15,6 +15,7 @@
 
 use super::equilibrium::SolveError;
 use super::linear::{Factorization, FactorizationError, TangentSolver};
+use super::negative_curvature::STALLED_ITERATIONS;
 use super::settings::{NewtonSettings, LOAD_ACCURACY};
 use crate::model::assembly::EnergyParts;
 use crate::model::element::ElementError;
@@ -45,14 +46,16 @@ enum Tangent {
 /// One Newton solve at fixed parameters; owns the workspaces.
 pub(super) struct Newton<'s> {
     pub(super) asm: Assembler,
-    lin: TangentSolver,
+    pub(super) lin: TangentSolver,
     pub(super) settings: &'s NewtonSettings,
     pub(super) grad: Vec<f64>,
-    values: Vec<f64>,
+    pub(super) values: Vec<f64>,
     pub(super) shifted: usize,
     pub(super) modified: usize,
     pub(super) iterations: usize,
     pub(super) factorizations: usize,
+    /// Steps along a direction of negative curvature ([`super::negative_curvature`]).
+    pub(super) escapes: usize,
     /// Relative shift (`tau / max|K_ii|`) that last made the tangent positive definite.
     last_shift: f64,
     pub(super) roundoff_floor: f64,
@@ -117,6 +120,7 @@ impl<'s> Newton<'s> {
             modified: 0,
             iterations: 0,
             factorizations: 0,
+            escapes: 0,
             last_shift: 0.0,
             roundoff_floor,
         })
@@ -207,6 +211,8 @@ impl<'s> Newton<'s> {
         let mut node = 0;
         let cap = if final_state { load_cap(model, &free) } else { f64::INFINITY };
         let mut stalled = 0;
+        // consecutive steps with a modified tangent (a creeping descent near a saddle)
+        let mut creeping = 0;
         for it in 0..=s.max_iterations {
             let scale = self
                 .asm
@@ -251,9 +257,20 @@ impl<'s> Newton<'s> {
                 break;
             }
             self.iterations += 1;
-            let tangent = self
+            let mut tangent = self
                 .factorize_descent(model, x)
                 .map_err(|e| fail(e, it, &residuals, node, last_inc))?;
+            creeping = if tangent == Tangent::Exact { 0 } else { creeping + 1 };
+            if s.negative_curvature && creeping >= STALLED_ITERATIONS {
+                creeping = 0;
+                if let Some(e) = self.escape_saddle(model, x, &free, &e0, &mut trial) {
+                    e0 = e;
+                    continue;
+                }
+                tangent = self
+                    .factorize_descent(model, x)
+                    .map_err(|e| fail(e, it, &residuals, node, last_inc))?;
+            }
             self.modified += (tangent != Tangent::Exact) as usize;
             self.shifted += (tangent == Tangent::Shifted) as usize;
             for (k, &d) in free.iter().enumerate() {
@@ -264,15 +281,29 @@ impl<'s> Newton<'s> {
             let allowance = 1e-12 * (e0.strain().abs() + e0.external.abs());
             let mut alpha = 1.0;
             let mut accepted = false;
+            let mut crossed: Option<String> = None;
             for _ in 0..=s.max_backtracks {
                 trial.copy_from_slice(x);
                 for (k, &d) in free.iter().enumerate() {
                     trial[d] += alpha * step[k];
                 }
                 let target = e0.total() + 1e-4 * alpha * slope + allowance;
+                // in a settling descent no step may pass an element through a degenerate
+                // state: the energy barrier of a bar's zero length is finite, and a long
+                // step jumps it
+                let mut admissible = |x: &[f64], t: &[f64]| match s
+                    .negative_curvature
+                    .then(|| super::path::crossing(model, x, t))
+                {
+                    Some(Some(what)) => {
+                        crossed = Some(what);
+                        false
+                    }
+                    _ => true,
+                };
                 if let Ok(e) = self.asm.energy(model, &trial) {
                     let e_t = e.total();
-                    if e_t.is_finite() && e_t <= target {
+                    if e_t.is_finite() && e_t <= target && admissible(x, &trial) {
                         accepted = true;
                         e0 = e;
                         break;
@@ -280,22 +311,30 @@ impl<'s> Newton<'s> {
                 }
                 if alpha == 1.0 {
                     if let Some(e) = self.restoration(model, &free, &mut trial, target) {
-                        accepted = true;
-                        e0 = e;
-                        break;
+                        if admissible(x, &trial) {
+                            accepted = true;
+                            e0 = e;
+                            break;
+                        }
                     }
                 }
                 alpha *= 0.5;
             }
             last_inc = alpha * step.iter().map(|u| u * u).sum::<f64>().sqrt();
             if !accepted {
-                return Err(fail(
+                let mut f = fail(
                     "the line search found no energy decrease".into(),
                     it,
                     &residuals,
                     node,
                     last_inc,
-                ));
+                );
+                // every decrease passed an element through a degenerate state
+                if let Some(what) = crossed {
+                    f.reason = what;
+                    f.crushed = true;
+                }
+                return Err(f);
             }
             x.copy_from_slice(&trial);
             self.chord_corrections(model, x, &free, &mut step, &mut trial, &mut e0, allowance);
@@ -320,7 +359,7 @@ impl<'s> Newton<'s> {
     /// fold this takes Newton from 946 to 33 iterations at a bar/hinge ratio of 1e8
     /// (docs/validation.md). The factorization of the last restoration step stays in place
     /// (the chord corrections that follow keep a step only where it lowers the energy).
-    fn restoration(
+    pub(super) fn restoration(
         &mut self,
         model: &Model,
         free: &[usize],
@@ -379,8 +418,10 @@ impl<'s> Newton<'s> {
             for (k, &d) in free.iter().enumerate() {
                 trial[d] += step[k];
             }
+            let guarded = !self.settings.negative_curvature
+                || super::path::crossing(model, x, trial).is_none();
             match self.asm.energy(model, trial) {
-                Ok(e) if e.total() < e0.total() - allowance => {
+                Ok(e) if e.total() < e0.total() - allowance && guarded => {
                     *e0 = e;
                     x.copy_from_slice(trial);
                 }

@@ -187,7 +187,10 @@ fn ramp(
             let final_increment = target >= 1.0 && final_rtol <= settings.relative_tolerance;
             outcome =
                 nw.solve(work, &mut trial, rtol, final_increment).map_err(Some).and_then(|ok| {
-                    match crossing(work, &x, &trial) {
+                    // a settling descent guards each of its steps instead: across a snap an
+                    // element may rotate by more than a right angle without degenerating
+                    let checked = !settings.negative_curvature;
+                    match checked.then(|| crossing(work, &x, &trial)).flatten() {
                         None => Ok(ok),
                         Some(what) => Err(Some(Failure {
                             reason: what,
@@ -276,6 +279,7 @@ fn finish(
     stats.modified_tangent_steps = nw.modified;
     stats.shifted_factorizations = nw.shifted;
     stats.factorizations = nw.factorizations + 1;
+    stats.negative_curvature_steps = nw.escapes;
     stats.residual = res;
     stats.roundoff_floor = nw.roundoff_floor;
     stats.force_scale = scale;

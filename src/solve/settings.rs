@@ -50,6 +50,12 @@ pub struct NewtonSettings {
     /// With `limit_points`: what a followed path that loses stability at a bifurcation does
     /// (default: stop with [`crate::solve::SolveError::Bifurcation`]).
     pub bifurcation: BranchChoice,
+    /// Where the exact tangent stays indefinite for a few Newton steps (a descent creeping
+    /// near a saddle), step along its direction of negative curvature
+    /// ([`crate::solve`]'s `negative_curvature`): the descent then settles in a stable state
+    /// instead of converging slowly towards the saddle. Off by default (an unstable branch
+    /// is followed, not left); on for the jump of a snap-through.
+    pub negative_curvature: bool,
 }
 
 /// Which way a path goes at a bifurcation ([`NewtonSettings::bifurcation`]).
@@ -96,6 +102,7 @@ impl Default for NewtonSettings {
             bar_softening: 1.0,
             limit_points: false,
             bifurcation: BranchChoice::Stop,
+            negative_curvature: false,
         }
     }
 }
@@ -194,6 +201,9 @@ mod tests {
         assert_eq!(s.bifurcation, BranchChoice::Negative);
         assert_eq!(s.bifurcation.sign(), Some(-1.0));
         assert_eq!(NewtonSettings::default().bifurcation.sign(), None);
+        assert!(!s.negative_curvature && !NewtonSettings::default().negative_curvature);
+        let on: NewtonSettings = toml::from_str("negative_curvature = true").unwrap();
+        assert!(on.negative_curvature);
         let err = toml::from_str::<NewtonSettings>("bifurcation = \"left\"").unwrap_err();
         assert!(
             err.to_string()

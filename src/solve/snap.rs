@@ -103,6 +103,7 @@ pub fn solve_through_limit_points(
     }
     let patient = NewtonSettings {
         max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
+        negative_curvature: true,
         ..settings.clone()
     };
     // the jump starts where the followed path turns back, or at the switched state where the

@@ -14,7 +14,7 @@ use crate::model::ModelParameters;
 use crate::model::{Bar, BarKind, Hinge, HingeKind, HingeLaw, Model};
 use crate::solve::arc_length::{follow_path, switch_branch, PathStop};
 use crate::solve::bifurcation::critical_mode;
-use crate::solve::{StaticProblem, Supports};
+use crate::solve::{NewtonSettings, StaticProblem, Supports};
 use nalgebra::Vector3;
 
 const A: f64 = 0.1;
@@ -225,4 +225,49 @@ fn a_fundamental_branch_unstable_back_to_its_start_has_no_bifurcation_to_switch_
         ),
         "{err}"
     );
+}
+
+/// The column under `load` from the straight state with the tip tilted by `tilt` (rad): the
+/// straight state is a saddle above the critical load.
+fn from_the_saddle(
+    load: f64,
+    tilt: f64,
+    settings: &NewtonSettings,
+) -> Result<crate::solve::Equilibrium, crate::solve::SolveError> {
+    let (mut m, s) = column();
+    m.forces[3 * TIP + 2] = -load;
+    let mut x0 = m.reference_positions();
+    let r = radius(0.0);
+    x0[3 * TIP] = r * tilt.sin();
+    x0[3 * TIP + 2] = r * tilt.cos();
+    let problem = StaticProblem { model: &m, supports: &s, start: m.parameters(), x0 };
+    crate::solve::solve_static(&problem, settings)
+}
+
+#[test]
+fn the_descent_with_negative_curvature_leaves_the_saddle_for_the_buckled_closed_form() {
+    // at 1.02 x the critical load the straight column is a saddle: with the exact tangent
+    // indefinite the descent steps with a modified tangent, whose step along the tilt grows
+    // the tilt by only about 10 % per iteration, so from 1e-5 rad it needs over 100 of them
+    // (from 1e-9 rad the residual meets the tolerance at once, and the saddle fails the
+    // stability check)
+    let load = 1.02 * C / radius(0.0);
+    let creeping = NewtonSettings::default();
+    let err = from_the_saddle(load, 1e-5, &creeping).unwrap_err();
+    assert!(err.to_string().contains("no convergence in 40 iterations"), "{err}");
+    // stepping along the direction of negative curvature, it settles on the buckled branch
+    // of the closed form, either side by the sign of the tilt
+    let settling = NewtonSettings { negative_curvature: true, ..creeping };
+    for side in [1.0, -1.0] {
+        let eq = from_the_saddle(load, side * 1e-5, &settling).unwrap();
+        assert!(eq.stats.negative_curvature_steps >= 1, "{:?}", eq.stats);
+        let x = &eq.positions;
+        let (theta, r) = (x[3 * TIP].atan2(x[3 * TIP + 2]), x[3 * TIP].hypot(x[3 * TIP + 2]));
+        // theta / sin(theta) = 1.02 r / r_cr: about 0.34 rad
+        assert!(theta * side > 0.3, "{theta}");
+        let balance = C * theta / (r * theta.sin());
+        assert!((balance - load).abs() <= 1e-9 * load, "{balance} at {theta}");
+        assert!((r - radius(theta)).abs() <= 1e-11, "r {r}");
+        assert!(x[3 * TIP + 1].abs() < 1e-12);
+    }
 }
