@@ -20,14 +20,10 @@
 //! The lowest state found is taken, and Newton goes on from it.
 
 use super::bifurcation::lowest_mode;
+use super::degenerate::crossing;
 use super::newton::Newton;
-use super::path::crossing;
 use crate::model::assembly::EnergyParts;
 use crate::model::{model_size, Model};
-
-/// Consecutive Newton iterations with a modified tangent (the exact one indefinite) after
-/// which the descent is taken to creep near a saddle and the escape is tried.
-pub(super) const STALLED_ITERATIONS: usize = 3;
 
 /// First trial length along the mode, times the model size.
 const FIRST_LENGTH: f64 = 1e-5;

@@ -13,9 +13,9 @@
 //! that the tangent is positive definite beyond `singular_ratio * max|K_ii|` lives here too.
 //! The load path that calls it is [`super::path`].
 
+use super::degenerate::crossing;
 use super::equilibrium::SolveError;
 use super::linear::{Factorization, FactorizationError, TangentSolver};
-use super::negative_curvature::STALLED_ITERATIONS;
 use super::settings::{NewtonSettings, LOAD_ACCURACY};
 use crate::model::assembly::EnergyParts;
 use crate::model::element::ElementError;
@@ -76,6 +76,12 @@ pub(crate) fn roundoff_floor(model: &Model, x: &[f64]) -> f64 {
     let kmax = bars.chain(acts).chain(hinges).fold(0.0_f64, f64::max);
     8.0 * f64::EPSILON * xmax * kmax
 }
+
+/// Consecutive Newton iterations with a modified tangent (the exact one indefinite) after
+/// which, with [`NewtonSettings::negative_curvature`], the descent is taken to creep near a
+/// saddle and a step along the direction of negative curvature is tried
+/// ([`super::negative_curvature`]).
+const STALLED_ITERATIONS: usize = 3;
 
 /// Newton iterations that met the force-scale tolerance but not the load cap before the
 /// state is declared ill-conditioned ([`SolveError::IllConditioned`]).
@@ -293,7 +299,7 @@ impl<'s> Newton<'s> {
                 // step jumps it
                 let mut admissible = |x: &[f64], t: &[f64]| match s
                     .negative_curvature
-                    .then(|| super::path::crossing(model, x, t))
+                    .then(|| crossing(model, x, t))
                 {
                     Some(Some(what)) => {
                         crossed = Some(what);
@@ -418,8 +424,7 @@ impl<'s> Newton<'s> {
             for (k, &d) in free.iter().enumerate() {
                 trial[d] += step[k];
             }
-            let guarded = !self.settings.negative_curvature
-                || super::path::crossing(model, x, trial).is_none();
+            let guarded = !self.settings.negative_curvature || crossing(model, x, trial).is_none();
             match self.asm.energy(model, trial) {
                 Ok(e) if e.total() < e0.total() - allowance && guarded => {
                     *e0 = e;

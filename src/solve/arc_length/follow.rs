@@ -3,10 +3,11 @@
 
 use super::{LoadPath, PathControl, PathDiagnostics, PathError, PathPoint, PathSettings, PathStop};
 use crate::model::{Assembler, Model, ModelParameters};
+use crate::solve::degenerate::crossing;
 use crate::solve::equilibrium::StaticProblem;
 use crate::solve::linear::{Factorization, TangentSolver};
 use crate::solve::newton::roundoff_floor;
-use crate::solve::path::{crossing, validate_problem};
+use crate::solve::path::validate_problem;
 use faer::linalg::solvers::SolveCore;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::{Conj, MatMut};
