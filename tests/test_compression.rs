@@ -104,6 +104,9 @@ fn corner_compressed_to_a_quarter_in_small_steps_jumps_the_snap_under_the_plate(
     for r in &snaps {
         assert_eq!((r.cycle, r.stroke), (1, Stroke::Down), "{r:?}");
         assert!(r.iterations > spec.contact.max_iterations, "{r:?}");
+        // the jump steps along the direction of negative curvature (src/contact/saddle.rs):
+        // 68 iterations at 22.02 mm, where the creeping descent took 226
+        assert!(r.iterations < 2 * spec.contact.max_iterations, "{r:?}");
     }
     assert_stable(&robot, &c.recovered_rest, "after");
 }

@@ -24,6 +24,7 @@ mod polish;
 mod polish_rows;
 mod polish_tray;
 mod program;
+mod saddle;
 mod settings;
 mod solve;
 mod stopping;

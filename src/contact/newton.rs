@@ -37,6 +37,11 @@ use crate::solve::linear::{Factorization, TangentSolver};
 use crate::solve::newton::load_cap;
 use nalgebra::Vector3;
 
+/// Consecutive modified-tangent steps after which, with
+/// [`ContactSettings::negative_curvature`], a step along the direction of negative curvature
+/// is tried ([`super::saddle`]).
+const STALLED_ITERATIONS: usize = 3;
+
 /// A stalled attempt of condensed programs whose last residual is at most this times the
 /// force tolerance is retried with the full programs ([`ContactNewton::solve`]).
 const FULL_RETRY: f64 = 100.0;
@@ -44,15 +49,15 @@ const FULL_RETRY: f64 = 100.0;
 /// Workspaces of the Newton iterations with contact.
 pub(super) struct ContactNewton<'s> {
     pub asm: Assembler,
-    lin: TangentSolver,
-    values: Vec<f64>,
+    pub(super) lin: TangentSolver,
+    pub(super) values: Vec<f64>,
     /// The exact tangent of the iterate when `values` hold a modified one.
-    exact: Vec<f64>,
+    pub(super) exact: Vec<f64>,
     pub grad: Vec<f64>,
-    force: Vec<f64>,
+    pub(super) force: Vec<f64>,
     pub pairs: Vec<Pair>,
     /// Value slots of each pair's node block (for the dissipation Hessian of the polish).
-    slots: Vec<[[Option<usize>; 3]; 3]>,
+    pub(super) slots: Vec<[[Option<usize>; 3]; 3]>,
     pub settings: &'s ContactSettings,
     pub length_scale: f64,
     pub roundoff_floor: f64,
@@ -187,6 +192,8 @@ impl<'s> ContactNewton<'s> {
         let mut lagged = at.lagged.to_vec();
         let mut lag_change = 0.0_f64;
         let mut balanced_at = None;
+        // consecutive steps with a modified tangent (a creeping descent near a saddle)
+        let mut creeping = 0;
         let mut pen = project(&self.pairs, at.obstacles, x, at.lambda);
         if let Some(tr) = tray {
             pen = pen.max(tr.project(x, &t, &z_free));
@@ -313,6 +320,24 @@ impl<'s> ContactNewton<'s> {
                 Err(r) => return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst)),
             };
             modified += usize::from(was_modified);
+            creeping = if was_modified { creeping + 1 } else { 0 };
+            if s.negative_curvature && creeping >= STALLED_ITERATIONS {
+                creeping = 0;
+                if self.escape_saddle(at, x, &free, &lagged) {
+                    pen = project(&self.pairs, at.obstacles, x, at.lambda);
+                    full_step = false;
+                    continue;
+                }
+                // the escape overwrote the tangent: assemble and factorize it again
+                let again = self
+                    .asm
+                    .tangent(at.model, x, &mut self.values, &mut self.grad)
+                    .map_err(|e| e.to_string())
+                    .and_then(|_| self.descent_tangent(at.model, x));
+                if let Err(r) = again {
+                    return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
+                }
+            }
             let force_scale = scale.max(lagged.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
             let inp = StepInput {
                 values: &self.values,

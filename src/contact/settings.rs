@@ -62,6 +62,10 @@ pub struct ContactSettings {
     pub program_tolerance: f64,
     /// Interior-point iterations allowed per conic step.
     pub program_max_iterations: u32,
+    /// Where the exact tangent stays indefinite for 3 steps, step along its direction of
+    /// negative curvature (frictionless solves without a tray; [`super::saddle`]). Off by
+    /// default; on in the jump of a snap under the compression plate.
+    pub negative_curvature: bool,
 }
 
 impl Default for ContactSettings {
@@ -81,6 +85,7 @@ impl Default for ContactSettings {
             max_displacement: 10.0,
             program_tolerance: 1e-12,
             program_max_iterations: 200,
+            negative_curvature: false,
         }
     }
 }

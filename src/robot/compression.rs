@@ -214,6 +214,7 @@ fn solve_or_jump(
         Err(ContactError::NotConverged(_)) => {
             let jump = ContactSettings {
                 max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
+                negative_curvature: true,
                 ..settings.clone()
             };
             (solve_contact(problem, &jump), true)

@@ -59,7 +59,7 @@ pub fn critical_mode(model: &Model, supports: &Supports, x: &[f64]) -> Option<Cr
 /// (`v` of unit length, on the free DOFs), by shifted inverse iteration with `chol` (whose
 /// factorization it overwrites); `None` where no shift up to `max|K_ii|` makes the tangent
 /// positive definite or a solve fails.
-pub(super) fn lowest_mode(
+pub(crate) fn lowest_mode(
     asm: &Assembler,
     values: &[f64],
     chol: &mut TangentSolver,

@@ -8,7 +8,7 @@ use crate::model::Model;
 /// path: a bar (or active bar) whose direction reversed went through zero length; a hinge
 /// whose angle jumped by more than pi went through 0 = 2 pi (its panels passed through each
 /// other). Such a step is cut; if it persists at the smallest step the load crushes the model.
-pub(super) fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
+pub(crate) fn crossing(model: &Model, before: &[f64], after: &[f64]) -> Option<String> {
     let dir = |x: &[f64], n: [usize; 2]| {
         crate::model::node_position(x, n[1]) - crate::model::node_position(x, n[0])
     };

@@ -3,7 +3,7 @@
 
 pub mod arc_length;
 pub mod bifurcation;
-mod degenerate;
+pub(crate) mod degenerate;
 pub mod equilibrium;
 pub mod linear;
 mod negative_curvature;

@@ -5,6 +5,7 @@ mod input;
 mod plain;
 mod plate;
 mod ratchet;
+mod saddle;
 mod snap_plate;
 
 use crate::model::{Bar, BarKind, Model};

@@ -10,65 +10,12 @@
 //! (supercritical: `P` grows with `|theta|`).
 
 use super::*;
+use crate::model::Model;
 use crate::model::ModelParameters;
-use crate::model::{Bar, BarKind, Hinge, HingeKind, HingeLaw, Model};
+use crate::solve::arc_length::column::{assert_buckled_under, column, radius, tilted, C, P, TIP};
 use crate::solve::arc_length::{follow_path, switch_branch, PathStop};
 use crate::solve::bifurcation::critical_mode;
 use crate::solve::{NewtonSettings, StaticProblem, Supports};
-use nalgebra::Vector3;
-
-const A: f64 = 0.1;
-const B: f64 = 0.1;
-const C: f64 = 1.0;
-const KB: f64 = 1e5;
-/// 1.2 x the critical load (about 10 N).
-const P: f64 = 12.0;
-const TIP: usize = 3;
-
-fn column() -> (Model, Supports) {
-    let mut m = Model::with_nodes(vec![
-        Vector3::new(-A, 0.0, 0.0),
-        Vector3::new(0.0, -B, 0.0),
-        Vector3::new(0.0, B, 0.0),
-        Vector3::new(0.0, 0.0, A),
-    ]);
-    let l0 = (A * A + B * B).sqrt();
-    for nodes in [[1, TIP], [2, TIP]] {
-        m.bars.push(Bar { nodes, stiffness: KB, rest_length: l0, kind: BarKind::Generic });
-    }
-    let p = &m.nodes;
-    let rest = crate::model::element::fold_angle(&[p[0], p[1], p[2], p[3]]).unwrap();
-    m.hinges.push(Hinge {
-        nodes: [0, 1, 2, TIP],
-        stiffness: C,
-        rest_angle: rest,
-        kind: HingeKind::Generic,
-        law: HingeLaw::Linear,
-    });
-    m.add_force(TIP, Vector3::new(0.0, 0.0, -P));
-    let s = Supports::none().fix(0, [true; 3]).fix(1, [true; 3]).fix(2, [true; 3]);
-    (m, s)
-}
-
-/// The tip's radius where the radial balance holds at tilt `theta` (bisection).
-fn radius(theta: f64) -> f64 {
-    let moment = if theta == 0.0 { C } else { C * theta / theta.sin() };
-    let l0 = (A * A + B * B).sqrt();
-    let g = |r: f64| {
-        let l = (r * r + B * B).sqrt();
-        2.0 * KB * (l - l0) * r / l + moment * theta.cos() / r
-    };
-    let (mut lo, mut hi) = (0.5 * A, A);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(mid) > 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
 
 /// Every point of `path` on the buckled branch of the closed form: the moment balance
 /// (`lambda P = c theta / (r sin theta)`), the radial balance, the tip in the plane y = 0
@@ -234,12 +181,7 @@ fn from_the_saddle(
     tilt: f64,
     settings: &NewtonSettings,
 ) -> Result<crate::solve::Equilibrium, crate::solve::SolveError> {
-    let (mut m, s) = column();
-    m.forces[3 * TIP + 2] = -load;
-    let mut x0 = m.reference_positions();
-    let r = radius(0.0);
-    x0[3 * TIP] = r * tilt.sin();
-    x0[3 * TIP + 2] = r * tilt.cos();
+    let (m, s, x0) = tilted(load, tilt);
     let problem = StaticProblem { model: &m, supports: &s, start: m.parameters(), x0 };
     crate::solve::solve_static(&problem, settings)
 }
@@ -261,13 +203,7 @@ fn the_descent_with_negative_curvature_leaves_the_saddle_for_the_buckled_closed_
     for side in [1.0, -1.0] {
         let eq = from_the_saddle(load, side * 1e-5, &settling).unwrap();
         assert!(eq.stats.negative_curvature_steps >= 1, "{:?}", eq.stats);
-        let x = &eq.positions;
-        let (theta, r) = (x[3 * TIP].atan2(x[3 * TIP + 2]), x[3 * TIP].hypot(x[3 * TIP + 2]));
         // theta / sin(theta) = 1.02 r / r_cr: about 0.34 rad
-        assert!(theta * side > 0.3, "{theta}");
-        let balance = C * theta / (r * theta.sin());
-        assert!((balance - load).abs() <= 1e-9 * load, "{balance} at {theta}");
-        assert!((r - radius(theta)).abs() <= 1e-11, "r {r}");
-        assert!(x[3 * TIP + 1].abs() < 1e-12);
+        assert_buckled_under(load, side, &eq.positions);
     }
 }

@@ -259,4 +259,6 @@ pub enum PathError {
 }
 
 #[cfg(test)]
+pub(crate) mod column;
+#[cfg(test)]
 pub(crate) mod tests;
