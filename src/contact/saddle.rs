@@ -22,15 +22,7 @@ use crate::model::model_size;
 use crate::solve::bifurcation::lowest_mode;
 use crate::solve::degenerate::crossing;
 use crate::solve::linear::TangentSolver;
-
-/// First trial length along the mode, times the model size.
-const FIRST_LENGTH: f64 = 1e-5;
-
-/// Most doublings of the trial length.
-const DOUBLINGS: usize = 14;
-
-/// Armijo fraction of the quadratic model's decrease.
-const ARMIJO: f64 = 1e-4;
+use crate::solve::negative_curvature::along_the_mode;
 
 /// Stiffness of the contact normals in the mode's eigenproblem, times `max|K_ii|`.
 const PENALTY: f64 = 1e3;
@@ -78,28 +70,17 @@ impl ContactNewton<'_> {
         let rv: f64 =
             free.iter().zip(&v).zip(&contact).map(|((&d, vi), f)| (self.grad[d] - f) * vi).sum();
         let sign = if rv > 0.0 { -1.0 } else { 1.0 };
-        let mut best: Option<(f64, Vec<f64>)> = None;
-        let mut trial = x.to_vec();
-        let mut t = FIRST_LENGTH * model_size(x);
-        for _ in 0..DOUBLINGS {
-            trial.copy_from_slice(x);
+        let found = along_the_mode(model_size(x), rv, mu, |t, decrease| {
+            let mut trial = x.to_vec();
             for (&d, vi) in free.iter().zip(&v) {
                 trial[d] += sign * t * vi;
             }
             project(&self.pairs, at.obstacles, &mut trial, at.lambda);
-            let target = phi0 - ARMIJO * (t * rv.abs() + 0.5 * mu.abs() * t * t);
-            let phi = self
-                .merit(at, lagged, &trial, &pose)
-                .filter(|p| *p <= target && crossing(at.model, x, &trial).is_none());
-            match (phi, &best) {
-                (Some(p), Some((b, _))) if p >= *b => break,
-                (Some(p), _) => best = Some((p, trial.clone())),
-                (None, Some(_)) => break,
-                (None, None) => {}
-            }
-            t *= 2.0;
-        }
-        match best {
+            let phi = self.merit(at, lagged, &trial, &pose)?;
+            (phi <= phi0 - decrease && crossing(at.model, x, &trial).is_none())
+                .then_some((phi, trial))
+        });
+        match found {
             Some((_, y)) => {
                 x.copy_from_slice(&y);
                 true

@@ -6,7 +6,7 @@ pub mod bifurcation;
 pub(crate) mod degenerate;
 pub mod equilibrium;
 pub mod linear;
-mod negative_curvature;
+pub(crate) mod negative_curvature;
 pub mod newton;
 pub mod path;
 pub mod settings;

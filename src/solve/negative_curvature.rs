@@ -34,6 +34,33 @@ const DOUBLINGS: usize = 14;
 /// Armijo fraction of the quadratic model's decrease.
 const ARMIJO: f64 = 1e-4;
 
+/// The search along a mode of negative curvature `mu < 0` with the slope `g.v` there, for a
+/// model of size `size`: `trial(t, decrease)` moves the length `t` (`1e-5 size`, doubling at
+/// most [`DOUBLINGS`] times) and gives the trial's merit with what to keep, if the merit fell
+/// by at least `decrease`, the Armijo fraction of the quadratic model's. The search stops at
+/// the first trial after a success that fails or does not lower the merit, and returns the
+/// lowest (used by the contact solver's jump too, `src/contact/saddle.rs`).
+pub(crate) fn along_the_mode<T>(
+    size: f64,
+    slope: f64,
+    mu: f64,
+    mut trial: impl FnMut(f64, f64) -> Option<(f64, T)>,
+) -> Option<(f64, T)> {
+    let mut best: Option<(f64, T)> = None;
+    let mut t = FIRST_LENGTH * size;
+    for _ in 0..DOUBLINGS {
+        let decrease = ARMIJO * (t * slope.abs() + 0.5 * mu.abs() * t * t);
+        match (trial(t, decrease), &best) {
+            (Some((m, _)), Some((b, _))) if m >= *b => break,
+            (Some(found), _) => best = Some(found),
+            (None, Some(_)) => break,
+            (None, None) => {}
+        }
+        t *= 2.0;
+    }
+    best
+}
+
 impl Newton<'_> {
     /// Moves `x` along the tangent's direction of negative curvature to the lowest energy of
     /// the doubling trial lengths; `Some` with the new energy when a trial met its Armijo
@@ -56,28 +83,19 @@ impl Newton<'_> {
         }
         let gv: f64 = free.iter().zip(&v).map(|(&d, vi)| self.grad[d] * vi).sum();
         let sign = if gv > 0.0 { -1.0 } else { 1.0 };
-        let mut best: Option<(EnergyParts, Vec<f64>)> = None;
-        let mut t = FIRST_LENGTH * model_size(x);
-        for _ in 0..DOUBLINGS {
+        let (_, (e, y)) = along_the_mode(model_size(x), gv, mu, |t, decrease| {
             trial.copy_from_slice(x);
             for (&d, vi) in free.iter().zip(&v) {
                 trial[d] += sign * t * vi;
             }
-            let target = e0.total() - ARMIJO * (t * gv.abs() + 0.5 * mu.abs() * t * t);
+            let target = e0.total() - decrease;
             let energy = match self.asm.energy(model, trial) {
                 Ok(e) if e.total().is_finite() && e.total() <= target => Some(e),
                 _ => self.restoration(model, free, trial, target),
-            }
-            .filter(|_| crossing(model, x, trial).is_none());
-            match (energy, &best) {
-                (Some(e), Some((b, _))) if e.total() >= b.total() => break,
-                (Some(e), _) => best = Some((e, trial.to_vec())),
-                (None, Some(_)) => break,
-                (None, None) => {}
-            }
-            t *= 2.0;
-        }
-        let (e, y) = best?;
+            };
+            let e = energy.filter(|_| crossing(model, x, trial).is_none())?;
+            Some((e.total(), (e, trial.to_vec())))
+        })?;
         x.copy_from_slice(&y);
         self.escapes += 1;
         Some(e)
