@@ -53,6 +53,8 @@ pub(super) struct Converged {
     pub polished: usize,
     /// Of those, polished with the exact tangent (the conic step took a modified one).
     pub exact_polished: usize,
+    /// Steps taken on the last step's active set without a conic program.
+    pub reused: usize,
     /// Tray pose and tray nodes' normal forces (empty without a tray), and the tray's
     /// friction forces on its nodes (empty without tray friction).
     pub tray_pose: Pose,

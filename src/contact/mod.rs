@@ -15,6 +15,7 @@ mod condense;
 mod cone_rows;
 mod conic_step;
 mod constrained;
+mod descent_tangent;
 mod error;
 mod merit;
 mod newton;

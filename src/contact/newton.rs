@@ -4,7 +4,9 @@
 //! Each iteration: assemble `r` and `K`; pick a positive-definite tangent (the exact one,
 //! else tension-only, else convex, each with a relative regularization of `1e-12 max|K_ii|`
 //! that admits the rigid motions the contacts hold; else the convex one shifted by
-//! `tau I`, as [`crate::solve::newton`] does); solve the conic step ([`super::program`]);
+//! `tau I`, as [`crate::solve::newton`] does; [`super::descent_tangent`]); take the step on
+//! the last step's active set where it is consistent ([`super::polish::on_last_active_set`]),
+//! else solve the conic step ([`super::program`]);
 //! backtrack (Armijo) on the merit `Phi(x) = Pi(x) + sum_j N_j D_j(slip_j(x))` with the
 //! predicted decrease `r^T d + sum_j N_j (D_j(s_j + T d_j) - D_j(s_j))` (which is
 //! `<= -d^T K d`: proximal Newton, Lee, Sun & Saunders 2014, SIAM J. Optim. 24); project
@@ -26,14 +28,14 @@ pub(super) use super::attempt::{Attempt, Converged, FailKind, Failure};
 use super::condense::Condenser;
 use super::conic_step::ConicStep;
 use super::pairs::{project, Mode, Pair};
-use super::polish::polish;
+use super::polish::{on_last_active_set, polish};
 use super::polish_rows::{node_block_slots, PolishInput, Polished, TrayPolish};
-use super::program::{Program, StepError, StepInput, CANDIDATE_DISTANCE};
+use super::program::{Program, StepError, StepInput, StepOutput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
 use super::stopping::{residual_cycle, separated_pair, stall_summary, Measures};
 use super::tray::{Pose, TrayData};
-use crate::model::{Assembler, Model, TangentKind};
-use crate::solve::linear::{Factorization, TangentSolver};
+use crate::model::Assembler;
+use crate::solve::linear::TangentSolver;
 use crate::solve::newton::load_cap;
 use nalgebra::Vector3;
 
@@ -95,42 +97,6 @@ impl<'s> ContactNewton<'s> {
         })
     }
 
-    /// Leaves a positive-definite tangent in `values`; returns the diagonal shift to add and
-    /// whether the tangent is a modified one.
-    fn descent_tangent(&mut self, model: &Model, x: &[f64]) -> Result<(f64, bool), String> {
-        let dmax = TangentSolver::max_diagonal(&self.asm, &self.values).max(f64::MIN_POSITIVE);
-        let reg = 1e-12 * dmax;
-        for kind in [TangentKind::Exact, TangentKind::TensionOnly, TangentKind::Convex] {
-            if kind == TangentKind::TensionOnly {
-                self.exact.copy_from_slice(&self.values);
-            }
-            if kind != TangentKind::Exact {
-                self.asm
-                    .modified_hessian(model, x, kind, &mut self.values)
-                    .map_err(|e| e.to_string())?;
-            }
-            if self.positive(reg)? {
-                return Ok((reg, kind != TangentKind::Exact));
-            }
-        }
-        let mut rel = 1e-10;
-        while rel <= 1e4 {
-            if self.positive(rel * dmax)? {
-                return Ok((rel * dmax, true));
-            }
-            rel *= 10.0;
-        }
-        Err("no positive-definite shift of the tangent found".into())
-    }
-
-    fn positive(&mut self, shift: f64) -> Result<bool, String> {
-        match self.lin.factorize(&self.asm, &self.values, shift) {
-            Ok(Factorization::PositiveDefinite) => Ok(true),
-            Ok(Factorization::NotPositiveDefinite { .. }) => Ok(false),
-            Err(e) => Err(e.to_string()),
-        }
-    }
-
     /// Newton iterations from `x` (feasible or projected) to the stopping test, with the
     /// step programs condensed where they are small ([`super::condense`]); an attempt of
     /// condensed programs that stalls on a step (no descent, no decrease) or runs out of
@@ -188,7 +154,7 @@ impl<'s> ContactNewton<'s> {
         let cap = load_cap(at.model, &free);
         let mut trial = x.to_vec();
         let (mut full_step, mut modified, mut program_iterations) = (true, 0, 0);
-        let (mut polished_steps, mut exact_steps) = (0, 0);
+        let (mut polished_steps, mut exact_steps, mut reused) = (0, 0, 0);
         let mut lagged = at.lagged.to_vec();
         let mut lag_change = 0.0_f64;
         let mut balanced_at = None;
@@ -307,6 +273,7 @@ impl<'s> ContactNewton<'s> {
                     modified,
                     polished: polished_steps,
                     exact_polished: exact_steps,
+                    reused,
                     tray_pose: t,
                     tray_normal,
                     tray_tangential,
@@ -339,35 +306,67 @@ impl<'s> ContactNewton<'s> {
                 }
             }
             let force_scale = scale.max(lagged.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
-            let inp = StepInput {
-                values: &self.values,
-                shift,
-                grad: &self.grad,
-                x,
-                x_ref: at.x_ref,
-                gaps: &gaps,
-                lagged: &lagged,
-                force_scale: if force_scale > 0.0 { force_scale } else { 1.0 },
-                length_scale: l,
-                tolerance: s.program_tolerance,
-                max_iterations: s.program_max_iterations,
-                tray: tray.map(|tr| (tr, t, at.lambda)),
-                tray_ref: t_ref,
-                condensed: None,
-            };
-            let rf: Vec<f64> = free.iter().map(|&d| self.grad[d]).collect();
-            self.condensed_steps += usize::from(program.condensed_dofs().is_some());
-            let mut cs = ConicStep {
-                asm: &self.asm,
-                condenser: &mut self.condenser,
-                program: &mut program,
+            let force_scale = if force_scale > 0.0 { force_scale } else { 1.0 };
+            let slips: Vec<[f64; 2]> = self.pairs.iter().map(|p| p.slip(x, at.x_ref)).collect();
+            let zero = vec![0.0; free.len()];
+            let last = PolishInput {
                 pairs: &self.pairs,
+                slots: &self.slots,
                 modes: at.modes,
-                tray,
-                included: &mut included,
-                condense,
+                lagged: &lagged,
+                grad: &self.grad,
+                free: &free,
+                gaps: &gaps,
+                slips: &slips,
+                d: &zero,
+                normal: &normal,
+                force_scale,
+                length_scale: l,
+                stick_slip: s.contact_distance * l,
+                gap_tolerance: s.penetration_tolerance * l,
+                tray: None,
             };
-            let step = match cs.solve(&inp, &rf) {
+            let reuse = (s.reuse_active_set && tray.is_none())
+                .then(|| {
+                    on_last_active_set(&self.asm, &mut self.lin, &mut self.values, shift, &last)
+                })
+                .flatten();
+            reused += usize::from(reuse.is_some());
+            let solved = match reuse {
+                Some(p) => Ok(p.into()),
+                None => {
+                    let inp = StepInput {
+                        values: &self.values,
+                        shift,
+                        grad: &self.grad,
+                        x,
+                        x_ref: at.x_ref,
+                        gaps: &gaps,
+                        lagged: &lagged,
+                        force_scale,
+                        length_scale: l,
+                        tolerance: s.program_tolerance,
+                        max_iterations: s.program_max_iterations,
+                        tray: tray.map(|tr| (tr, t, at.lambda)),
+                        tray_ref: t_ref,
+                        condensed: None,
+                    };
+                    let rf: Vec<f64> = free.iter().map(|&d| self.grad[d]).collect();
+                    self.condensed_steps += usize::from(program.condensed_dofs().is_some());
+                    let mut cs = ConicStep {
+                        asm: &self.asm,
+                        condenser: &mut self.condenser,
+                        program: &mut program,
+                        pairs: &self.pairs,
+                        modes: at.modes,
+                        tray,
+                        included: &mut included,
+                        condense,
+                    };
+                    cs.solve(&inp, &rf)
+                }
+            };
+            let step: StepOutput = match solved {
                 Ok(v) => v,
                 Err(StepError::Infeasible(w)) => {
                     let r = w.clone();
@@ -390,22 +389,9 @@ impl<'s> ContactNewton<'s> {
                 }
             };
             program_iterations += step.iterations as usize;
-            let slips: Vec<[f64; 2]> = self.pairs.iter().map(|p| p.slip(x, at.x_ref)).collect();
             let pin = PolishInput {
-                pairs: &self.pairs,
-                slots: &self.slots,
-                modes: at.modes,
-                lagged: &lagged,
-                grad: &self.grad,
-                free: &free,
-                gaps: &gaps,
-                slips: &slips,
                 d: &step.d,
                 normal: &step.normal,
-                force_scale: inp.force_scale,
-                length_scale: l,
-                stick_slip: s.contact_distance * l,
-                gap_tolerance: s.penetration_tolerance * l,
                 tray: tray.map(|tr| TrayPolish {
                     tray: tr,
                     x,
@@ -416,6 +402,7 @@ impl<'s> ContactNewton<'s> {
                     x_ref: at.x_ref,
                     pose_ref: t_ref,
                 }),
+                ..last
             };
             // with a tray, a polish far longer than the interior-point step is an active set
             // the tray cannot stand on: keep the interior-point step

@@ -26,9 +26,36 @@ use super::polish_rows::{
     NodeRow, PolishInput, Polished, Reject, Row,
 };
 use super::polish_tray::polish_tray;
+use super::program::StepOutput;
 use crate::model::Assembler;
 use crate::solve::linear::TangentSolver;
 use nalgebra::Vector2;
+
+/// The step on the active set of the last one, before any conic program: `inp` with a zero
+/// step and the last step's normal forces (`None` with friction or a tray, or where the
+/// polish on that set is not consistent). For a frictionless program with a positive-definite
+/// tangent, a consistent polish satisfies its KKT conditions (stationarity on the active
+/// rows, normal forces `>= 0`, every gap open to the penetration tolerance): it is the
+/// program's unique minimizer, to the round-off of a Cholesky solve rather than to the
+/// interior point's tolerance. Near convergence the active set rarely changes, and this
+/// skips the interior-point solve, which on a refined weave under the plate (600 pairs in
+/// contact, its condensed program dense) costs 30 times the Cholesky solve.
+pub(super) fn on_last_active_set(
+    asm: &Assembler,
+    lin: &mut TangentSolver,
+    values: &mut [f64],
+    shift: f64,
+    inp: &PolishInput,
+) -> Option<Polished> {
+    let frictionless = inp.modes.iter().all(|m| *m != Mode::Friction);
+    (frictionless && inp.tray.is_none()).then(|| polish(asm, lin, values, shift, inp))?
+}
+
+impl From<Polished> for StepOutput {
+    fn from((d, normal, tangential, tray_step, tray_normal, tray_tangential): Polished) -> Self {
+        Self { d, normal, tangential, iterations: 0, tray_step, tray_normal, tray_tangential }
+    }
+}
 
 /// Re-classifications of sliding pairs as sticking that one polish may try.
 const MAX_RECLASSIFIED: usize = 4;

@@ -89,6 +89,9 @@ pub struct ContactStats {
     /// Of those, steps polished with the exact tangent where the conic step took a
     /// modified one (the structure's own tangent is indefinite where the contacts hold it).
     pub exact_polished_steps: usize,
+    /// Steps solved on the last step's active set, without a conic program
+    /// ([`ContactSettings::reuse_active_set`]).
+    pub reused_active_sets: usize,
     /// Final `max|r_free - f_contact|`, N.
     pub residual: f64,
     /// Force scale of the tolerance, N.
@@ -319,6 +322,7 @@ fn increment(
             stats.modified_tangent_steps += c.modified;
             stats.polished_steps += c.polished;
             stats.exact_polished_steps += c.exact_polished;
+            stats.reused_active_sets += c.reused;
         }
         out.map_err(|f| match classify(f, lambda, limit) {
             IncrementError::Hard(ContactError::TrayTipped { lambda, slope, .. }) => {

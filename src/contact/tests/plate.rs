@@ -118,3 +118,34 @@ fn ribbon_pressed_by_a_plate_reaches_the_analytic_reaction() {
         assert!((eq.positions[3 * j + 2] - h).abs() <= 1e-9 * l);
     }
 }
+
+/// The steps on the last active set (`reuse_active_set`) are the program's minimizers: the
+/// tent under the plate reaches the same equilibrium with and without them, with fewer
+/// interior-point solves when they are taken.
+#[test]
+fn steps_on_the_last_active_set_reach_the_conic_steps_equilibrium() {
+    let phi0 = 40f64.to_radians();
+    let m = tent(phi0);
+    let h0 = A * phi0.cos();
+    let mut sup = Supports::none().fix(0, [true, true, false]);
+    for j in 1..=NW {
+        sup = sup.fix(j, [true, false, false]);
+    }
+    let obs = [Obstacle::ground(), Obstacle::moving_plate(h0, 0.7 * h0)];
+    let solve = |reuse_active_set| {
+        let statics = StaticProblem::loads_from_zero(&m, &sup);
+        let problem = ContactProblem { statics, obstacles: &obs, previous: None };
+        let settings = ContactSettings { increments: 4, reuse_active_set, ..Default::default() };
+        solve_contact(&problem, &settings).expect("pressed tent")
+    };
+    let (with, without) = (solve(true), solve(false));
+    assert!(with.stats.reused_active_sets > 0, "{:?}", with.stats);
+    assert_eq!(without.stats.reused_active_sets, 0);
+    assert!(with.stats.program_iterations < without.stats.program_iterations);
+    let p = -without.total_force(1).z;
+    assert!((with.total_force(1).z + p).abs() <= 1e-9 * p);
+    let l = with.stats.length_scale;
+    for (a, b) in with.positions.iter().zip(&without.positions) {
+        assert!((a - b).abs() <= 1e-9 * l, "{a} vs {b}");
+    }
+}
