@@ -309,6 +309,18 @@ impl<'s> ContactNewton<'s> {
             let force_scale = if force_scale > 0.0 { force_scale } else { 1.0 };
             let slips: Vec<[f64; 2]> = self.pairs.iter().map(|p| p.slip(x, at.x_ref)).collect();
             let zero = vec![0.0; free.len()];
+            let tray_polish = |step, normal| {
+                tray.map(|tr| TrayPolish {
+                    tray: tr,
+                    x,
+                    pose: t,
+                    lambda: at.lambda,
+                    step,
+                    normal,
+                    x_ref: at.x_ref,
+                    pose_ref: t_ref,
+                })
+            };
             let last = PolishInput {
                 pairs: &self.pairs,
                 slots: &self.slots,
@@ -324,9 +336,10 @@ impl<'s> ContactNewton<'s> {
                 length_scale: l,
                 stick_slip: s.contact_distance * l,
                 gap_tolerance: s.penetration_tolerance * l,
-                tray: None,
+                tray: tray_polish([0.0; 6], &tray_normal),
             };
-            let reuse = (s.reuse_active_set && tray.is_none())
+            let reuse = s
+                .reuse_active_set
                 .then(|| {
                     on_last_active_set(&self.asm, &mut self.lin, &mut self.values, shift, &last)
                 })
@@ -392,16 +405,7 @@ impl<'s> ContactNewton<'s> {
             let pin = PolishInput {
                 d: &step.d,
                 normal: &step.normal,
-                tray: tray.map(|tr| TrayPolish {
-                    tray: tr,
-                    x,
-                    pose: t,
-                    lambda: at.lambda,
-                    step: step.tray_step,
-                    normal: &step.tray_normal,
-                    x_ref: at.x_ref,
-                    pose_ref: t_ref,
-                }),
+                tray: tray_polish(step.tray_step, &step.tray_normal),
                 ..last
             };
             // with a tray, a polish far longer than the interior-point step is an active set
