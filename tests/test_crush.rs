@@ -207,3 +207,26 @@ fn crush_command_writes_the_table_csv_and_charts() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("crush.to"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The contact Newton's steps on the last active set (`[solver.contact] reuse_active_set`,
+/// on by default) are the step programs' minimizers: the crush to 1300 x on the level tray
+/// passes through the same levels, heights and contacts without them.
+#[test]
+fn crush_with_and_without_the_steps_on_the_last_active_set_agree() {
+    let (_, with) = corner(1);
+    let mut without = with.clone();
+    without.contact.reuse_active_set = false;
+    let settings = CrushSettings { levels: 12, ..CrushSettings::default() };
+    let (a, b) =
+        (crush(&with, &settings).expect("crush"), crush(&without, &settings).expect("crush"));
+    assert_eq!(a.stop, CrushStop::Reached, "{}", a.stop.describe());
+    assert_eq!(a.points.len(), b.points.len());
+    for (p, q) in a.points.iter().zip(&b.points) {
+        assert_eq!(
+            (p.multiple, p.ground_contacts, p.tray_contacts),
+            (q.multiple, q.ground_contacts, q.tray_contacts)
+        );
+        assert!((p.apex_height - q.apex_height).abs() <= 1e-9, "{p:?} vs {q:?}");
+        assert!((p.tray_height - q.tray_height).abs() <= 1e-9, "{p:?} vs {q:?}");
+    }
+}

@@ -32,12 +32,13 @@ use crate::solve::linear::TangentSolver;
 use nalgebra::Vector2;
 
 /// The step on the active set of the last one, before any conic program: `inp` with a zero
-/// step and the last step's normal forces (`None` with friction or a tray, or where the
-/// polish on that set is not consistent). For a frictionless program with a positive-definite
-/// tangent, a consistent polish satisfies its KKT conditions (stationarity on the active
-/// rows, normal forces `>= 0`, every gap open to the penetration tolerance): it is the
-/// program's unique minimizer, to the round-off of a Cholesky solve rather than to the
-/// interior point's tolerance. Near convergence the active set rarely changes, and this
+/// step and the last step's normal forces, the tray's too (`None` with friction, or where
+/// the polish on that set is not consistent). For a frictionless program with a
+/// positive-definite tangent, a consistent polish satisfies its KKT conditions
+/// (stationarity on the active rows and of the tray, normal forces `>= 0`, every gap open to
+/// the penetration tolerance): it is the program's minimizer (the tray's proximal term of
+/// `1e-8 max P_ii` aside), to the round-off of a Cholesky solve rather than to the interior
+/// point's tolerance. Near convergence the active set rarely changes, and this
 /// skips the interior-point solve, which on a refined weave under the plate (600 pairs in
 /// contact, its condensed program dense) costs 30 times the Cholesky solve.
 pub(super) fn on_last_active_set(
@@ -48,7 +49,7 @@ pub(super) fn on_last_active_set(
     inp: &PolishInput,
 ) -> Option<Polished> {
     let frictionless = inp.modes.iter().all(|m| *m != Mode::Friction);
-    (frictionless && inp.tray.is_none()).then(|| polish(asm, lin, values, shift, inp))?
+    frictionless.then(|| polish(asm, lin, values, shift, inp))?
 }
 
 impl From<Polished> for StepOutput {

@@ -66,7 +66,7 @@ pub struct ContactSettings {
     /// negative curvature (frictionless solves without a tray; [`super::saddle`]). Off by
     /// default; on in the jump of a snap under the compression plate.
     pub negative_curvature: bool,
-    /// Before each conic step of a solve without friction or a tray, solve the step on the
+    /// Before each conic step of a solve without friction, solve the step on the
     /// active set of the last one (the pairs that carried force) with the sparse Cholesky
     /// factorization, and keep it where it is consistent (no negative normal force, no
     /// penetration): it is then the program's exact minimizer, and the interior-point solve
