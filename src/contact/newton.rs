@@ -338,11 +338,8 @@ impl<'s> ContactNewton<'s> {
                 gap_tolerance: s.penetration_tolerance * l,
                 tray: tray_polish([0.0; 6], &tray_normal),
             };
-            let reuse = s
-                .reuse_active_set
-                .then(|| {
-                    on_last_active_set(&self.asm, &mut self.lin, &mut self.values, shift, &last)
-                })
+            let reuse = (s.reuse_active_set && on_last_active_set(&last))
+                .then(|| polish(&self.asm, &mut self.lin, &mut self.values, shift, &last))
                 .flatten();
             reused += usize::from(reuse.is_some());
             let solved = match reuse {

@@ -41,15 +41,10 @@ use nalgebra::Vector2;
 /// point's tolerance. Near convergence the active set rarely changes, and this
 /// skips the interior-point solve, which on a refined weave under the plate (600 pairs in
 /// contact, its condensed program dense) costs 30 times the Cholesky solve.
-pub(super) fn on_last_active_set(
-    asm: &Assembler,
-    lin: &mut TangentSolver,
-    values: &mut [f64],
-    shift: f64,
-    inp: &PolishInput,
-) -> Option<Polished> {
-    let frictionless = inp.modes.iter().all(|m| *m != Mode::Friction);
-    frictionless.then(|| polish(asm, lin, values, shift, inp))?
+/// Whether that step applies to the solve of `inp` (it has no friction); the step itself is
+/// [`polish`] of `inp`.
+pub(super) fn on_last_active_set(inp: &PolishInput) -> bool {
+    !inp.modes.contains(&Mode::Friction)
 }
 
 impl From<Polished> for StepOutput {
