@@ -342,7 +342,7 @@ impl<'s> ContactNewton<'s> {
                 .then(|| polish(&self.asm, &mut self.lin, &mut self.values, shift, &last))
                 .flatten();
             reused += usize::from(reuse.is_some());
-            let solved = match reuse {
+            let solved = match reuse.clone() {
                 Some(p) => Ok(p.into()),
                 None => {
                     let inp = StepInput {
@@ -425,7 +425,8 @@ impl<'s> ContactNewton<'s> {
                 None
             };
             exact_steps += usize::from(exact.is_some());
-            let polished = exact.or_else(|| {
+            // the step on the last active set is its own polish
+            let polished = exact.or(reuse).or_else(|| {
                 polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin)
                     .filter(|p| standing(p))
             });
