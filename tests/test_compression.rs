@@ -103,10 +103,11 @@ fn corner_compressed_to_a_quarter_in_small_steps_jumps_the_snap_under_the_plate(
     assert!(!snaps.is_empty(), "no snap: update docs/robustness.md");
     for r in &snaps {
         assert_eq!((r.cycle, r.stroke), (1, Stroke::Down), "{r:?}");
-        assert!(r.iterations > spec.contact.max_iterations, "{r:?}");
+        assert!(r.iterations > r.jump_iterations && r.jump_iterations > 0, "{r:?}");
         // the jump steps along the direction of negative curvature (src/contact/saddle.rs):
-        // 68 iterations at 22.02 mm, where the creeping descent took 226
-        assert!(r.iterations < 2 * spec.contact.max_iterations, "{r:?}");
+        // from the last sub-step before the snap at 22.02 mm, 92 iterations, where the
+        // creeping descent takes 276
+        assert!(r.jump_iterations < 150, "{r:?}");
     }
     assert_stable(&robot, &c.recovered_rest, "after");
 }

@@ -76,9 +76,12 @@ pub fn run(args: CompressArgs) -> anyhow::Result<()> {
             r.force
         );
         if args.progress {
-            let snapped = if r.snapped { "  snapped" } else { "" };
+            let snapped = match r.jump_iterations {
+                0 => String::new(),
+                n => format!(", {n} in the jump: snapped"),
+            };
             eprintln!(
-                "{:>8.1} s  {message}  ({} iterations){snapped}",
+                "{:>8.1} s  {message}  ({} iterations{snapped})",
                 t0.elapsed().as_secs_f64(),
                 r.iterations
             );

@@ -155,9 +155,11 @@ enum Command {
     /// every other node has frictionless contact with the ground z >= 0. A rigid,
     /// frictionless plate z <= h starts at the top of the rest shape H and is lowered to
     /// --to x H in --increments equal steps and raised back to H, --cycles times (each step
-    /// is a contact solve, halved adaptively where it fails). Where the weave under the plate
-    /// turns unstable and snaps, the step is solved again with 400 energy-descent iterations,
-    /// which land on a stable equilibrium past the snap, and the summary lists the snaps.
+    /// is taken in contact solves of adaptive sub-steps, halved where they fail). Where the
+    /// weave under the plate turns unstable and snaps (a sub-step under 1/8 of the step still
+    /// fails), the sub-step is solved again from the last converged one with 400
+    /// energy-descent iterations, which land on a stable equilibrium past the snap, and the
+    /// summary lists the snaps.
     /// Per step the plate force is the sum of its normal reactions. Afterwards the loads are
     /// removed, the free-standing shape is solved and placed on its feet; recovery is its
     /// largest node distance from the rest shape before. The robot then walks from both

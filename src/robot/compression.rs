@@ -6,17 +6,18 @@
 //! plate takes the tray's place). A rigid
 //! plate `z <= h` (every node) is lowered from the top of the rest shape `H = max z` to
 //! `to H` in `increments` equal steps and raised back to `H`, `cycles` times. Each step is
-//! one [`solve_contact`] whose ramp moves the plate (halved there on a failure, down to
-//! `min_step` of the step); the plate force is the sum of the plate's normal reactions,
-//! `P = sum_i N_i >= 0`.
+//! taken in adaptive sub-steps of the plate ([`super::plate_step`]: halved on a failure,
+//! down to `min_step` of the step); the plate force is the sum of the plate's normal
+//! reactions, `P = sum_i N_i >= 0`.
 //!
 //! **Snaps under the plate.** Where the weave under the plate turns unstable (the tangent
 //! reduced to the active contacts is indefinite), no equilibrium continues the branch at the
 //! next plate height and the contact Newton stalls at the saddle. As for a snap under load
-//! control ([`crate::solve::snap`]), the increment is then solved again with
-//! [`SNAP_ITERATIONS`] energy-descent iterations, which settle in a stable equilibrium past
-//! the snap at the same plate height (the quasi-static end of the dynamic jump; where
-//! several exist, the one descent reaches), and the record says `snapped`.
+//! control ([`crate::solve::snap`]), the sub-step is then solved again as the snap's jump
+//! ([`SNAP_ITERATIONS`] energy-descent iterations from the last converged sub-step), which
+//! settles in a stable equilibrium past the snap at the same plate height (the quasi-static
+//! end of the dynamic jump; where several exist, the one descent reaches), and the record
+//! says `snapped`.
 //!
 //! **Rigid-body modes.** The ground and the plate are frictionless unless the gait is
 //! `model = "friction"` (then the feet carry the gait's friction laws on the ground). A
@@ -37,6 +38,8 @@
 //! sends it to another equilibrium branch (docs/robustness.md).
 
 use super::form_finding::{placement, support_feet};
+pub use super::plate_step::SNAP_ITERATIONS;
+use super::plate_step::{PlateSteps, StepFailure};
 use super::walk::{walk, GaitSpec, Walk};
 use super::{Robot, RobotError};
 use crate::check::{count_in, Range};
@@ -55,11 +58,6 @@ pub const MAX_CYCLES: usize = 1000;
 /// Most plate increments per stroke.
 pub const MAX_INCREMENTS: usize = 10_000;
 
-/// Contact Newton iterations of the jump of a snap under the plate (as
-/// [`crate::solve::snap`]: crossing a well of the energy takes many line-searched descent
-/// steps).
-pub const SNAP_ITERATIONS: usize = 400;
-
 /// How far, how often and in how many steps the plate moves.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CompressionSpec {
@@ -70,8 +68,8 @@ pub struct CompressionSpec {
     pub cycles: usize,
     /// Plate increments per stroke (down or up).
     pub increments: usize,
-    /// Settings of the contact solves (`increments` is 1 per plate step; `min_step` is the
-    /// smallest fraction of a plate step the adaptive halving tries).
+    /// Settings of the contact solves (`increments` is 1 per plate sub-step; `min_step` is
+    /// the smallest fraction of a plate step the adaptive sub-steps try).
     pub contact: ContactSettings,
 }
 
@@ -131,11 +129,15 @@ pub struct PlateRecord {
     /// Smallest vertical reaction of the ground on a foot, N (`>= 0`: no foot is pulled
     /// down, so holding the feet on the ground is consistent).
     pub least_foot_reaction: f64,
-    /// Newton iterations of the increment (of its snap's jump if it snapped).
+    /// Newton iterations of the increment's converged sub-steps (with its snap's jump if it
+    /// snapped).
     pub iterations: usize,
-    /// The weave snapped under the plate in this increment: the contact Newton did not
-    /// converge in `max_iterations` and the jump's [`SNAP_ITERATIONS`] found the equilibrium.
+    /// The weave snapped under the plate in this increment: a sub-step's contact Newton did
+    /// not converge in `max_iterations` and the jump's [`SNAP_ITERATIONS`] found the
+    /// equilibrium.
     pub snapped: bool,
+    /// Of [`Self::iterations`], those of the snap's jumps (0 without a snap).
+    pub jump_iterations: usize,
 }
 
 /// The outcome of [`compress`].
@@ -204,25 +206,6 @@ pub enum CompressionError {
     Recovery(#[from] SolveError),
 }
 
-/// A displacement-controlled contact solve, with the snap's jump (module documentation)
-/// where its Newton stalls: the solve again with [`SNAP_ITERATIONS`]; `true` if it jumped.
-fn solve_or_jump(
-    problem: &ContactProblem,
-    settings: &ContactSettings,
-) -> (Result<ContactEquilibrium, ContactError>, bool) {
-    match solve_contact(problem, settings) {
-        Err(ContactError::NotConverged(_)) => {
-            let jump = ContactSettings {
-                max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
-                negative_curvature: true,
-                ..settings.clone()
-            };
-            (solve_contact(problem, &jump), true)
-        }
-        other => (other, false),
-    }
-}
-
 /// The plate heights of one stroke after its start: `increments` equal steps to `end`.
 fn stroke_heights(start: f64, end: f64, increments: usize) -> impl Iterator<Item = f64> {
     (1..=increments).map(move |i| {
@@ -280,65 +263,57 @@ pub fn compress_with_progress(
     let top = rest.iter().skip(2).step_by(3).copied().fold(f64::NEG_INFINITY, f64::max);
     let bottom = spec.to * top;
     let supports = feet_supports(robot, rest);
-    let settings = ContactSettings { increments: 1, ..spec.contact.clone() };
-    let mut iterations = 0;
-    // one plate increment `from -> to` from the equilibrium `previous` (cycle 0: the robot
-    // put on the ground, its self-weight ramped from zero), with the snap's jump where its
-    // Newton stalls; `true` if it snapped
-    let mut step = |x: &[f64], cycle, stroke, from, to, previous: Option<&ContactEquilibrium>| {
-        let mut statics = StaticProblem::loads_from_zero(model, &supports);
-        statics.x0 = x.to_vec();
-        if previous.is_some() {
-            statics.start = model.parameters();
-        }
-        let obstacles = [ground(robot, model.node_count()), Obstacle::moving_plate(from, to)];
-        let contacts = previous.map(|p| &p.contacts[..]);
-        let problem = ContactProblem { statics, obstacles: &obstacles, previous: contacts };
-        let (eq, snapped) = match previous {
-            Some(_) => solve_or_jump(&problem, &settings),
-            None => (solve_contact(&problem, &settings), false),
+    let ground = ground(robot, model.node_count());
+    let failed = |cycle, stroke, from, to, source: ContactError| {
+        let residual = match &source {
+            ContactError::NotConverged(d) => d.residuals.last().copied(),
+            _ => None,
         };
-        let eq = eq.map_err(|source| {
-            let residual = match &source {
-                ContactError::NotConverged(d) => d.residuals.last().copied(),
-                _ => None,
-            };
-            CompressionError::Contact { cycle, stroke, from, to, residual, source }
-        })?;
-        iterations += eq.stats.iterations;
-        Ok::<_, CompressionError>((eq, snapped))
+        CompressionError::Contact { cycle, stroke, from, to, residual, source }
     };
-    let record = |(eq, snapped): &(ContactEquilibrium, bool), cycle, stroke, height| PlateRecord {
-        cycle,
-        stroke,
-        height,
-        displacement: top - height,
-        force: eq.contacts.iter().filter(|c| c.obstacle == 1).map(|c| c.normal_force).sum(),
-        lowest_node: lowest(&eq.positions),
-        least_foot_reaction: robot
-            .feet
-            .iter()
-            .map(|f| eq.reactions[3 * f.node + 2])
-            .fold(f64::INFINITY, f64::min),
-        iterations: eq.stats.iterations,
-        snapped: *snapped,
+    let record = |eq: &ContactEquilibrium, cycle, stroke, height, iterations, jump_iterations| {
+        let feet = robot.feet.iter().map(|f| eq.reactions[3 * f.node + 2]);
+        PlateRecord {
+            cycle,
+            stroke,
+            height,
+            displacement: top - height,
+            force: eq.contacts.iter().filter(|c| c.obstacle == 1).map(|c| c.normal_force).sum(),
+            lowest_node: lowest(&eq.positions),
+            least_foot_reaction: feet.fold(f64::INFINITY, f64::min),
+            iterations,
+            snapped: jump_iterations > 0,
+            jump_iterations,
+        }
     };
-    let mut eq = step(rest, 0, Stroke::Down, top, top, None)?;
-    let mut records = vec![record(&eq, 0, Stroke::Down, top)];
-    let before = eq.0.positions.clone();
+    // the robot put on the ground under the plate at the top, its self-weight ramped from
+    // zero
+    let mut statics = StaticProblem::loads_from_zero(model, &supports);
+    statics.x0 = rest.to_vec();
+    let obstacles = [ground.clone(), Obstacle::moving_plate(top, top)];
+    let problem = ContactProblem { statics, obstacles: &obstacles, previous: None };
+    let settings = ContactSettings { increments: 1, ..spec.contact.clone() };
+    let mut eq = solve_contact(&problem, &settings)
+        .map_err(|source| failed(0, Stroke::Down, top, top, source))?;
+    let mut iterations = eq.stats.iterations;
+    let mut records = vec![record(&eq, 0, Stroke::Down, top, iterations, 0)];
+    let before = eq.positions.clone();
+    let steps = PlateSteps { model, supports: &supports, ground: &ground, settings: &spec.contact };
     for cycle in 1..=spec.cycles {
         for (stroke, from, to) in [(Stroke::Down, top, bottom), (Stroke::Up, bottom, top)] {
             let mut h = from;
             for next in stroke_heights(from, to, spec.increments) {
-                let x = eq.0.positions.clone();
-                eq = step(&x, cycle, stroke, h, next, Some(&eq.0))?;
-                records.push(record(&eq, cycle, stroke, next));
+                let s = steps.take(&eq, h, next).map_err(|StepFailure { converged, source }| {
+                    failed(cycle, stroke, converged, next, source)
+                })?;
+                iterations += s.iterations;
+                records.push(record(&s.eq, cycle, stroke, next, s.iterations, s.jump_iterations));
                 on_step(&records[records.len() - 1]);
-                h = next;
+                (eq, h) = (s.eq, next);
             }
         }
     }
-    let after = eq.0.positions.clone();
+    let after = eq.positions.clone();
     let recovered_rest = free_standing(robot, &after, newton)?;
     let peak_force = records.iter().map(|r| r.force).fold(0.0, f64::max);
     Ok(Compression {

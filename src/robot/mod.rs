@@ -11,6 +11,7 @@ pub mod friction;
 pub mod loading;
 pub mod modes;
 pub mod path;
+pub mod plate_step;
 pub mod schedule;
 pub mod sweep;
 pub mod tray;

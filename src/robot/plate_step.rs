@@ -1,0 +1,136 @@
+//! One plate increment of a compression: adaptive sub-steps of the plate, and the snap's
+//! jump from the last converged sub-step.
+//!
+//! The increment `from -> to` is taken in sub-steps, each one contact solve of a single
+//! Newton attempt (the solver's own halving is off: a state at an intermediate plate height
+//! is an equilibrium with the plate there, so the compression keeps it and goes on from it).
+//! A sub-step that fails is halved; one that converges lets the next one double, up to the
+//! rest of the increment.
+//!
+//! **Snaps.** Where a sub-step of less than [`JUMP_BELOW`] of the increment still fails,
+//! the weave under the plate is taken to snap (the tangent reduced to the active contacts
+//! turns indefinite and no equilibrium continues the branch, [`super::compression`]): the
+//! same sub-step is solved again as the snap's jump, [`SNAP_ITERATIONS`] energy-descent
+//! iterations with steps along negative curvature, which settle in a stable equilibrium
+//! past the snap. The jump starts from the last converged sub-step, the state nearest the
+//! limit point, so the attempts before it are not thrown away (before, it restarted from the
+//! increment's start). Halving goes on in jump mode down to `min_step` of the increment;
+//! after a converged jump the sub-steps are plain again.
+
+use crate::contact::{
+    solve_contact, ContactEquilibrium, ContactError, ContactProblem, ContactSettings, Obstacle,
+};
+use crate::model::Model;
+use crate::solve::{StaticProblem, Supports};
+
+/// Contact Newton iterations of the jump of a snap under the plate (as
+/// [`crate::solve::snap`]: crossing a well of the energy takes many line-searched descent
+/// steps).
+pub const SNAP_ITERATIONS: usize = 400;
+
+/// A plain sub-step shorter than this fraction of the increment that still fails is solved
+/// as a snap's jump (module documentation).
+pub const JUMP_BELOW: f64 = 0.125;
+
+/// The fixed parts of every plate increment of one compression.
+pub(super) struct PlateSteps<'a> {
+    /// The robot's model under its self-weight.
+    pub model: &'a Model,
+    /// The horizontal supports at the feet.
+    pub supports: &'a Supports,
+    /// The ground under every node but the feet.
+    pub ground: &'a Obstacle,
+    /// The user's contact settings (`min_step` is the smallest sub-step, as a fraction of
+    /// the increment).
+    pub settings: &'a ContactSettings,
+}
+
+/// A converged plate increment.
+pub(super) struct Stepped {
+    /// The equilibrium with the plate at the increment's end.
+    pub eq: ContactEquilibrium,
+    /// Newton iterations of the converged sub-steps.
+    pub iterations: usize,
+    /// Of those, the iterations of the sub-steps solved as a snap's jump (0: no snap).
+    pub jump_iterations: usize,
+}
+
+/// A plate increment that failed.
+pub(super) struct StepFailure {
+    /// Plate height of the last converged sub-step, m.
+    pub converged: f64,
+    /// The failed sub-step's error.
+    pub source: ContactError,
+}
+
+impl PlateSteps<'_> {
+    /// The increment from the equilibrium `start` with the plate at `from` to the plate at
+    /// `to` (module documentation).
+    pub fn take(
+        &self,
+        start: &ContactEquilibrium,
+        from: f64,
+        to: f64,
+    ) -> Result<Stepped, StepFailure> {
+        let plain = ContactSettings { increments: 1, min_step: 1.0, ..self.settings.clone() };
+        let jump = ContactSettings {
+            max_iterations: SNAP_ITERATIONS.max(plain.max_iterations),
+            negative_curvature: true,
+            ..plain.clone()
+        };
+        let (mut at, mut h) = (None::<ContactEquilibrium>, from);
+        let (mut fraction, mut jumping) = (1.0, false);
+        let (mut iterations, mut jump_iterations) = (0, 0);
+        loop {
+            let current = at.as_ref().unwrap_or(start);
+            let left = (to - h) / (to - from);
+            let (next, whole) = if fraction >= left - 1e-12 {
+                (to, true)
+            } else {
+                (h + fraction * (to - from), false)
+            };
+            let settings = if jumping { &jump } else { &plain };
+            let tried = fraction.min(left);
+            match self.solve(current, h, next, settings) {
+                Ok(eq) => {
+                    iterations += eq.stats.iterations;
+                    if jumping {
+                        jump_iterations += eq.stats.iterations;
+                    }
+                    jumping = false;
+                    if whole {
+                        return Ok(Stepped { eq, iterations, jump_iterations });
+                    }
+                    (at, h) = (Some(eq), next);
+                    fraction = (2.0 * fraction).min(1.0);
+                }
+                Err(ContactError::NotConverged(_))
+                    if !jumping && (tried < JUMP_BELOW || 0.5 * tried < self.settings.min_step) =>
+                {
+                    jumping = true
+                }
+                Err(ContactError::NotConverged(_)) if 0.5 * tried >= self.settings.min_step => {
+                    fraction = 0.5 * tried
+                }
+                Err(source) => return Err(StepFailure { converged: h, source }),
+            }
+        }
+    }
+
+    /// One sub-step: the plate moved from `from` to `to` from the equilibrium `at`.
+    fn solve(
+        &self,
+        at: &ContactEquilibrium,
+        from: f64,
+        to: f64,
+        settings: &ContactSettings,
+    ) -> Result<ContactEquilibrium, ContactError> {
+        let mut statics = StaticProblem::loads_from_zero(self.model, self.supports);
+        statics.x0 = at.positions.clone();
+        statics.start = self.model.parameters();
+        let obstacles = [self.ground.clone(), Obstacle::moving_plate(from, to)];
+        let problem =
+            ContactProblem { statics, obstacles: &obstacles, previous: Some(&at.contacts) };
+        solve_contact(&problem, settings)
+    }
+}
