@@ -68,11 +68,7 @@ fn tilting_tray_on_the_corners_apex_stops_with_a_typed_reason() {
     }
 }
 
-// minutes, not seconds: every stalled contact solve on the nearly weightless tray costs 60
-// Newton iterations, and the crush halves the level and bisects the plate before it stops
-// (docs/robustness.md); run with `cargo test --release --test test_crush -- --ignored`
 #[test]
-#[ignore]
 fn tiny_payload_on_the_tray_is_the_unloaded_corner_or_a_typed_stop() {
     // 1e-6 x on the tray against the self-weight alone (tray = "nodes", payload 0, solved by
     // the plain Newton): the response is linear in the payload near zero, so the apex heights

@@ -298,14 +298,22 @@ pub fn compress_with_progress(
     let mut iterations = eq.stats.iterations;
     let mut records = vec![record(&eq, 0, Stroke::Down, top, iterations, 0)];
     let before = eq.positions.clone();
-    let steps = PlateSteps { model, supports: &supports, ground: &ground, settings: &spec.contact };
+    let steps = PlateSteps {
+        model,
+        supports: &supports,
+        ground: &ground,
+        plate_nodes: None,
+        settings: &spec.contact,
+    };
     for cycle in 1..=spec.cycles {
         for (stroke, from, to) in [(Stroke::Down, top, bottom), (Stroke::Up, bottom, top)] {
             let mut h = from;
             for next in stroke_heights(from, to, spec.increments) {
-                let s = steps.take(&eq, h, next).map_err(|StepFailure { converged, source }| {
-                    failed(cycle, stroke, converged, next, source)
-                })?;
+                let start = (&eq.positions[..], Some(&eq.contacts[..]));
+                let s =
+                    steps.take(start, h, next).map_err(|StepFailure { converged, source }| {
+                        failed(cycle, stroke, converged, next, source)
+                    })?;
                 iterations += s.iterations;
                 records.push(record(&s.eq, cycle, stroke, next, s.iterations, s.jump_iterations));
                 on_step(&records[records.len() - 1]);

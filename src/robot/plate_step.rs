@@ -1,5 +1,6 @@
-//! One plate increment of a compression: adaptive sub-steps of the plate, and the snap's
-//! jump from the last converged sub-step.
+//! One plate increment under displacement control (the compression, the crush's plate
+//! probe): adaptive sub-steps of the plate, and the snap's jump from the last converged
+//! sub-step.
 //!
 //! The increment `from -> to` is taken in sub-steps, each one contact solve of a single
 //! Newton attempt (the solver's own halving is off: a state at an intermediate plate height
@@ -18,7 +19,8 @@
 //! after a converged jump the sub-steps are plain again.
 
 use crate::contact::{
-    solve_contact, ContactEquilibrium, ContactError, ContactProblem, ContactSettings, Obstacle,
+    solve_contact, ContactEquilibrium, ContactError, ContactProblem, ContactSettings, NodeContact,
+    Obstacle,
 };
 use crate::model::Model;
 use crate::solve::{StaticProblem, Supports};
@@ -32,7 +34,7 @@ pub const SNAP_ITERATIONS: usize = 400;
 /// as a snap's jump (module documentation).
 pub const JUMP_BELOW: f64 = 0.125;
 
-/// The fixed parts of every plate increment of one compression.
+/// The fixed parts of every plate increment of one run.
 pub(super) struct PlateSteps<'a> {
     /// The robot's model under its self-weight.
     pub model: &'a Model,
@@ -40,6 +42,8 @@ pub(super) struct PlateSteps<'a> {
     pub supports: &'a Supports,
     /// The ground under every node but the feet.
     pub ground: &'a Obstacle,
+    /// The nodes under the plate (`None`: every node).
+    pub plate_nodes: Option<&'a [usize]>,
     /// The user's contact settings (`min_step` is the smallest sub-step, as a fraction of
     /// the increment).
     pub settings: &'a ContactSettings,
@@ -64,11 +68,11 @@ pub(super) struct StepFailure {
 }
 
 impl PlateSteps<'_> {
-    /// The increment from the equilibrium `start` with the plate at `from` to the plate at
-    /// `to` (module documentation).
+    /// The increment from the equilibrium `start` (its positions and, if known, its
+    /// contacts) with the plate at `from` to the plate at `to` (module documentation).
     pub fn take(
         &self,
-        start: &ContactEquilibrium,
+        start: (&[f64], Option<&[NodeContact]>),
         from: f64,
         to: f64,
     ) -> Result<Stepped, StepFailure> {
@@ -82,7 +86,7 @@ impl PlateSteps<'_> {
         let (mut fraction, mut jumping) = (1.0, false);
         let (mut iterations, mut jump_iterations) = (0, 0);
         loop {
-            let current = at.as_ref().unwrap_or(start);
+            let current = at.as_ref().map_or(start, |eq| (&eq.positions, Some(&eq.contacts)));
             let left = (to - h) / (to - from);
             let (next, whole) = if fraction >= left - 1e-12 {
                 (to, true)
@@ -120,17 +124,21 @@ impl PlateSteps<'_> {
     /// One sub-step: the plate moved from `from` to `to` from the equilibrium `at`.
     fn solve(
         &self,
-        at: &ContactEquilibrium,
+        (x, contacts): (&[f64], Option<&[NodeContact]>),
         from: f64,
         to: f64,
         settings: &ContactSettings,
     ) -> Result<ContactEquilibrium, ContactError> {
         let mut statics = StaticProblem::loads_from_zero(self.model, self.supports);
-        statics.x0 = at.positions.clone();
+        statics.x0 = x.to_vec();
         statics.start = self.model.parameters();
-        let obstacles = [self.ground.clone(), Obstacle::moving_plate(from, to)];
-        let problem =
-            ContactProblem { statics, obstacles: &obstacles, previous: Some(&at.contacts) };
+        let plate = Obstacle::moving_plate(from, to);
+        let plate = match self.plate_nodes {
+            Some(nodes) => plate.on_nodes(nodes.to_vec()),
+            None => plate,
+        };
+        let obstacles = [self.ground.clone(), plate];
+        let problem = ContactProblem { statics, obstacles: &obstacles, previous: contacts };
         solve_contact(&problem, settings)
     }
 }

@@ -20,8 +20,8 @@ mod probe;
 
 use super::{Robot, RobotError};
 use crate::contact::{
-    solve_contact_with_tray, ContactEquilibrium, ContactError, ContactProblem, ContactStatus,
-    Obstacle, RigidTray,
+    solve_contact_with_tray, ContactEquilibrium, ContactError, ContactProblem, ContactSettings,
+    ContactStatus, Obstacle, RigidTray,
 };
 use crate::gait::ground_supports;
 use crate::solve::{StaticProblem, Supports};
@@ -268,6 +268,10 @@ struct Setup<'a> {
     feet: Vec<usize>,
     self_weight: f64,
     solves: usize,
+    /// The robot's contact settings, one Newton attempt per level: the ramp halves a
+    /// failed level itself and keeps what converged, so the solver's own halving would
+    /// only repeat the attempts it throws away.
+    level_settings: ContactSettings,
 }
 
 impl Setup<'_> {
@@ -292,7 +296,7 @@ impl Setup<'_> {
             ..self.tray.clone()
         };
         let problem = ContactProblem { statics, obstacles: &self.ground, previous: None };
-        solve_contact_with_tray(&problem, Some(&tray), &self.robot.contact)
+        solve_contact_with_tray(&problem, Some(&tray), &self.level_settings)
     }
 
     fn point(
@@ -366,6 +370,7 @@ pub fn crush_with_progress(
         feet,
         self_weight: robot.loads.self_weight,
         solves: 0,
+        level_settings: ContactSettings { min_step: 1.0, ..robot.contact.clone() },
     };
     let rest_apex = x0[3 * apex + 2];
     let mut run = Run {

@@ -2,11 +2,12 @@
 //! plate `z <= h` on the tray nodes, lowered step by step (displacement control, Crisfield
 //! 1991, vol. 1, sec. 9.2); the plate force `F(h) = sum N_i` is the load carried at `h`. A
 //! fall of `F` while `h` falls is a limit point passed; once `F` reaches the target load,
-//! load control resumes from that state.
+//! load control resumes from that state. Each plate step is taken in adaptive sub-steps, with
+//! the snap's jump where the weave under the plate snaps ([`PlateSteps`]).
 
 use super::{stop_of, Collapse, Control, CrushSettings, CrushStop, Run, Setup};
-use crate::contact::{solve_contact, ContactEquilibrium, ContactError, ContactProblem, Obstacle};
-use crate::solve::StaticProblem;
+use crate::contact::{ContactEquilibrium, ContactError};
+use crate::robot::plate_step::PlateSteps;
 
 /// Relative fall of the plate force that counts as a limit point: the forces converge to
 /// `1e-9` of the force scale, so a fall of `1e-6` is no round-off.
@@ -16,26 +17,23 @@ const FALL: f64 = 1e-6;
 /// target (`2^-30`: tiny payloads move the plate by nanometres); later steps keep its length.
 const HALVING_FLOOR: f64 = 9.313225746154785e-10;
 
-/// Smallest plate step, as a fraction of the first, when halving a step that did not
-/// converge (each such attempt costs a full contact solve).
-const FAILURE_FLOOR: f64 = 1.0 / 16.0;
-
 /// The plate force of `eq` (obstacle 1), N.
 fn plate_force(eq: &ContactEquilibrium) -> f64 {
     eq.contacts.iter().filter(|c| c.obstacle == 1).map(|c| c.normal_force).sum()
 }
 
-/// One plate solve from `x` with the plate lowered from `from` to `to`, m.
+/// One plate step from `x` with the plate lowered from `from` to `to`, m, in adaptive
+/// sub-steps with the snap's jump where the weave under it snaps ([`PlateSteps`]).
 fn plate(s: &mut Setup, x: &[f64], from: f64, to: f64) -> Result<ContactEquilibrium, ContactError> {
     s.solves += 1;
-    let model = &s.robot.model;
-    let mut statics = StaticProblem::loads_from_zero(model, &s.supports);
-    statics.x0 = x.to_vec();
-    statics.start = model.parameters();
-    let obstacles =
-        [s.ground[0].clone(), Obstacle::moving_plate(from, to).on_nodes(s.tray.nodes.clone())];
-    let problem = ContactProblem { statics, obstacles: &obstacles, previous: None };
-    solve_contact(&problem, &s.robot.contact)
+    let steps = PlateSteps {
+        model: &s.robot.model,
+        supports: &s.supports,
+        ground: &s.ground[0],
+        plate_nodes: Some(&s.tray.nodes),
+        settings: &s.robot.contact,
+    };
+    steps.take((x, None), from, to).map(|t| t.eq).map_err(|f| f.source)
 }
 
 /// Lowers the plate from `run`'s state until it carries `target` multiples, then resumes
@@ -81,7 +79,6 @@ pub(super) fn lower(
                     dh *= 0.5;
                 }
                 Ok(eq) => break eq,
-                Err(ContactError::NotConverged(_)) if dh > dh0 * FAILURE_FLOOR => dh *= 0.5,
                 Err(e) if fell => return Err(limit_stop(peak, h, e.to_string())),
                 Err(e) => return Err(stop_of(e, carried)),
             }
