@@ -51,6 +51,21 @@ fn crush_of_the_corner_at_m1_reaches_1300x_resting_on_the_ground() {
     assert!(last.apex_height < first.apex_height && last.apex_height > 0.0, "{first:?} {last:?}");
 }
 
+/// The refined corner (m = 4, 1261 nodes) to the paper's 25 x "without significant
+/// deformation": load control reaches it in equilibrium. The model's finding, flagged here if
+/// it changes: the apex has dropped about 7.3 mm of its 60.8 mm (12 %; docs/robustness.md).
+#[test]
+fn crush_of_the_corner_at_m4_to_25x_ends_in_equilibrium_with_the_apex_well_down() {
+    let (_, r) = corner(4);
+    let c = crush(&r, &CrushSettings { to: 25.0, levels: 9, ..Default::default() }).expect("m4");
+    check_points(&c);
+    assert_eq!(c.stop, CrushStop::Reached, "{}", c.stop.describe());
+    let last = c.points.last().expect("points");
+    assert_eq!(last.multiple, 25.0);
+    let drop = c.rest_apex - last.apex_height;
+    assert!((6e-3..9e-3).contains(&drop), "apex drop {drop:.4e} m at 25 x: {last:?}");
+}
+
 #[test]
 fn tilting_tray_on_the_corners_apex_stops_with_a_typed_reason() {
     // the tilting tray rests on the apex alone and tips (tests/test_rigid_tray.rs): the
