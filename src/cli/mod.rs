@@ -196,7 +196,8 @@ enum Command {
     /// Load control over --levels geometric payload levels from --from to --to, each from
     /// the previous level's equilibrium (a failed level is halved). When a level cannot
     /// converge (or sinks the apex ten times faster per unit load than the level before),
-    /// the tray is replaced by a level plate lowered under displacement control: if the
+    /// the tray is replaced by a level plate lowered under displacement control (in
+    /// adaptive sub-steps, with the snap's jump as in `compress`): if the
     /// plate force falls as the plate goes down, a limit point was passed (the collapse
     /// load is the largest force), and lowering on until the plate carries the level's
     /// load finds the crushed equilibrium resting on the ground, from which load control

@@ -44,4 +44,4 @@ pub use solve::{
 pub use tray::{RigidTray, TrayFrictionState, TrayPairState, TrayState};
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

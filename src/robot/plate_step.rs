@@ -142,3 +142,52 @@ impl PlateSteps<'_> {
         solve_contact(&problem, settings)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::tests::snap_plate::{reference, truss, H0};
+
+    /// The asymmetric von Mises truss of `crate::contact`'s plate tests pressed past its
+    /// limit point in one plate step whose single Newton attempt cannot converge in 3
+    /// iterations: the sub-steps (halved, then doubled, each from the last converged one)
+    /// reach the closed-form equilibrium on the descending branch.
+    #[test]
+    fn sub_steps_reach_the_closed_form_truss_under_the_plate() {
+        let m = truss();
+        let supports = Supports::none()
+            .fix(0, [true; 3])
+            .fix(1, [true; 3])
+            .fix(3, [true; 3])
+            .fix(2, [false, true, false]);
+        let ground = Obstacle::ground().on_nodes(vec![]);
+        let settings = ContactSettings { max_iterations: 2, ..Default::default() };
+        let steps = PlateSteps {
+            model: &m,
+            supports: &supports,
+            ground: &ground,
+            plate_nodes: Some(&[2]),
+            settings: &settings,
+        };
+        let h = 0.3 * H0;
+        let one = ContactSettings { min_step: 1.0, ..settings.clone() };
+        let whole = steps.solve((&m.reference_positions(), None), H0, h, &one);
+        assert!(
+            matches!(whole, Err(ContactError::NotConverged(_))),
+            "one attempt converged: {:?}",
+            whole.map(|e| e.stats.iterations)
+        );
+        let x0 = m.reference_positions();
+        let Ok(s) = steps.take((&x0, None), H0, h) else { panic!("no sub-steps converged") };
+        let (x, p) = reference(h);
+        let plate = -s.eq.total_force(1).z;
+        assert!((plate - p).abs() <= 1e-9 * p, "plate load {plate} vs reference {p}");
+        assert!((s.eq.positions[6] - x).abs() <= 1e-12, "apex x {} vs {x}", s.eq.positions[6]);
+        assert!((s.eq.positions[8] - h).abs() <= 1e-12);
+        // several sub-steps; with 2 iterations a sub-step under 1/8 of the step also fails,
+        // is taken for a snap and gets the jump's budget, in which it converges (the truss
+        // under the plate is stable: the jump is then plain Newton)
+        assert!(s.iterations > settings.max_iterations, "{} iterations", s.iterations);
+        assert!(s.jump_iterations < s.iterations, "{} in the jump", s.jump_iterations);
+    }
+}

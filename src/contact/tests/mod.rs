@@ -6,7 +6,7 @@ mod plain;
 mod plate;
 mod ratchet;
 mod saddle;
-mod snap_plate;
+pub(crate) mod snap_plate;
 
 use crate::model::{Bar, BarKind, Model};
 

@@ -15,14 +15,14 @@ use crate::solve::{StaticProblem, Supports};
 use nalgebra::Vector3;
 
 const A: f64 = 0.05;
-const H0: f64 = 0.05;
+pub(crate) const H0: f64 = 0.05;
 const K: [f64; 3] = [1e4, 3e4, 1e2];
 
 fn ends() -> [Vector3<f64>; 3] {
     [Vector3::new(-A, 0.0, 0.0), Vector3::new(A, 0.0, 0.0), Vector3::new(2.0 * A, 0.0, H0)]
 }
 
-fn truss() -> Model {
+pub(crate) fn truss() -> Model {
     let [p0, p1, p3] = ends();
     let mut m = Model::with_nodes(vec![p0, p1, Vector3::new(0.0, 0.0, H0), p3]);
     super::add_bars(&mut m, &[(0, 2), (1, 2), (3, 2)], 1.0);
@@ -46,7 +46,7 @@ fn apex_force(x: f64, h: f64) -> (f64, f64) {
 
 /// The apex's sideways position at plate height `h` (bisection on the horizontal force,
 /// which decreases in `x` where the truss under the plate is stable) and the plate load.
-fn reference(h: f64) -> (f64, f64) {
+pub(crate) fn reference(h: f64) -> (f64, f64) {
     let (mut lo, mut hi) = (-A / 2.0, A / 2.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
