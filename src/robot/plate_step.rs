@@ -36,9 +36,9 @@ pub const JUMP_BELOW: f64 = 0.125;
 
 /// The fixed parts of every plate increment of one run.
 pub(super) struct PlateSteps<'a> {
-    /// The robot's model under its self-weight.
+    /// The model, its loads applied in full (the plate's move is the only ramp).
     pub model: &'a Model,
-    /// The horizontal supports at the feet.
+    /// The supports at the feet.
     pub supports: &'a Supports,
     /// The ground under every node but the feet.
     pub ground: &'a Obstacle,
@@ -149,7 +149,7 @@ mod tests {
     use crate::contact::tests::snap_plate::{reference, truss, H0};
 
     /// The asymmetric von Mises truss of `crate::contact`'s plate tests pressed past its
-    /// limit point in one plate step whose single Newton attempt cannot converge in 3
+    /// limit point in one plate step whose single Newton attempt cannot converge in 2
     /// iterations: the sub-steps (halved, then doubled, each from the last converged one)
     /// reach the closed-form equilibrium on the descending branch.
     #[test]
