@@ -146,7 +146,7 @@ impl PlateSteps<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::tests::snap_plate::{reference, truss, H0};
+    use crate::contact::tests::snap_plate::{reference, supports, truss, H0};
 
     /// The asymmetric von Mises truss of `crate::contact`'s plate tests pressed past its
     /// limit point in one plate step whose single Newton attempt cannot converge in 2
@@ -155,11 +155,7 @@ mod tests {
     #[test]
     fn sub_steps_reach_the_closed_form_truss_under_the_plate() {
         let m = truss();
-        let supports = Supports::none()
-            .fix(0, [true; 3])
-            .fix(1, [true; 3])
-            .fix(3, [true; 3])
-            .fix(2, [false, true, false]);
+        let supports = supports();
         let ground = Obstacle::ground().on_nodes(vec![]);
         let settings = ContactSettings { max_iterations: 2, ..Default::default() };
         let steps = PlateSteps {

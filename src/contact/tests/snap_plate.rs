@@ -60,14 +60,19 @@ pub(crate) fn reference(h: f64) -> (f64, f64) {
     (x, apex_force(x, h).1)
 }
 
-#[test]
-fn truss_held_past_its_limit_point_by_a_plate_converges_quadratically() {
-    let m = truss();
-    let sup = Supports::none()
+/// The truss's supports: the bar ends fixed, the apex free in `x` and `z`.
+pub(crate) fn supports() -> Supports {
+    Supports::none()
         .fix(0, [true; 3])
         .fix(1, [true; 3])
         .fix(3, [true; 3])
-        .fix(2, [false, true, false]);
+        .fix(2, [false, true, false])
+}
+
+#[test]
+fn truss_held_past_its_limit_point_by_a_plate_converges_quadratically() {
+    let m = truss();
+    let sup = supports();
     let h = 0.3 * H0;
     let obs = [Obstacle::moving_plate(H0, h).on_nodes(vec![2])];
     let statics = StaticProblem::loads_from_zero(&m, &sup);
