@@ -35,7 +35,10 @@ pub struct ContactSettings {
     /// failure, down to `min_step`). Friction is path dependent: each increment dissipates
     /// relative to its own start.
     pub increments: usize,
-    /// Smallest ramp increment before giving up.
+    /// Smallest ramp increment before giving up. In `compress` and the crush's plate probe,
+    /// the smallest plate sub-step as a fraction of the plate step
+    /// (`crate::robot::plate_step`); the crush's load levels are one attempt each and are
+    /// halved by `crush.min_fraction` instead.
     pub min_step: f64,
     /// Lagged normal forces are converged when `max_j |N_j - N_lagged_j| <=
     /// fixed_point_tolerance max(max_j N_j, force tolerance)`.
