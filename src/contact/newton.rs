@@ -336,10 +336,14 @@ impl<'s> ContactNewton<'s> {
                 length_scale: l,
                 stick_slip: s.contact_distance * l,
                 gap_tolerance: s.penetration_tolerance * l,
+                active: None,
                 tray: tray_polish([0.0; 6], &tray_normal),
             };
             let reuse = (s.reuse_active_set && on_last_active_set(&last))
-                .then(|| polish(&self.asm, &mut self.lin, &mut self.values, shift, &last))
+                .then(|| {
+                    let updates = s.active_set_updates;
+                    polish(&self.asm, &mut self.lin, &mut self.values, shift, &last, updates)
+                })
                 .flatten();
             reused += usize::from(reuse.is_some());
             let solved = match reuse.clone() {
@@ -418,7 +422,7 @@ impl<'s> ContactNewton<'s> {
             // stable constrained equilibrium, and keep it where its full step descends
             let exact = if was_modified {
                 let reg = 1e-12 * TangentSolver::max_diagonal(&self.asm, &self.exact);
-                polish(&self.asm, &mut self.lin, &mut self.exact, reg, &pin)
+                polish(&self.asm, &mut self.lin, &mut self.exact, reg, &pin, 0)
                     .filter(|p| standing(p))
                     .filter(|p| self.full_step_descends(at, &lagged, (x, &t), (&p.0, &p.3)))
             } else {
@@ -427,7 +431,7 @@ impl<'s> ContactNewton<'s> {
             exact_steps += usize::from(exact.is_some());
             // the step on the last active set is its own polish
             let polished = exact.or(reuse).or_else(|| {
-                polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin)
+                polish(&self.asm, &mut self.lin, &mut self.values, shift, &pin, 0)
                     .filter(|p| standing(p))
             });
             let (step_d, step_normal, step_tangential, step_t, step_tn, step_tt) = match polished {

@@ -63,23 +63,37 @@ const MAX_RECLASSIFIED: usize = 4;
 /// would take the direction of a round-off slip): it is classified as sticking and the polish
 /// solved again (up to [`MAX_RECLASSIFIED`] pairs), which is consistent where its friction
 /// force is then admissible (a foot coming to rest under a slip the interior-point step put
-/// just past the stick distance). Returns `None` when no tried active set is consistent.
+/// just past the stick distance). Frictionless and without a tray, a polish whose held pair
+/// pulls or whose free pair penetrates is solved again on the updated set
+/// ([`Reject::Update`]), up to `updates` times and never on a set tried before: with a
+/// positive-definite tangent a consistent polish is the program's minimizer
+/// ([`on_last_active_set`]), so the updates find it without the interior-point solve where
+/// the active set changed a little. Returns `None` when no tried active set is consistent.
 pub(super) fn polish(
     asm: &Assembler,
     lin: &mut TangentSolver,
     values: &mut [f64],
     shift: f64,
     inp: &PolishInput,
+    updates: usize,
 ) -> Option<Polished> {
     // only frictional pairs slide, so only with them can a retry need the tangent back
     let tangent = inp.modes.contains(&Mode::Friction).then(|| values.to_vec());
     let mut stick = vec![false; inp.pairs.len()];
-    for _ in 0..=MAX_RECLASSIFIED {
-        match polish_on(asm, lin, values, shift, inp, &stick) {
+    let mut tried: Vec<Vec<bool>> = Vec::new();
+    let mut active = inp.active.map(<[bool]>::to_vec);
+    for _ in 0..=MAX_RECLASSIFIED + updates {
+        let input = PolishInput { active: active.as_deref(), ..*inp };
+        match polish_on(asm, lin, values, shift, &input, &stick) {
             Ok(p) => return Some(p),
             Err(Reject::Rests(j)) if !stick[j] => {
                 stick[j] = true;
                 values.copy_from_slice(tangent.as_deref()?);
+            }
+            // a set tried before would cycle
+            Err(Reject::Update(next)) if tried.len() < updates && !tried.contains(&next) => {
+                tried.push(next.clone());
+                active = Some(next);
             }
             Err(_) => return None,
         }
@@ -97,7 +111,6 @@ fn polish_on(
     inp: &PolishInput,
     stick: &[bool],
 ) -> Result<Polished, Reject> {
-    let inconsistent = Reject::Inconsistent;
     let (f, l) = (inp.force_scale, inp.length_scale);
     let mut rho: Vec<f64> = inp.free.iter().map(|&d| inp.grad[d]).collect();
     // constraint rows: (pair, kind) with kind 0 normal, 1/2 stick along e_f/e_l
@@ -107,7 +120,7 @@ fn polish_on(
     for (j, p) in inp.pairs.iter().enumerate() {
         let slack: f64 =
             inp.gaps[j] + row(p, &p.normal).iter().map(|(k, w)| w * inp.d[*k]).sum::<f64>();
-        if inp.normal[j] / f > slack / l {
+        if inp.active.map_or(inp.normal[j] / f > slack / l, |a| a[j]) {
             rows.push((j, 0, row(p, &p.normal), -inp.gaps[j]));
         }
         let tangential = match inp.modes[j] {
@@ -128,7 +141,8 @@ fn polish_on(
             continue;
         }
         let s_e = expansion_slip(inp.slips[j], s_qp, inp.stick_slip);
-        let (g, h) = dissipation_derivatives(p.mu.ok_or(inconsistent)?, s_e).ok_or(inconsistent)?;
+        let (g, h) = dissipation_derivatives(p.mu.ok_or(Reject::Inconsistent)?, s_e)
+            .ok_or(Reject::Inconsistent)?;
         sliding[j] = true;
         let hs = h * (Vector2::from(inp.slips[j]) - Vector2::from(s_e));
         add_sliding(values, &mut rho, p, &inp.slots[j], inp.lagged[j], (g, hs, h));
@@ -146,7 +160,8 @@ fn polish_on(
         })
         .collect();
     let Some(tp) = &inp.tray else {
-        let (d, nu) = solve_rows(asm, lin, values, shift, &rho, &node_rows).ok_or(inconsistent)?;
+        let (d, nu) =
+            solve_rows(asm, lin, values, shift, &rho, &node_rows).ok_or(Reject::Inconsistent)?;
         return finish_polish(inp, &rows, d, nu, &sliding, &stuck, None);
     };
     polish_tray(asm, lin, values, shift, inp, tp, rho, &rows, node_rows, (&sliding, &stuck))

@@ -58,6 +58,7 @@ pub(super) fn expansion_slip(s0: [f64; 2], s_qp: [f64; 2], stick_slip: f64) -> [
 }
 
 /// Everything the polish needs about the conic step.
+#[derive(Clone, Copy)]
 pub(super) struct PolishInput<'a> {
     pub pairs: &'a [Pair],
     pub slots: &'a [[[Option<usize>; 3]; 3]],
@@ -75,11 +76,15 @@ pub(super) struct PolishInput<'a> {
     pub length_scale: f64,
     pub stick_slip: f64,
     pub gap_tolerance: f64,
+    /// The pairs whose normal rows the polish holds, where an active-set update chose them
+    /// ([`super::polish::polish`]); `None`: those the step's forces and gaps identify.
+    pub active: Option<&'a [bool]>,
     /// The rigid tray, if any.
     pub tray: Option<TrayPolish<'a>>,
 }
 
 /// The tray's part of the polish: its pose at the iterate and the interior-point step.
+#[derive(Clone, Copy)]
 pub(super) struct TrayPolish<'a> {
     pub tray: &'a TrayData,
     pub x: &'a [f64],
@@ -198,7 +203,7 @@ pub(super) fn add_sliding(
 }
 
 /// Why a polish is not consistent.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub(super) enum Reject {
     /// The sliding pair's polished slip reverses its forward direction or comes to rest
     /// within the stick distance: the pair has no slip of the side it was expanded on.
@@ -206,6 +211,33 @@ pub(super) enum Reject {
     /// Another check fails (a pulling normal force, a penetrating gap, an inadmissible
     /// sticking force, a singular system).
     Inconsistent,
+    /// Frictionless pairs without a tray whose polished normal force pulls or whose gap
+    /// penetrates: the pairs to hold next (the held pairs that push, and the free pairs that
+    /// penetrate), the primal-dual active-set update.
+    Update(Vec<bool>),
+}
+
+/// The primal-dual active-set update of a frictionless polish (Hintermüller, Ito & Kunisch
+/// 2002, SIAM J. Optim. 13): where a held pair pulls (`N_j < -tol`) or a free pair
+/// penetrates (`g_j + n . d_j < -gap_tolerance`), the next set holds the held pairs that push
+/// and the free pairs that penetrate; `None` where neither happens.
+fn update(
+    inp: &PolishInput,
+    rows: &[Row],
+    d: &[f64],
+    normal: &[f64],
+    tol: f64,
+) -> Option<Vec<bool>> {
+    let mut held = vec![false; inp.pairs.len()];
+    rows.iter().filter(|r| r.1 == 0).for_each(|r| held[r.0] = true);
+    let mut changed = false;
+    for (j, p) in inp.pairs.iter().enumerate() {
+        let gap: f64 = inp.gaps[j] + row(p, &p.normal).iter().map(|(k, w)| w * d[*k]).sum::<f64>();
+        let next = if held[j] { normal[j] >= -tol } else { gap < -inp.gap_tolerance };
+        changed |= next != held[j];
+        held[j] = next;
+    }
+    changed.then_some(held)
 }
 
 /// The forces of the polished step from the multipliers, and its consistency checks.
@@ -230,6 +262,11 @@ pub(super) fn finish_polish(
         }
     }
     let force_tol = 1e-9 * f;
+    if inp.tray.is_none() && inp.modes.iter().all(|m| *m == Mode::Frictionless) {
+        if let Some(next) = update(inp, rows, &d, &normal, force_tol) {
+            return Err(Reject::Update(next));
+        }
+    }
     for (j, p) in inp.pairs.iter().enumerate() {
         if normal[j] < -force_tol {
             return Err(Reject::Inconsistent);

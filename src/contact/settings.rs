@@ -75,6 +75,12 @@ pub struct ContactSettings {
     /// penetration): it is then the program's exact minimizer, and the interior-point solve
     /// is skipped (on by default; [`super::polish::on_last_active_set`]).
     pub reuse_active_set: bool,
+    /// Where that step is not consistent (a held pair pulls, a free pair penetrates), solve
+    /// it again on the updated set (the pulling pairs released, the penetrating ones held)
+    /// up to this many times before the conic program decides (`6`; `0`: no updates).
+    /// Each update is a sparse Cholesky factorization, the program about 20
+    /// ([`super::polish::polish`], docs/performance.md).
+    pub active_set_updates: usize,
 }
 
 impl Default for ContactSettings {
@@ -96,6 +102,7 @@ impl Default for ContactSettings {
             program_max_iterations: 200,
             negative_curvature: false,
             reuse_active_set: true,
+            active_set_updates: 6,
         }
     }
 }
@@ -124,6 +131,7 @@ impl ContactSettings {
             ("increments", self.increments, 1, 100_000),
             ("max_fixed_point_iterations", self.max_fixed_point_iterations, 1, 1000),
             ("program_max_iterations", self.program_max_iterations as usize, 10, 10_000),
+            ("active_set_updates", self.active_set_updates, 0, 1000),
         ];
         for (name, value, lo, hi) in counts {
             count_in(&format!("contact.{name}"), value, lo, hi)?;

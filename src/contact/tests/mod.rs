@@ -1,5 +1,6 @@
 //! Tests of contact and friction against closed forms.
 
+mod active_set;
 mod incline;
 mod input;
 mod plain;
