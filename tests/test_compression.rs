@@ -112,6 +112,28 @@ fn corner_compressed_to_a_quarter_in_small_steps_jumps_the_snap_under_the_plate(
     assert_stable(&robot, &c.recovered_rest, "after");
 }
 
+/// The same path with a jump of 5 descent iterations (`[solver.contact] snap_iterations`),
+/// too few to cross the snap at 22 mm: the compression stops with its typed error, naming
+/// the stroke, the last converged plate height and the height it aimed for, and the jump's
+/// own failure, never with a state that is not an equilibrium.
+#[test]
+fn a_snap_whose_jump_does_not_settle_stops_the_compression_typed() {
+    let (problem, robot) = corner();
+    let contact = ContactSettings { snap_iterations: 5, ..Default::default() };
+    let spec = CompressionSpec { to: 0.25, cycles: 1, increments: 20, contact };
+    let err = compress(&robot, &spec, &problem.solver.equilibrium).unwrap_err();
+    let CompressionError::Contact { cycle, stroke, from, to, residual, .. } = &err else {
+        panic!("expected the contact solver's stop, got {err}");
+    };
+    assert_eq!((*cycle, *stroke), (1, Stroke::Down), "{err}");
+    // the snap lies above the plate step's end at 22.02 mm: the sub-steps and then the
+    // jump's halvings converge down to 22.04 mm, and the last, shorter jump fails there
+    assert!((0.02203..0.02206).contains(from), "{err}");
+    assert!((to - 0.022023).abs() < 1e-6 && *to < *from, "{err}");
+    assert!(residual.is_some_and(|r| r.is_finite() && r > 0.0), "{err}");
+    assert!(err.to_string().contains("no convergence in 5 iterations"), "{err}");
+}
+
 /// The paper's quarter height, three times, at the default settings (before the step program
 /// was tightened to 1e-12 the plate stopped at 0.325 H: a multiplier left on an open gap,
 /// docs/robustness.md). Every increment converges. The model's finding, flagged here if it

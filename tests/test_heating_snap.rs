@@ -126,3 +126,34 @@ fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_sn
     let err = walk(&r, &problem.gait, &settings).unwrap_err();
     assert_snaps_through_the_ground(&err, 0.826..0.8272, &r);
 }
+
+#[test]
+fn a_subcritical_snap_whose_jump_does_not_settle_is_a_typed_stop_at_the_bifurcation() {
+    // the case above with a jump of 3 descent iterations (`snap_iterations`), too few to
+    // cross the well: the ramp stops with the subcritical snap's error, the bifurcation's
+    // ramp fraction and the switched state where the jump started
+    let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
+    let settings = NewtonSettings {
+        limit_points: true,
+        bifurcation: BranchChoice::Positive,
+        snap_iterations: 3,
+        ..problem.solver.equilibrium.clone()
+    };
+    let err = walk(&r, &problem.gait, &settings).unwrap_err();
+    let RobotError::Gait(GaitError::Solve {
+        half,
+        source: SolveError::SubcriticalSnap { lambda, reason, positions },
+    }) = &err
+    else {
+        panic!("expected a subcritical snap, got {err}");
+    };
+    assert_eq!(*half, "heating");
+    assert!((0.826..0.8272).contains(lambda), "{err}");
+    assert!(reason.contains("no convergence in 3 iterations"), "{err}");
+    assert_eq!(positions.len(), r.model.dof_count());
+    assert!(positions.iter().all(|p| p.is_finite()));
+    // the switched state is the weave before the jump: its apex still above its feet (the
+    // jump that settles turns it inside out, 50-80 mm below them)
+    assert!(positions[2] > 0.0, "apex at {} m", positions[2]);
+    assert!(err.to_string().contains("a subcritical bifurcation"), "{err}");
+}

@@ -81,6 +81,10 @@ pub struct ContactSettings {
     /// Each update is a sparse Cholesky factorization, the program about 20
     /// ([`super::polish::polish`], docs/performance.md).
     pub active_set_updates: usize,
+    /// Newton iterations of the jump of a snap under the compression plate
+    /// (`crate::robot::plate_step`; `400`): a jump that does not settle in them ends the
+    /// compression with a typed error at the last converged plate height.
+    pub snap_iterations: usize,
 }
 
 impl Default for ContactSettings {
@@ -103,6 +107,7 @@ impl Default for ContactSettings {
             negative_curvature: false,
             reuse_active_set: true,
             active_set_updates: 6,
+            snap_iterations: 400,
         }
     }
 }
@@ -132,6 +137,7 @@ impl ContactSettings {
             ("max_fixed_point_iterations", self.max_fixed_point_iterations, 1, 1000),
             ("program_max_iterations", self.program_max_iterations as usize, 10, 10_000),
             ("active_set_updates", self.active_set_updates, 0, 1000),
+            ("snap_iterations", self.snap_iterations, 1, 100_000),
         ];
         for (name, value, lo, hi) in counts {
             count_in(&format!("contact.{name}"), value, lo, hi)?;

@@ -14,7 +14,7 @@
 //! reduced to the active contacts is indefinite), no equilibrium continues the branch at the
 //! next plate height and the contact Newton stalls at the saddle. As for a snap under load
 //! control ([`crate::solve::snap`]), the sub-step is then solved again as the snap's jump
-//! ([`SNAP_ITERATIONS`] energy-descent iterations from the last converged sub-step), which
+//! (`[solver.contact] snap_iterations` energy-descent iterations from the last converged sub-step), which
 //! settles in a stable equilibrium past the snap at the same plate height (the quasi-static
 //! end of the dynamic jump; where several exist, the one descent reaches), and the record
 //! says `snapped`.
@@ -38,7 +38,6 @@
 //! sends it to another equilibrium branch (docs/robustness.md).
 
 use super::form_finding::{placement, support_feet};
-pub use super::plate_step::SNAP_ITERATIONS;
 use super::plate_step::{PlateSteps, StepFailure};
 use super::walk::{walk, GaitSpec, Walk};
 use super::{Robot, RobotError};
@@ -133,7 +132,7 @@ pub struct PlateRecord {
     /// snapped).
     pub iterations: usize,
     /// The weave snapped under the plate in this increment: a sub-step's contact Newton did
-    /// not converge in `max_iterations` and the jump's [`SNAP_ITERATIONS`] found the
+    /// not converge in `max_iterations` and the jump's `snap_iterations` found the
     /// equilibrium.
     pub snapped: bool,
     /// Of [`Self::iterations`], those of the snap's jumps (0 without a snap).

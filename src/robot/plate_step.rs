@@ -11,7 +11,7 @@
 //! **Snaps.** Where a sub-step of less than [`JUMP_BELOW`] of the increment still fails,
 //! the weave under the plate is taken to snap (the tangent reduced to the active contacts
 //! turns indefinite and no equilibrium continues the branch, [`super::compression`]): the
-//! same sub-step is solved again as the snap's jump, [`SNAP_ITERATIONS`] energy-descent
+//! same sub-step is solved again as the snap's jump, `snap_iterations` energy-descent
 //! iterations with steps along negative curvature, which settle in a stable equilibrium
 //! past the snap. The jump starts from the last converged sub-step, the state nearest the
 //! limit point, so the attempts before it are not thrown away (before, it restarted from the
@@ -24,11 +24,6 @@ use crate::contact::{
 };
 use crate::model::Model;
 use crate::solve::{StaticProblem, Supports};
-
-/// Contact Newton iterations of the jump of a snap under the plate (as
-/// [`crate::solve::snap`]: crossing a well of the energy takes many line-searched descent
-/// steps).
-pub const SNAP_ITERATIONS: usize = 400;
 
 /// A plain sub-step shorter than this fraction of the increment that still fails is solved
 /// as a snap's jump (module documentation).
@@ -78,7 +73,7 @@ impl PlateSteps<'_> {
     ) -> Result<Stepped, StepFailure> {
         let plain = ContactSettings { increments: 1, min_step: 1.0, ..self.settings.clone() };
         let jump = ContactSettings {
-            max_iterations: SNAP_ITERATIONS.max(plain.max_iterations),
+            max_iterations: plain.snap_iterations,
             negative_curvature: true,
             ..plain.clone()
         };

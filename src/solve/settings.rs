@@ -56,6 +56,10 @@ pub struct NewtonSettings {
     /// instead of converging slowly towards the saddle. Off by default (an unstable branch
     /// is followed, not left); on for the jump of a snap-through.
     pub negative_curvature: bool,
+    /// Newton iterations of the jump of a snap-through ([`crate::solve::solve_through_limit_points`]):
+    /// crossing a well of the energy takes many line-searched descent steps (`400`). A jump
+    /// that does not settle in them ends in a typed error with the state where it started.
+    pub snap_iterations: usize,
 }
 
 /// Which way a path goes at a bifurcation ([`NewtonSettings::bifurcation`]).
@@ -103,6 +107,7 @@ impl Default for NewtonSettings {
             limit_points: false,
             bifurcation: BranchChoice::Stop,
             negative_curvature: false,
+            snap_iterations: 400,
         }
     }
 }
@@ -142,6 +147,8 @@ pub mod limits {
     pub const CHORD_STEPS: (usize, usize) = (0, 100);
     /// `easy_iterations`.
     pub const EASY_ITERATIONS: (usize, usize) = (0, 1000);
+    /// [`super::NewtonSettings::snap_iterations`].
+    pub const SNAP_ITERATIONS: (usize, usize) = (1, 100_000);
 }
 
 impl NewtonSettings {
@@ -175,6 +182,7 @@ impl NewtonSettings {
             ("max_backtracks", self.max_backtracks, limits::MAX_BACKTRACKS),
             ("chord_steps", self.chord_steps, limits::CHORD_STEPS),
             ("easy_iterations", self.easy_iterations, limits::EASY_ITERATIONS),
+            ("snap_iterations", self.snap_iterations, limits::SNAP_ITERATIONS),
         ];
         for (name, value, (lo, hi)) in counts {
             count_in(&key(name), value, lo, hi)?;

@@ -20,10 +20,6 @@ use super::path::solve_static;
 use super::settings::NewtonSettings;
 use crate::model::ModelParameters;
 
-/// Newton iterations allowed for the jump of a snap-through (an increment that moves the
-/// structure across a well of its energy takes many line-searched descent steps).
-const SNAP_ITERATIONS: usize = 400;
-
 /// [`solve_static`], continued through limit points where its Newton stops.
 pub fn solve_through_limit_points(
     problem: &StaticProblem,
@@ -102,7 +98,7 @@ pub fn solve_through_limit_points(
         return Ok(eq);
     }
     let patient = NewtonSettings {
-        max_iterations: SNAP_ITERATIONS.max(settings.max_iterations),
+        max_iterations: settings.snap_iterations,
         negative_curvature: true,
         ..settings.clone()
     };
