@@ -109,6 +109,21 @@ fn a_symmetric_corner_that_buckles_without_a_limit_point_is_a_typed_bifurcation(
     }
 }
 
+/// The walk of the corner with SMAs xy [5, 5] - zx [1, 2], limit points followed and the
+/// `+phi` branch chosen at the bifurcation, its snaps' jumps of `snap_iterations`: the robot
+/// and the walk's error.
+fn walk_on_the_positive_branch(snap_iterations: usize) -> (Robot, RobotError) {
+    let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
+    let settings = NewtonSettings {
+        limit_points: true,
+        bifurcation: BranchChoice::Positive,
+        snap_iterations,
+        ..problem.solver.equilibrium.clone()
+    };
+    let err = walk(&r, &problem.gait, &settings).unwrap_err();
+    (r, err)
+}
+
 #[test]
 fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_snaps_there() {
     // with a branch chosen, the path's bifurcation is located by bisection (ramp fraction
@@ -117,13 +132,7 @@ fn a_chosen_branch_at_the_heating_bifurcation_of_xy55_zx12_is_subcritical_and_sn
     // falls along it), so the structure snaps at the bifurcation, before the limit point. The
     // jump from the switched state lands where the one from the limit point does: the corner
     // inside out, through the ground.
-    let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
-    let settings = NewtonSettings {
-        limit_points: true,
-        bifurcation: BranchChoice::Positive,
-        ..problem.solver.equilibrium.clone()
-    };
-    let err = walk(&r, &problem.gait, &settings).unwrap_err();
+    let (r, err) = walk_on_the_positive_branch(400);
     assert_snaps_through_the_ground(&err, 0.826..0.8272, &r);
 }
 
@@ -132,14 +141,7 @@ fn a_subcritical_snap_whose_jump_does_not_settle_is_a_typed_stop_at_the_bifurcat
     // the case above with a jump of 3 descent iterations (`snap_iterations`), too few to
     // cross the well: the ramp stops with the subcritical snap's error, the bifurcation's
     // ramp fraction and the switched state where the jump started
-    let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
-    let settings = NewtonSettings {
-        limit_points: true,
-        bifurcation: BranchChoice::Positive,
-        snap_iterations: 3,
-        ..problem.solver.equilibrium.clone()
-    };
-    let err = walk(&r, &problem.gait, &settings).unwrap_err();
+    let (r, err) = walk_on_the_positive_branch(3);
     let RobotError::Gait(GaitError::Solve {
         half,
         source: SolveError::SubcriticalSnap { lambda, reason, positions },
