@@ -63,7 +63,7 @@ const MAX_RECLASSIFIED: usize = 4;
 /// would take the direction of a round-off slip): it is classified as sticking and the polish
 /// solved again (up to [`MAX_RECLASSIFIED`] pairs), which is consistent where its friction
 /// force is then admissible (a foot coming to rest under a slip the interior-point step put
-/// just past the stick distance). Frictionless and without a tray, a polish whose held pair
+/// just past the stick distance). Without friction (the tray's included), a polish whose held pair
 /// pulls or whose free pair penetrates is solved again on the updated set
 /// ([`Reject::Update`]), up to `updates` times and never on a set tried before: with a
 /// positive-definite tangent a consistent polish is the program's minimizer

@@ -211,8 +211,8 @@ pub(super) enum Reject {
     /// Another check fails (a pulling normal force, a penetrating gap, an inadmissible
     /// sticking force, a singular system).
     Inconsistent,
-    /// Frictionless pairs without a tray whose polished normal force pulls or whose gap
-    /// penetrates: the pairs to hold next (the held pairs that push, and the free pairs that
+    /// Frictionless pairs (and a frictionless tray, if any) whose polished normal force pulls
+    /// or whose gap penetrates: the pairs to hold next (the held pairs that push, and the free pairs that
     /// penetrate), the primal-dual active-set update.
     Update(Vec<bool>),
 }
@@ -262,7 +262,8 @@ pub(super) fn finish_polish(
         }
     }
     let force_tol = 1e-9 * f;
-    if inp.tray.is_none() && inp.modes.iter().all(|m| *m == Mode::Frictionless) {
+    let frictionless_tray = inp.tray.is_none_or(|t| !t.tray.has_friction());
+    if frictionless_tray && inp.modes.iter().all(|m| *m == Mode::Frictionless) {
         if let Some(next) = update(inp, rows, &d, &normal, force_tol) {
             return Err(Reject::Update(next));
         }
