@@ -137,7 +137,8 @@ impl ContactSettings {
             ("max_fixed_point_iterations", self.max_fixed_point_iterations, 1, 1000),
             ("program_max_iterations", self.program_max_iterations as usize, 10, 10_000),
             ("active_set_updates", self.active_set_updates, 0, 1000),
-            ("snap_iterations", self.snap_iterations, 1, 100_000),
+            // the jump is a solve of that many iterations: the range of max_iterations
+            ("snap_iterations", self.snap_iterations, 1, 1000),
         ];
         for (name, value, lo, hi) in counts {
             count_in(&format!("contact.{name}"), value, lo, hi)?;

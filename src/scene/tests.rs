@@ -154,4 +154,14 @@ fn tray_and_contact_keys_are_checked() {
         "solver.contact.max_iterations = 0 is out of range: 1 <= max_iterations <= 1000"
     );
     assert!(err(&contact("tolerance = 1e-9")).contains("unknown field `tolerance`"));
+    // the jump of a snap is a solve of snap_iterations iterations: the range of max_iterations
+    assert_eq!(
+        err(&contact("snap_iterations = 1500")),
+        "solver.contact.snap_iterations = 1500 is out of range: 1 <= snap_iterations <= 1000"
+    );
+    let equilibrium = |body: &str| format!("{DEFAULT_PROBLEM}\n[solver.equilibrium]\n{body}\n");
+    assert_eq!(
+        err(&equilibrium("snap_iterations = 0")),
+        "solver.equilibrium.snap_iterations = 0 is out of range: 1 <= snap_iterations <= 1000"
+    );
 }

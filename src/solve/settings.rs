@@ -148,7 +148,9 @@ pub mod limits {
     /// `easy_iterations`.
     pub const EASY_ITERATIONS: (usize, usize) = (0, 1000);
     /// [`super::NewtonSettings::snap_iterations`].
-    pub const SNAP_ITERATIONS: (usize, usize) = (1, 100_000);
+    /// (the jump is a Newton solve of that many iterations: the range of
+    /// [`MAX_ITERATIONS`]).
+    pub const SNAP_ITERATIONS: (usize, usize) = MAX_ITERATIONS;
 }
 
 impl NewtonSettings {
