@@ -159,6 +159,11 @@ fn tray_and_contact_keys_are_checked() {
         err(&contact("snap_iterations = 1500")),
         "solver.contact.snap_iterations = 1500 is out of range: 1 <= snap_iterations <= 1000"
     );
+    assert_eq!(
+        err(&contact("active_set_updates = 1001")),
+        "solver.contact.active_set_updates = 1001 is out of range: 0 <= active_set_updates <= 1000"
+    );
+    assert!(err(&contact("active_set_updates = -1")).contains("invalid value"));
     let equilibrium = |body: &str| format!("{DEFAULT_PROBLEM}\n[solver.equilibrium]\n{body}\n");
     assert_eq!(
         err(&equilibrium("snap_iterations = 0")),
