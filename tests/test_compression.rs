@@ -7,7 +7,8 @@ mod common;
 use activeweave::contact::ContactSettings;
 use activeweave::modal::{eigenpairs, ModalSettings};
 use activeweave::robot::{
-    compress, steps_before_after, Compression, CompressionError, CompressionSpec, Robot, Stroke,
+    compress, path_deviation, paths_before_after, steps_before_after, Compression,
+    CompressionError, CompressionSpec, Robot, Schedule, Stroke,
 };
 use activeweave::scene::Problem;
 use common::cli::{activeweave, scratch};
@@ -67,6 +68,14 @@ fn corner_compressed_to_85_percent_twice_recovers_and_steps_the_same() {
     let (s0, s1) = (before.motion().step, after.motion().step);
     assert!(s0 > 1e-4, "the corner steps forward: {s0}");
     assert!((s1 - s0).abs() <= 1e-9, "step before {s0} m, after {s1} m");
+    // and steers the same path (measured: 3e-15 m apart)
+    let schedule: Schedule = "both*3,left*2".parse().unwrap();
+    let (b, a) = paths_before_after(&robot, &c, &problem.gait, &schedule, newton).expect("paths");
+    let end = b.records.last().unwrap();
+    assert!(end.x.hypot(end.y) > 1e-3, "the path goes somewhere: {end:?}");
+    let d = path_deviation(&b, &a);
+    assert_eq!(d.cycles, 5);
+    assert!(d.largest <= 1e-9 && d.heading <= 1e-9, "{d:?}");
 }
 
 /// The free-standing shape `x` of the robot's unloaded model is a stable equilibrium: six
@@ -161,6 +170,15 @@ fn corner_compressed_to_a_quarter_three_times_lands_on_a_stable_second_branch() 
     assert!(c.records.iter().all(|r| !r.snapped), "a jump: update docs/robustness.md");
     assert_stable(&robot, &robot.rest.positions, "rest");
     assert_stable(&robot, &c.recovered_rest, "after");
+    // on the second branch the corner walks another path: after ten straight cycles its
+    // centre is millimetres from where the rest shape's walk ends (measured: 3.9 mm, RMS
+    // 2.5 mm; docs/validation.md)
+    let schedule: Schedule = "both*10".parse().unwrap();
+    let newton = &problem.solver.equilibrium;
+    let (b, a) = paths_before_after(&robot, &c, &problem.gait, &schedule, newton).expect("paths");
+    let d = path_deviation(&b, &a);
+    assert!(d.end > 1e-3 && d.rms > 5e-4, "{d:?}");
+    assert!(d.rms <= d.largest && d.end <= d.largest, "{d:?}");
 }
 
 #[test]
@@ -205,6 +223,36 @@ fn cli_compress_writes_the_csv_and_the_plots() {
         let len = std::fs::metadata(dir.join(format!("compression.{ext}"))).unwrap().len();
         assert!(len > 1000, "compression.{ext} has {len} bytes");
     }
+    // --schedule: the paths before and after, their CSV and plot, and the deviation
+    let (code, stdout, stderr) = activeweave(&[
+        "compress",
+        "--to",
+        "0.85",
+        "--increments",
+        "2",
+        "--schedule",
+        "both*2,right",
+        "--out",
+        out,
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("path (both*2,right*1, 3 cycles)"), "{stdout}");
+    assert!(stdout.contains("deviation               RMS"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("paths.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "cycle,which,x_before,y_before,heading_before,x_after,y_after,heading_after"
+    );
+    assert_eq!(lines.len(), 4, "{csv}");
+    assert!(lines[3].starts_with("3,right,"), "{csv}");
+    for ext in ["png", "svg"] {
+        let len = std::fs::metadata(dir.join(format!("paths.{ext}"))).unwrap().len();
+        assert!(len > 1000, "paths.{ext} has {len} bytes");
+    }
+    let (code, _, stderr) = activeweave(&["compress", "--schedule", "both*2,sideways"]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("sideways"), "{stderr}");
     let (code, _, stderr) = activeweave(&["compress", "--to", "1.5"]);
     assert_ne!(code, 0);
     assert!(stderr.contains("compress.to = 1.5 is out of range"), "{stderr}");

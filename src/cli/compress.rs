@@ -1,13 +1,14 @@
 //! `activeweave compress [FILE] --to 0.25`: a rigid plate lowered onto the robot and raised
 //! again (ground and plate contact), the force-displacement curve per cycle (CSV, PNG, SVG)
-//! and the recovery: rest shapes and steps before and after.
+//! and the recovery: rest shapes, steps and (`--path`) paths before and after.
 
 use super::output::{ensure_dir, outln, refuse_overwrite, source_name, write_json};
 use super::run::{assemble, load_problem, spinner};
 use activeweave::check::fixed;
-use activeweave::io::plot::{line_plot, PlotSpec, Series};
+use activeweave::io::plot::{line_plot, path_plot, PlotSpec, Series};
 use activeweave::robot::{
-    compress_with_progress, steps_before_after, Compression, CompressionSpec, PlateRecord,
+    compress_with_progress, path_deviation, paths_before_after, steps_before_after, Compression,
+    CompressionSpec, Path as RobotPath, PathDeviation, PlateRecord, Schedule,
 };
 use anyhow::Context;
 use serde::Serialize;
@@ -16,6 +17,10 @@ use std::path::{Path, PathBuf};
 
 /// Columns of `compression.csv`.
 pub const CSV_HEADER: &str = "cycle,direction,plate_height_m,displacement_m,force_n,snapped";
+
+/// Columns of `paths.csv` (`--path`).
+pub const PATHS_HEADER: &str =
+    "cycle,which,x_before,y_before,heading_before,x_after,y_after,heading_after";
 
 /// Arguments of `compress`.
 pub struct CompressArgs<'a> {
@@ -29,6 +34,10 @@ pub struct CompressArgs<'a> {
     pub increments: usize,
     /// `--progress`: every plate step to standard error as it is found.
     pub progress: bool,
+    /// `--path`: follow a schedule before and after.
+    pub path: bool,
+    /// `--schedule`: that schedule (default: the file's `[path] schedule`).
+    pub schedule: Option<Schedule>,
     /// `--out DIR`.
     pub out: Option<&'a Path>,
     /// `--json[=FILE]`.
@@ -44,13 +53,29 @@ struct CompressReport<'a> {
     compression: &'a Compression,
     step_before_m: f64,
     step_after_m: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    paths: Option<PathsReport>,
+}
+
+/// The paths before and after compression and how far apart they run (`--path`).
+#[derive(Debug, Serialize)]
+struct PathsReport {
+    deviation: PathDeviation,
+    before: RobotPath,
+    after: RobotPath,
 }
 
 /// The `compress` subcommand.
 pub fn run(args: CompressArgs) -> anyhow::Result<()> {
+    let stems: &[&str] = if args.path { &["compression", "paths"] } else { &["compression"] };
     let outputs: Vec<PathBuf> = args
         .out
-        .map(|d| ["csv", "png", "svg"].map(|e| d.join(format!("compression.{e}"))).to_vec())
+        .map(|d| {
+            stems
+                .iter()
+                .flat_map(|s| ["csv", "png", "svg"].map(|e| d.join(format!("{s}.{e}"))))
+                .collect()
+        })
         .unwrap_or_default();
     let mut all: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
     all.extend(args.json);
@@ -96,22 +121,37 @@ pub fn run(args: CompressArgs) -> anyhow::Result<()> {
     let walks = steps_before_after(&robot, &c, &problem.gait, newton);
     bar.finish_and_clear();
     let (before, after) = walks.with_context(|| source_name(args.file))?;
+    let paths = if args.path {
+        let schedule = args.schedule.clone().unwrap_or_else(|| problem.path.schedule.clone());
+        let bar = spinner(&format!("following {schedule} before and after"));
+        let paths = paths_before_after(&robot, &c, &problem.gait, &schedule, newton);
+        bar.finish_and_clear();
+        let (before, after) = paths.with_context(|| source_name(args.file))?;
+        Some(PathsReport { deviation: path_deviation(&before, &after), before, after })
+    } else {
+        None
+    };
     let report = CompressReport {
         title: &problem.title,
         robot: problem.robot.kind(),
         compression: &c,
         step_before_m: before.motion().step,
         step_after_m: after.motion().step,
+        paths,
     };
     if let Some(dir) = args.out {
         write_files(dir, &c)?;
+        if let Some(p) = &report.paths {
+            write_paths(dir, p)?;
+        }
     }
     match args.json {
         Some(p) => write_json(p, &report)?,
         None => print_summary(&report),
     }
     if let Some(dir) = args.out {
-        eprintln!("wrote compression.csv, .png and .svg to {}", dir.display());
+        let also = if report.paths.is_some() { " and paths.csv, .png and .svg" } else { "" };
+        eprintln!("wrote compression.csv, .png and .svg{also} to {}", dir.display());
     }
     Ok(())
 }
@@ -182,6 +222,25 @@ fn print_summary(r: &CompressReport) {
     outln!("  step after                {} mm", fixed(r.step_after_m * 1e3, 6));
     outln!("  step change               {:.3e} m", r.step_after_m - r.step_before_m);
     outln!("  Newton iterations         {}", c.iterations);
+    if let Some(p) = &r.paths {
+        let d = &p.deviation;
+        let end = |path: &RobotPath| {
+            path.records.last().map_or_else(
+                || "-".to_string(),
+                |e| format!("({}, {}) mm", fixed(e.x * 1e3, 4), fixed(e.y * 1e3, 4)),
+            )
+        };
+        outln!("  path ({}, {} cycles)", p.before.schedule, d.cycles);
+        outln!("    end before              {}", end(&p.before));
+        outln!("    end after               {}", end(&p.after));
+        outln!(
+            "    deviation               RMS {:.3e} m, largest {:.3e} m, at the end {:.3e} m",
+            d.rms,
+            d.largest,
+            d.end
+        );
+        outln!("    heading deviation       {:.3e} rad (largest)", d.heading);
+    }
     let snaps: Vec<String> = c
         .records
         .iter()
@@ -195,4 +254,37 @@ fn print_summary(r: &CompressReport) {
             snaps.join("; ")
         );
     }
+}
+
+/// The `paths.csv` text: [`PATHS_HEADER`], then one line per cycle (m, rad).
+fn paths_csv(p: &PathsReport) -> String {
+    let mut s = format!("{PATHS_HEADER}\n");
+    for (b, a) in p.before.records.iter().zip(&p.after.records) {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{}",
+            b.cycle, b.which, b.x, b.y, b.heading, a.x, a.y, a.heading
+        );
+    }
+    s
+}
+
+fn write_paths(dir: &Path, p: &PathsReport) -> anyhow::Result<()> {
+    let csv = dir.join("paths.csv");
+    std::fs::write(&csv, paths_csv(p))
+        .with_context(|| format!("cannot write {}", csv.display()))?;
+    let title = format!("Paths before and after compression: {}", p.before.schedule);
+    let spec = PlotSpec::new(&title, "x (mm)", "y (mm)");
+    let centres = |path: &RobotPath| -> Vec<(f64, f64)> {
+        let mm = path.records.iter().map(|r| (r.x * 1e3, r.y * 1e3));
+        std::iter::once((0.0, 0.0)).chain(mm).collect()
+    };
+    let series = vec![
+        Series::new("before compression", centres(&p.before)),
+        Series::new("after compression", centres(&p.after)),
+    ];
+    for ext in ["png", "svg"] {
+        path_plot(&dir.join(format!("paths.{ext}")), &spec, &series)?;
+    }
+    Ok(())
 }

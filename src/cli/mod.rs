@@ -117,8 +117,8 @@ enum Command {
     },
     /// The planar path a control schedule produces: cycle by cycle, which SMAs are heated.
     ///
-    /// Relaxes the robot under its load, then runs one actuation cycle (stick-slip rule, as
-    /// `run`) per scheduled cycle, each from the previous cycle's relaxed state, and composes
+    /// Relaxes the robot under its load, then runs one actuation cycle (of the file's [gait]
+    /// model, the stick-slip rule or frictional feet, as `run`) per scheduled cycle, each from the previous cycle's relaxed state, and composes
     /// the cycles' motions into the pose of the feet centre: x (forward), y (left) in m and
     /// the heading in rad (counterclockwise), in the frame of the loaded robot before the
     /// first cycle (x along its centreline, from the back feet to the front feet). Per
@@ -163,11 +163,16 @@ enum Command {
     /// Per step the plate force is the sum of its normal reactions. Afterwards the loads are
     /// removed, the free-standing shape is solved and placed on its feet; recovery is its
     /// largest node distance from the rest shape before. The robot then walks from both
-    /// shapes (the file's [gait]) and the two steps are printed. The model is elastic: it
+    /// shapes (the file's [gait]) and the two steps are printed; with --path (or
+    /// --schedule S) it also follows the file's [path] schedule (or S) from both shapes and
+    /// prints how far the path after runs from the path before (RMS, largest and final
+    /// centre distance, largest heading difference). The model is elastic: it
     /// recovers unless the plate pushes it onto another equilibrium branch (a snap;
     /// docs/robustness.md). --out writes compression.csv (cycle, direction, plate height m,
     /// displacement m, force N, snapped 0/1) and a force-displacement plot
-    /// compression.png/.svg with one curve per cycle.
+    /// compression.png/.svg with one curve per cycle; with --path also paths.csv (cycle,
+    /// which, x, y, heading before and after, m and rad) and paths.png/.svg (both centre
+    /// paths).
     Compress {
         /// Problem file (default: the embedded woven corner).
         file: Option<PathBuf>,
@@ -184,7 +189,15 @@ enum Command {
         /// Print every plate step to standard error as it is found (long runs, m = 4).
         #[arg(long)]
         progress: bool,
-        /// Write compression.csv, compression.png and compression.svg into this folder.
+        /// Also follow the file's [path] schedule before and after and compare the paths.
+        #[arg(long)]
+        path: bool,
+        /// The schedule for --path, e.g. "both*10" (implies --path; default: the file's
+        /// [path] schedule).
+        #[arg(long, value_name = "S", value_parser = parse_schedule)]
+        schedule: Option<activeweave::robot::Schedule>,
+        /// Write compression.csv, compression.png and compression.svg (and with --path
+        /// paths.csv, paths.png and paths.svg) into this folder.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         #[command(flatten)]
@@ -389,13 +402,15 @@ pub fn run(cli: Cli) -> anyhow::Result<bool> {
                 plots: plots.as_deref(),
             }))
         }
-        Command::Compress { file, to, cycles, increments, progress, out, json } => {
+        Command::Compress { file, to, cycles, increments, progress, path, schedule, out, json } => {
             done(compress::run(compress::CompressArgs {
                 file: file.as_deref(),
                 to,
                 cycles,
                 increments,
                 progress,
+                path: path || schedule.is_some(),
+                schedule,
                 out: out.as_deref(),
                 json: json.json.as_deref(),
             }))

@@ -1,5 +1,5 @@
 //! `activeweave path [FILE] --schedule S`: the planar path a control schedule produces, cycle
-//! by cycle (stick-slip rule), as a table, JSON, CSV and a PNG/SVG plot with the foot triangle
+//! by cycle (the file's gait model), as a table, JSON, CSV and a PNG/SVG plot with the foot triangle
 //! every few cycles.
 
 use super::output::{ensure_dir, outln, refuse_overwrite, source_name, write_json};

@@ -33,13 +33,12 @@
 //! equilibrium, so it carries nothing) the loads are removed and the free-standing shape is
 //! solved from there (3-2-1 support at the feet, as form-finding) and placed on its feet
 //! ([`placement`]); the recovery distance is the largest node distance between that shape
-//! and the rest shape before. [`steps_before_after`] walks the robot from both shapes. The
+//! and the rest shape before. [`super::recovery`] walks the robot from both shapes. The
 //! model is elastic (no plasticity, no damage): it recovers exactly unless the compression
 //! sends it to another equilibrium branch (docs/robustness.md).
 
 use super::form_finding::{placement, support_feet};
 use super::plate_step::{PlateSteps, StepFailure};
-use super::walk::{walk, GaitSpec, Walk};
 use super::{Robot, RobotError};
 use crate::check::{count_in, Range};
 use crate::contact::{
@@ -360,19 +359,4 @@ fn free_standing(
     let mut positions = solve_static(&problem, newton)?.positions;
     placement(&robot.weave, &positions)?.apply_to_positions(&mut positions);
     Ok(positions)
-}
-
-/// The robot walking from its rest shape and from the shape it recovered after
-/// `compression` (the same model and load case; only the start of the walk differs).
-pub fn steps_before_after(
-    robot: &Robot,
-    compression: &Compression,
-    gait: &GaitSpec,
-    newton: &NewtonSettings,
-) -> Result<(Walk, Walk), RobotError> {
-    let before = walk(robot, gait, newton)?;
-    let mut recovered = robot.clone();
-    recovered.rest.positions = compression.recovered_rest.clone();
-    let after = walk(&recovered, gait, newton)?;
-    Ok((before, after))
 }

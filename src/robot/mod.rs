@@ -12,6 +12,7 @@ pub mod loading;
 pub mod modes;
 pub mod path;
 pub mod plate_step;
+pub mod recovery;
 pub mod schedule;
 pub mod sweep;
 pub mod tray;
@@ -19,8 +20,8 @@ pub mod walk;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
 pub use compression::{
-    compress, compress_with_progress, steps_before_after, Compression, CompressionError,
-    CompressionSpec, PlateRecord, Stroke,
+    compress, compress_with_progress, Compression, CompressionError, CompressionSpec, PlateRecord,
+    Stroke,
 };
 pub use crush::{crush, crush_with_progress, Crush, CrushPoint, CrushSettings, CrushStop};
 pub use form_finding::{form_find, placement, rest_shape, support_feet, RestShape};
@@ -28,6 +29,7 @@ pub use loading::TrayKind;
 pub use loading::{apply_loads, LoadSpec, LoadSummary};
 pub use modes::{payload_direction, rest_modes, RobotModes, StiffRule};
 pub use path::{integrate, steering_pair, Path, PathError, PathRecord, Pose};
+pub use recovery::{path_deviation, paths_before_after, steps_before_after, PathDeviation};
 pub use schedule::{PathSpec, Schedule, ScheduleError, ScheduleItem, Which};
 pub use sweep::{step_vs_payload, SweepPoint};
 pub use tray::rigid_tray;
