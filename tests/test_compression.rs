@@ -181,6 +181,37 @@ fn corner_compressed_to_a_quarter_three_times_lands_on_a_stable_second_branch() 
     assert!(d.rms <= d.largest && d.end <= d.largest, "{d:?}");
 }
 
+/// The two-legged walker (m = 1) to the quarter height and back: it snaps under the plate
+/// at 14.085 mm (0.25 H) and on the way up at 18.31 mm, comes back to its rest shape and
+/// walks the same path. Before the exact-tangent steps were damped (docs/theory.md) the
+/// last 25 um down to 0.25 H did not converge (typed stop at 14.11 mm). Its rest shape
+/// hangs four leg nodes 0.53 mm below the plane of its feet: the ground pushes them up and
+/// holds a foot down with 6.5 N (a real foot would lift; docs/robustness.md), so only the
+/// plate and ground invariants are checked, not the feet's.
+#[test]
+fn the_walker_compressed_to_a_quarter_recovers_and_walks_the_same_path() {
+    let problem = Problem::read(std::path::Path::new("problems/woven_walker.toml")).unwrap();
+    let robot = problem.assemble_robot().expect("walker");
+    let spec = CompressionSpec { to: 0.25, cycles: 1, increments: 10, ..Default::default() };
+    let newton = &problem.solver.equilibrium;
+    let c = compress(&robot, &spec, newton).expect("the walker to a quarter");
+    check_plate_and_ground(&c, &spec.contact);
+    let pulled = c.records[0].least_foot_reaction;
+    assert!((-7.0..-6.0).contains(&pulled), "the held foot at the start: {pulled} N");
+    assert!(c.records.iter().any(|r| r.snapped), "the walker snaps under the plate");
+    assert!(
+        c.recovery <= 1e-9 && c.loaded_recovery <= 1e-9,
+        "{} {}",
+        c.recovery,
+        c.loaded_recovery
+    );
+    let schedule: Schedule = "both*4".parse().unwrap();
+    let (b, a) = paths_before_after(&robot, &c, &problem.gait, &schedule, newton).expect("paths");
+    assert!(b.records[3].x > 1e-3, "the walker walks: {:?}", b.records[3]);
+    let d = path_deviation(&b, &a);
+    assert!(d.largest <= 1e-9 && d.heading <= 1e-9, "{d:?}");
+}
+
 #[test]
 fn compression_settings_out_of_range_are_typed_errors() {
     let (problem, robot) = corner();

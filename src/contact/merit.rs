@@ -5,6 +5,10 @@ use super::newton::{Attempt, ContactNewton};
 use super::pairs::Mode;
 use super::tray::Pose;
 
+/// Halvings of an exact-tangent step tried before the modified tangent's step is taken
+/// ([`ContactNewton::descent_fraction`]).
+const EXACT_HALVINGS: i32 = 4;
+
 impl ContactNewton<'_> {
     /// Merit `Pi(x) + Pi_t(t) + sum_j N_j D_j(slip_j(x))` over the pairs in friction mode
     /// (the tray pairs' included).
@@ -79,22 +83,35 @@ impl ContactNewton<'_> {
         (pred, scale)
     }
 
-    /// Whether the full step `(d, dt)` decreases the merit by the Armijo fraction of its
-    /// predicted change (a step of the exact tangent, which need not be a descent direction
-    /// away from a stable equilibrium, is only taken when it does).
-    pub(super) fn full_step_descends(
+    /// The largest of `1, 1/2, .., 2^-EXACT_HALVINGS` at which the step `(d, dt)` decreases
+    /// the merit by the Armijo fraction of its predicted change, `None` if none does or
+    /// the step does not descend to first order (a step of the exact tangent, which need
+    /// not be a descent direction away from a stable equilibrium, is only taken when it
+    /// does). Near a snap the exact step along a soft mode overshoots (its quadratic model
+    /// is poor over millimetres) where a fraction of it still descends far more than the
+    /// modified tangent's step: damped Newton, not a linearly convergent modified one.
+    pub(super) fn descent_fraction(
         &self,
         at: &Attempt,
         lagged: &[f64],
         (x, t): (&[f64], &Pose),
         (d, dt): (&[f64], &Pose),
-    ) -> bool {
+    ) -> Option<f64> {
         let mut trial = x.to_vec();
         let (pred, _) = self.predicted(at, lagged, (x, t), (d, dt), &mut trial);
-        let after: Pose = std::array::from_fn(|k| t[k] + dt[k]);
-        match (self.merit(at, lagged, x, t), self.merit(at, lagged, &trial, &after)) {
-            (Some(phi0), Some(phi)) => pred < 0.0 && phi <= phi0 + 1e-4 * pred,
-            _ => false,
+        let phi0 = self.merit(at, lagged, x, t)?;
+        if !(pred < 0.0) {
+            return None;
         }
+        let free = self.asm.dofs().free_dofs();
+        (0..=EXACT_HALVINGS).map(|k| 0.5_f64.powi(k)).find(|&alpha| {
+            trial.copy_from_slice(x);
+            for (&k, u) in free.iter().zip(d) {
+                trial[k] += alpha * u;
+            }
+            let after: Pose = std::array::from_fn(|k| t[k] + alpha * dt[k]);
+            self.merit(at, lagged, &trial, &after)
+                .is_some_and(|phi| phi <= phi0 + 1e-4 * alpha * pred)
+        })
     }
 }

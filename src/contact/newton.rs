@@ -419,12 +419,17 @@ impl<'s> ContactNewton<'s> {
             // convergent where the contacts hold a structure whose own tangent is
             // indefinite (a buckled weave under the plate): polish with the exact tangent
             // first, whose reduced matrix on the active set is positive definite at a
-            // stable constrained equilibrium, and keep it where its full step descends
+            // stable constrained equilibrium, and keep it where it or a fraction descends
             let exact = if was_modified {
                 let reg = 1e-12 * TangentSolver::max_diagonal(&self.asm, &self.exact);
                 polish(&self.asm, &mut self.lin, &mut self.exact, reg, &pin, 0)
                     .filter(|p| standing(p))
-                    .filter(|p| self.full_step_descends(at, &lagged, (x, &t), (&p.0, &p.3)))
+                    .and_then(|mut p| {
+                        let a = self.descent_fraction(at, &lagged, (x, &t), (&p.0, &p.3))?;
+                        p.0.iter_mut().for_each(|v| *v *= a);
+                        p.3.iter_mut().for_each(|v| *v *= a);
+                        Some(p)
+                    })
             } else {
                 None
             };

@@ -160,7 +160,10 @@ pub struct Compression {
     /// The free-standing (unloaded) shape after the last cycle, placed on its feet, m.
     #[serde(skip)]
     pub recovered_rest: Vec<f64>,
-    /// `max_i |x_i(after) - x_i(before)|` of the self-weight equilibria, m.
+    /// `max_i |x_i(after) - x_i(before)|` of the self-weight equilibria, each placed on its
+    /// feet ([`placement`]: the horizontal supports hold the rotation about `z` only to first
+    /// order, and a cycle can bring the robot back turned by 180 degrees about its first
+    /// foot), m.
     pub loaded_recovery: f64,
     /// `max_i |x_i(recovered rest) - x_i(rest)|`, m.
     pub recovery: f64,
@@ -327,7 +330,7 @@ pub fn compress_with_progress(
         bottom,
         spec: spec.clone(),
         peak_force,
-        loaded_recovery: max_distance(&after, &before),
+        loaded_recovery: max_distance(&placed(robot, &after)?, &placed(robot, &before)?),
         recovery: max_distance(&recovered_rest, rest),
         before,
         after,
@@ -335,6 +338,13 @@ pub fn compress_with_progress(
         records,
         iterations,
     })
+}
+
+/// `x` placed on its feet ([`placement`]).
+fn placed(robot: &Robot, x: &[f64]) -> Result<Vec<f64>, CompressionError> {
+    let mut p = x.to_vec();
+    placement(&robot.weave, x)?.apply_to_positions(&mut p);
+    Ok(p)
 }
 
 /// The unloaded, free-standing equilibrium of `robot`'s model reached from `x` (3-2-1
@@ -356,7 +366,5 @@ fn free_standing(
         start: model.parameters(),
         x0: x.to_vec(),
     };
-    let mut positions = solve_static(&problem, newton)?.positions;
-    placement(&robot.weave, &positions)?.apply_to_positions(&mut positions);
-    Ok(positions)
+    placed(robot, &solve_static(&problem, newton)?.positions)
 }
