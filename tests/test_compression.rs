@@ -212,6 +212,23 @@ fn the_walker_compressed_to_a_quarter_recovers_and_walks_the_same_path() {
     assert!(d.largest <= 1e-9 && d.heading <= 1e-9, "{d:?}");
 }
 
+/// The closed cube (m = 1) under the plate: past 21.69 mm (0.39 H) a hinge folds a wing onto
+/// its axis, the iterates stop at the collapse bound and the residual runs to 1e7 N; the
+/// stop is typed and names the hinge (docs/robustness.md).
+#[test]
+fn the_cube_under_the_plate_stops_typed_at_a_collapsing_hinge() {
+    let problem = Problem::read(std::path::Path::new("problems/woven_cube.toml")).unwrap();
+    let robot = problem.assemble_robot().expect("cube");
+    let spec = CompressionSpec { to: 0.25, cycles: 1, increments: 10, ..Default::default() };
+    let err = compress(&robot, &spec, &problem.solver.equilibrium).unwrap_err();
+    let CompressionError::Contact { cycle: 1, stroke: Stroke::Down, from, .. } = &err else {
+        panic!("{err}");
+    };
+    assert!((from - 21.6934e-3).abs() < 1e-6, "{err}");
+    let text = err.to_string();
+    assert!(text.contains("hinge 473 (nodes [79, 74, 96, 69]) is nearly collapsed"), "{text}");
+}
+
 #[test]
 fn compression_settings_out_of_range_are_typed_errors() {
     let (problem, robot) = corner();

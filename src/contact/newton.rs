@@ -32,7 +32,7 @@ use super::polish::{on_last_active_set, polish};
 use super::polish_rows::{node_block_slots, PolishInput, Polished, TrayPolish};
 use super::program::{Program, StepError, StepInput, StepOutput, CANDIDATE_DISTANCE};
 use super::settings::ContactSettings;
-use super::stopping::{residual_cycle, separated_pair, stall_summary, Measures};
+use super::stopping::{residual_cycle, separated_pair, stall_summary, with_collapse, Measures};
 use super::tray::{Pose, TrayData};
 use crate::model::Assembler;
 use crate::solve::linear::TangentSolver;
@@ -528,6 +528,7 @@ impl<'s> ContactNewton<'s> {
             }
             if !accepted {
                 let r = "the line search found no decrease of the merit".to_string();
+                let r = with_collapse(r, at.model, x);
                 return Err(fail(FailKind::Stalled, r, it, &residuals, pen, worst));
             }
             full_step = alpha == 1.0;
@@ -566,7 +567,7 @@ impl<'s> ContactNewton<'s> {
             format!(
                 "no convergence in {} iterations (unmet at the last iterate: {unmet}; {})",
                 s.max_iterations,
-                stall_summary(&residuals, &touching, counts)
+                with_collapse(stall_summary(&residuals, &touching, counts), at.model, x)
             ),
             s.max_iterations,
             &residuals,

@@ -3,6 +3,7 @@
 //! that does not converge says why.
 
 use super::pairs::Pair;
+use crate::model::Model;
 
 /// The measures of an iterate that the stopping test compares with its tolerances.
 pub(super) struct Measures {
@@ -107,6 +108,31 @@ pub(super) fn residual_cycle(residuals: &[f64], rel: f64) -> Option<usize> {
 /// applying (the unloaded cube, balanced on the one node of its bulge, stalls so: its
 /// tangent reduced to that contact is not positive definite; docs/validation.md). `(iterations, modified, exact_polished)` count the steps taken, those with a
 /// modified tangent and those polished with the exact one.
+/// Wing sine below which a stalled solve names its most nearly collapsed hinge (a wing
+/// within 0.06 degrees of its axis: the hinge's forces grow as the inverse of the sine).
+const NEARLY_COLLAPSED: f64 = 1e-3;
+
+/// `reason`, followed by [`nearly_collapsed`]'s note if there is one.
+pub(super) fn with_collapse(reason: String, model: &Model, x: &[f64]) -> String {
+    match nearly_collapsed(model, x) {
+        Some(note) => format!("{reason}; {note}"),
+        None => reason,
+    }
+}
+
+/// `the hinge i (nodes ..) is nearly collapsed: ...` for the hinge of `model` with the
+/// smallest wing sine at `x`, if it is below [`NEARLY_COLLAPSED`].
+fn nearly_collapsed(model: &Model, x: &[f64]) -> Option<String> {
+    let (i, s) = (model.hinges.iter().map(|h| h.wing_sine(x)).enumerate())
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    (s < NEARLY_COLLAPSED).then(|| {
+        format!(
+            "hinge {i} (nodes {:?}) is nearly collapsed: a wing at sine {s:.2e} to its axis",
+            model.hinges[i].nodes
+        )
+    })
+}
+
 pub(super) fn stall_summary(
     residuals: &[f64],
     touching: &[usize],

@@ -360,6 +360,23 @@ impl Hinge {
         ElementError::CollapsedHinge { index: None, nodes: self.nodes, what: c.describe() }
     }
 
+    /// The smaller sine of the two wing-axis angles, `min(|m| / (|r_ij| |r_kj|), |n| / (|r_kl|
+    /// |r_kj|))` (0 where the axis or a wing has zero length): how near the hinge is to the
+    /// collapse [`COLLAPSE_SINE`] rejects. The angle's gradient grows as its inverse.
+    pub fn wing_sine(&self, x: &[f64]) -> f64 {
+        let [xi, xj, xk, xl] = self.positions(x);
+        let (r_ij, r_kj, r_kl) = (xi - xj, xk - xj, xk - xl);
+        let sine = |a: Vector3<f64>| {
+            let d = a.norm() * r_kj.norm();
+            if d > 0.0 {
+                a.cross(&r_kj).norm() / d
+            } else {
+                0.0
+            }
+        };
+        sine(r_ij).min(sine(r_kl))
+    }
+
     /// Current fold angle in `[0, 2 pi)`, rad.
     #[inline]
     pub fn angle(&self, x: &[f64]) -> Result<f64, ElementError> {

@@ -333,13 +333,7 @@ fn collapsed_wing_is_reported_not_nan() {
         Vector3::new(0.5, -1.0, 0.0),
     ];
     assert_eq!(fold_angle(&p), Err(Collapse::WingI));
-    let h = Hinge {
-        nodes: [0, 1, 2, 3],
-        stiffness: 1.0,
-        rest_angle: PI,
-        kind: HingeKind::Generic,
-        law: HingeLaw::Linear,
-    };
+    let h = flat_unit_hinge();
     let x: Vec<f64> = p.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
     let err = h.derivatives(&x, true).unwrap_err();
     // the kernel does not know its index; the assembly names it
@@ -535,4 +529,31 @@ fn near_flat_law_keeps_a_closing_fold_open_where_the_linear_law_passes_through()
     assert!((hinge.moment(&x).unwrap() + load).abs() <= 1e-9 * load);
     let linear = Hinge { law: HingeLaw::Linear, ..hinge };
     assert!(linear.moment(&x).unwrap() > -load, "the linear law is weaker there");
+}
+
+/// A linear hinge of unit stiffness on nodes 0-3, at rest flat (`pi`).
+fn flat_unit_hinge() -> Hinge {
+    Hinge {
+        nodes: [0, 1, 2, 3],
+        stiffness: 1.0,
+        rest_angle: PI,
+        kind: HingeKind::Generic,
+        law: HingeLaw::Linear,
+    }
+}
+
+#[test]
+fn the_wing_sine_is_the_sine_of_the_wing_axis_angle_and_zero_on_the_axis() {
+    let hinge = flat_unit_hinge();
+    // axis j = 0, k = (2, 0, 0); wing i at 30 degrees to the axis, wing l perpendicular
+    let (a, b): (f64, f64) = (PI / 6.0, 0.3);
+    let i = [3.0 * a.cos(), 3.0 * a.sin(), 0.0];
+    let x = |l: [f64; 3]| [i, [0.0; 3], [2.0, 0.0, 0.0], l].concat();
+    let s = hinge.wing_sine(&x([2.0, 0.0, -1.5]));
+    assert!((s - 0.5).abs() < 1e-15, "{s}");
+    // wing l at angle b to the axis (seen from k, it points back along -x), the smaller sine
+    let s = hinge.wing_sine(&x([2.0 - b.cos(), 0.0, -b.sin()]));
+    assert!((s - b.sin()).abs() < 1e-15, "{s}");
+    assert_eq!(hinge.wing_sine(&x([3.0, 0.0, 0.0])), 0.0, "wing l on the axis line");
+    assert_eq!(hinge.wing_sine(&x([2.0, 0.0, 0.0])), 0.0, "wing l of zero length");
 }
