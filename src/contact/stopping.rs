@@ -101,13 +101,6 @@ pub(super) fn residual_cycle(residuals: &[f64], rel: f64) -> Option<usize> {
     })
 }
 
-/// Why a contact Newton that ran out of iterations did not converge, beyond its unmet
-/// conditions: whether the residuals cycle, the pairs in contact at the last iterate (a
-/// structure that rests on too few contacts to hold it stably stalls at its balance point),
-/// and whether the exact tangent was indefinite throughout with its active-set polish never
-/// applying (the unloaded cube, balanced on the one node of its bulge, stalls so: its
-/// tangent reduced to that contact is not positive definite; docs/validation.md). `(iterations, modified, exact_polished)` count the steps taken, those with a
-/// modified tangent and those polished with the exact one.
 /// Wing sine below which a stalled solve names its most nearly collapsed hinge (a wing
 /// within 0.06 degrees of its axis: the hinge's forces grow as the inverse of the sine).
 const NEARLY_COLLAPSED: f64 = 1e-3;
@@ -133,6 +126,13 @@ fn nearly_collapsed(model: &Model, x: &[f64]) -> Option<String> {
     })
 }
 
+/// Why a contact Newton that ran out of iterations did not converge, beyond its unmet
+/// conditions: whether the residuals cycle, the pairs in contact at the last iterate (a
+/// structure that rests on too few contacts to hold it stably stalls at its balance point),
+/// and whether the exact tangent was indefinite throughout with its active-set polish never
+/// applying (the unloaded cube, balanced on the one node of its bulge, stalls so: its
+/// tangent reduced to that contact is not positive definite; docs/validation.md). `(iterations, modified, exact_polished)` count the steps taken, those with a
+/// modified tangent and those polished with the exact one.
 pub(super) fn stall_summary(
     residuals: &[f64],
     touching: &[usize],
