@@ -376,3 +376,37 @@ fn a_friction_entry_for_an_unknown_foot_is_an_error() {
          \"back_right\", \"front\"])"
     );
 }
+
+/// The unloaded cube on ratchet feet (docs/validation.md, "Why the unloaded cube stalls"): its
+/// rest shape is a pillow whose bottom bulges 3.5 mm below the feet, and on the ground it
+/// first balances on the bulge's lowest node, 12, a saddle of the energy (the exact tangent
+/// is indefinite there). The plain contact descent creeps along the tipping mode and stops
+/// typed; with steps along the direction of negative curvature (`[solver.contact]
+/// negative_curvature = true`, the frictional pairs in contact held in the mode) the cube
+/// tips onto its bulge and comes to rest on at least three bulge nodes with every foot in
+/// the air: the model's cube cannot stand on its feet unloaded.
+#[test]
+fn the_unloaded_cube_tips_onto_its_bulge_with_negative_curvature_steps() {
+    let mut p = Problem::read(Path::new("problems/woven_cube.toml")).unwrap();
+    let gait = GaitSpec { cycles: 1, ..friction_gait(&p, RATCHET) };
+    let balanced = p.assemble_robot().unwrap().with_payload(0.0).unwrap();
+    let err = walk(&balanced, &gait, &p.solver.equilibrium).unwrap_err().to_string();
+    assert!(
+        err.contains("1 node(s) in contact (12)")
+            && err.contains("the exact tangent was indefinite at every iterate"),
+        "{err}"
+    );
+    p.solver.contact.negative_curvature = true;
+    let robot = p.assemble_robot().unwrap().with_payload(0.0).unwrap();
+    let tipped = walk(&robot, &gait, &p.solver.equilibrium).unwrap();
+    let x = &tipped.cycles[0].actuated.positions;
+    let z = |i: usize| x[3 * i + 2];
+    let feet: Vec<usize> = robot.feet.iter().map(|f| f.node).collect();
+    for &f in &feet {
+        assert!(z(f) > 1e-4, "foot node {f} at z = {:e} m", z(f));
+    }
+    let resting: Vec<usize> =
+        (0..x.len() / 3).filter(|&i| z(i).abs() < 1e-9 && !feet.contains(&i)).collect();
+    assert!(resting.len() >= 3 && resting.contains(&12), "{resting:?}");
+    assert!((0..x.len() / 3).all(|i| z(i) > -1e-9), "no node below the ground");
+}

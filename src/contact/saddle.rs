@@ -13,8 +13,8 @@
 //! The lowest merit found is taken. Unlike the plain descent's, the trials are not restored:
 //! a restoration that holds the last step's contact forces raised the merit by 2.4e-3 J at
 //! the smallest trial on the corner under the plate, where the bare move lowers it as
-//! `|mu_1| t^2 / 2` predicts. Not with a tray or friction (their merit terms need the tray
-//! pose and the slips of a step).
+//! `|mu_1| t^2 / 2` predicts. With friction the merit's dissipation is that of the trial's
+//! slips. Not with a tray (its merit terms need the tray pose of a step).
 
 use super::newton::{Attempt, ContactNewton};
 use super::pairs::{project, Mode};
@@ -38,21 +38,24 @@ impl ContactNewton<'_> {
         free: &[usize],
         lagged: &[f64],
     ) -> bool {
-        if at.tray.is_some() || at.modes.contains(&Mode::Friction) {
+        if at.tray.is_some() {
             return false;
         }
         // the lowest mode on the tangent space of the pairs in contact: their normals
         // stiffened by a penalty far above the structure's stiffness (an unconstrained mode
-        // presses into the plate, and the projection undoes it)
+        // presses into the plate, and the projection undoes it), and a frictional pair's
+        // tangential directions too (its slip costs dissipation to first order)
         let mut held = self.exact.clone();
         let rho = PENALTY * TangentSolver::max_diagonal(&self.asm, &self.exact);
         let touch = self.settings.contact_distance * self.length_scale;
-        for (p, slots) in self.pairs.iter().zip(&self.slots) {
+        for ((p, slots), mode) in self.pairs.iter().zip(&self.slots).zip(at.modes) {
             if p.gap(at.obstacles, x, at.lambda) <= touch {
+                let rubs = *mode != Mode::Frictionless;
                 for (a, row) in slots.iter().enumerate() {
                     for (b, slot) in row.iter().enumerate() {
                         if let Some(k) = *slot {
-                            held[k] += rho * p.normal[a] * p.normal[b];
+                            let tangential = if rubs && a == b { 1.0 } else { 0.0 };
+                            held[k] += rho * (p.normal[a] * p.normal[b] + tangential);
                         }
                     }
                 }

@@ -66,7 +66,7 @@ pub struct ContactSettings {
     /// Interior-point iterations allowed per conic step.
     pub program_max_iterations: u32,
     /// Where the exact tangent stays indefinite for 3 steps, step along its direction of
-    /// negative curvature (frictionless solves without a tray; [`super::saddle`]). Off by
+    /// negative curvature (solves without a tray; [`super::saddle`]). Off by
     /// default; on in the jump of a snap under the compression plate.
     pub negative_curvature: bool,
     /// Before each conic step of a solve without friction, solve the step on the

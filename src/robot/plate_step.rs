@@ -71,7 +71,13 @@ impl PlateSteps<'_> {
         from: f64,
         to: f64,
     ) -> Result<Stepped, StepFailure> {
-        let plain = ContactSettings { increments: 1, min_step: 1.0, ..self.settings.clone() };
+        // the sub-steps follow the branch (they fail at a snap, and the jump takes it)
+        let plain = ContactSettings {
+            increments: 1,
+            min_step: 1.0,
+            negative_curvature: false,
+            ..self.settings.clone()
+        };
         let jump = ContactSettings {
             max_iterations: plain.snap_iterations,
             negative_curvature: true,

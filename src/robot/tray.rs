@@ -16,7 +16,7 @@ use crate::contact::RigidTray;
 use crate::model::STANDARD_GRAVITY;
 
 /// The rigid tray of `spec` on the nodes `tray` carrying `payload` N (`None` for
-/// `tray = "nodes"`); its loads are constant over a solve (`start_fraction = 1`).
+/// `tray = "nodes"`, and for a massless tray without payload, which carries nothing); its loads are constant over a solve (`start_fraction = 1`).
 pub fn rigid_tray(
     tray: &[usize],
     spec: &LoadSpec,
@@ -27,8 +27,28 @@ pub fn rigid_tray(
         return Ok(None);
     }
     let weight = spec.tray_mass.unwrap_or(0.0) * STANDARD_GRAVITY;
+    if weight + payload == 0.0 {
+        // a massless tray with no payload presses on nothing: not modelled
+        return Ok(None);
+    }
     let mut t = RigidTray::new(tray.to_vec(), weight, payload, spec.centre);
     t.tilts = spec.tray_tilts.unwrap_or(true);
     t.friction = spec.tray_friction.unwrap_or(0.0);
     Ok(Some(t))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_massless_tray_without_payload_is_not_modelled() {
+        let spec = LoadSpec { tray: TrayKind::Rigid, ..LoadSpec::default() };
+        assert!(rigid_tray(&[0, 1], &spec, 0.0).unwrap().is_none());
+        let carried = rigid_tray(&[0, 1], &spec, 2.5).unwrap().expect("a tray with payload");
+        assert_eq!((carried.payload, carried.weight), (2.5, 0.0));
+        let heavy = LoadSpec { tray_mass: Some(0.01), ..spec };
+        let t = rigid_tray(&[0, 1], &heavy, 0.0).unwrap().expect("a tray with mass");
+        assert!((t.weight - 0.01 * STANDARD_GRAVITY).abs() < 1e-15);
+    }
 }
