@@ -59,14 +59,14 @@ fn main() {
     let heated = gait.heated_actuators(robot.model.actuators.len()).expect("heated");
     let hot = heated_model(&robot.model, &heated).expect("hot model");
     let h = robot.frame.heading(&loaded.positions);
-    let feet = gait.friction.as_ref().expect("friction").laws(&robot.feet, [h.x, h.y]);
+    let ground = gait.friction.as_ref().expect("friction").ground(&robot.feet, [h.x, h.y]);
     let settings = ContactSettings { increments: 1, ..robot.contact.clone() };
     let t = Instant::now();
     let heat = friction_step_with_tray(
         &robot.model,
         &hot,
         &loaded.positions,
-        &feet,
+        &ground,
         None,
         robot.tray.as_ref(),
         &settings,
@@ -85,7 +85,7 @@ fn main() {
         &hot,
         &robot.model,
         &heat.equilibrium.positions,
-        &feet,
+        &ground,
         Some(heat.contacts()),
         robot.tray.as_ref(),
         &settings,

@@ -7,10 +7,12 @@
 //! payload and with the rigid tray. Each point is the problem file's walk (2 cycles, the
 //! step of the second); a point that fails prints its typed error.
 //!
-//! `cargo run --release --example payload_question -- [--level] [--mu F,B,L] [--payloads
-//! P,P,..] [M] [ROBOT ...]` (refinement `M`, default 1; robots default `corner walker
-//! crawler dog cube`; `--level`: a level tray that cannot tilt, `load.tray_tilts = false`;
-//! `--payloads`: the payload levels, default 0, 10, ..., 70).
+//! `cargo run --release --example payload_question -- [--level] [--mu F,B,L] [--body MU]
+//! [--payloads P,P,..] [M] [ROBOT ...]` (refinement `M`, default 1; robots default `corner
+//! walker crawler dog cube`; `--level`: a level tray that cannot tilt, `load.tray_tilts =
+//! false`; `--body`: Coulomb friction of every other node on the ground,
+//! `gait.friction.body`, default frictionless; `--payloads`: the payload levels, default 0,
+//! 10, ..., 70).
 
 use activeweave::robot::{walk, FrictionSpec, GaitModel, GaitSpec, LoadSpec, TrayKind};
 use activeweave::scene::Problem;
@@ -40,6 +42,11 @@ fn main() {
         mu = [v[0], v[1], v[2]];
         args.drain(0..2);
     }
+    let mut body = None;
+    if args.first().is_some_and(|a| a == "--body") {
+        body = Some(args[1].parse::<f64>().expect("body friction"));
+        args.drain(0..2);
+    }
     let mut payloads: Vec<f64> = (0..=7).map(|i| 10.0 * i as f64).collect();
     if args.first().is_some_and(|a| a == "--payloads") {
         payloads = args[1].split(',').map(|x| x.parse().expect("payload")).collect();
@@ -52,7 +59,10 @@ fn main() {
         ["corner", "walker", "crawler", "dog", "cube"].map(String::from).to_vec()
     };
     let kind = if level { "level" } else { "tilting" };
-    println!("refinement m = {m}; {kind} tray; feet mu_f, mu_b, mu_l = {mu:?}; steps in mm");
+    let rest = body.map_or("frictionless".to_string(), |b| format!("mu = {b}"));
+    println!(
+        "refinement m = {m}; {kind} tray; feet mu_f, mu_b, mu_l = {mu:?}; body {rest}; steps in mm"
+    );
     println!("| robot | payload (x) | rule, nodal | rule, rigid tray | friction, nodal | friction, rigid tray | time (s) |");
     println!("|---|---|---|---|---|---|---|");
     for name in &robots {
@@ -65,7 +75,7 @@ fn main() {
         let rigid = nodal.with_load(&rigid_load).expect("rigid tray");
         let friction = GaitSpec {
             model: GaitModel::Friction,
-            friction: Some(FrictionSpec::uniform(mu[0], mu[1], mu[2])),
+            friction: Some(FrictionSpec { body, ..FrictionSpec::uniform(mu[0], mu[1], mu[2]) }),
             ..p.gait.clone()
         };
         for &payload in &payloads {

@@ -308,6 +308,7 @@ fn the_documented_friction_syntax_parses() {
     let f = p.gait.friction.unwrap();
     assert_eq!(f.coefficients("front"), [0.2, 1.0, 8.0]);
     assert_eq!(f.coefficients("back_left"), [0.2, 0.8, 8.0]);
+    assert_eq!(f.body, Some(0.0));
     let rule = Problem::from_toml("[robot.corner]\nribbons_per_group = 5\n", Path::new("t.toml"));
     assert_eq!(rule.unwrap().gait.model, GaitModel::Rule, "the rule is the default");
 }
@@ -335,6 +336,12 @@ fn bad_friction_input_gives_the_exact_error() {
             "{base}friction = {{ forward = 0.2, backward = 0.8, lateral = 0.8, feet = {{ front = {{ backward = inf }} }} }}"
         )),
         "gait.friction.feet.front.backward = inf is out of range: a friction coefficient must be finite and >= 0"
+    );
+    assert_eq!(
+        problem_error(&format!(
+            "{base}friction = {{ forward = 0.2, backward = 0.8, lateral = 0.8, body = -0.5 }}"
+        )),
+        "gait.friction.body = -0.5 is out of range: a friction coefficient must be finite and >= 0"
     );
     assert_eq!(
         problem_error(base),

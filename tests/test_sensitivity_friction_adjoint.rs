@@ -164,3 +164,19 @@ fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
     ];
     check(([0.2, 0.8, 0.8], 0.0, None), &set, &[1e-3, 1e-4], None);
 }
+
+/// The adjoint follows friction at the feet only: a walk with friction on the rest of the
+/// weave (`gait.friction.body`) is refused with the exact error, before any solve.
+#[test]
+fn friction_on_the_body_is_refused_by_the_adjoint() {
+    let (mut p, r) = friction_corner([0.2, 0.8, 8.0], 0.0, None);
+    p.gait.friction.as_mut().unwrap().body = Some(0.3);
+    let params = Parameter::all(&r);
+    let err = gait_gradient(&r, &p.gait, &p.solver.equilibrium, &params, &[Functional::Step])
+        .map(|_| ())
+        .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "gait.friction.body: the adjoint covers friction at the feet; on the rest of the weave it is not implemented"
+    );
+}

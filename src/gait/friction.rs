@@ -2,7 +2,8 @@
 //! feet, where which feet stick follows from the forces instead of a rule.
 //!
 //! The robot stands on the ground `z >= 0` (every node; the feet carry the given friction
-//! laws, other nodes touching the ground are frictionless) under its loads; the actuators'
+//! laws, every other node the body's law, frictionless unless `gait.friction.body`) under
+//! its loads; the actuators'
 //! stress-free lengths are ramped from their values in `from` to those in `to` (e.g. cold to
 //! hot). No supports are needed: the frictional feet hold the in-plane rigid motions, contact
 //! and the loads the vertical ones. See [`crate::contact`] and `docs/theory.md`.
@@ -23,6 +24,28 @@ pub struct FrictionFoot {
     pub foot: Foot,
     /// Its friction law on the ground.
     pub law: FrictionLaw,
+}
+
+/// The ground under a robot: the feet's friction laws and the law of every other node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroundFriction {
+    /// The feet and their laws.
+    pub feet: Vec<FrictionFoot>,
+    /// The law of every node that is not a foot.
+    pub body: FrictionLaw,
+}
+
+impl GroundFriction {
+    /// Friction at the feet only (the rest of the weave frictionless).
+    pub fn feet_only(feet: &[FrictionFoot]) -> Self {
+        Self { feet: feet.to_vec(), body: FrictionLaw::Frictionless }
+    }
+
+    /// The ground obstacle `z >= 0` with these laws.
+    pub fn obstacle(&self) -> Obstacle {
+        let ground = Obstacle::ground().with_friction(self.body.clone());
+        self.feet.iter().fold(ground, |o, f| o.with_node_friction(f.foot.node, f.law.clone()))
+    }
 }
 
 /// The state of a foot after a step.
@@ -64,9 +87,9 @@ impl FrictionStep {
     }
 }
 
-/// The ground with the feet's friction laws.
+/// The ground with the feet's friction laws (the rest of the weave frictionless).
 pub fn frictional_ground(feet: &[FrictionFoot]) -> Obstacle {
-    feet.iter().fold(Obstacle::ground(), |o, f| o.with_node_friction(f.foot.node, f.law.clone()))
+    GroundFriction::feet_only(feet).obstacle()
 }
 
 /// One quasi-static step from configuration `x0` (an equilibrium of `from`, or any start on
@@ -81,26 +104,36 @@ pub fn friction_step(
     previous: Option<&[NodeContact]>,
     settings: &ContactSettings,
 ) -> Result<FrictionStep, ContactError> {
-    friction_step_with_tray(from, to, x0, feet, previous, None, settings)
+    friction_step_with_tray(
+        from,
+        to,
+        x0,
+        &GroundFriction::feet_only(feet),
+        previous,
+        None,
+        settings,
+    )
 }
 
-/// [`friction_step`] with a rigid loading tray on the robot (its loads constant).
+/// [`friction_step`] on the ground `ground` (the body's law too), with a rigid loading tray
+/// on the robot (its loads constant) if any.
 pub fn friction_step_with_tray(
     from: &Model,
     to: &Model,
     x0: &[f64],
-    feet: &[FrictionFoot],
+    ground: &GroundFriction,
     previous: Option<&[NodeContact]>,
     tray: Option<&RigidTray>,
     settings: &ContactSettings,
 ) -> Result<FrictionStep, ContactError> {
     let supports = Supports::none();
-    let obstacles = [frictional_ground(feet)];
+    let obstacles = [ground.obstacle()];
     let statics =
         StaticProblem { model: to, supports: &supports, start: from.parameters(), x0: x0.to_vec() };
     let problem = ContactProblem { statics, obstacles: &obstacles, previous };
     let equilibrium = solve_contact_with_tray(&problem, tray, settings)?;
-    let feet = feet
+    let feet = ground
+        .feet
         .iter()
         .map(|f| {
             let c = equilibrium.contact(0, f.foot.node);
@@ -129,8 +162,8 @@ mod tests {
     use crate::model::{ActiveBar, ActuatorState, CoilSpring, STANDARD_GRAVITY};
     use nalgebra::Vector3;
 
-    #[test]
-    fn sma_walker_sticks_and_steps_as_the_ratchet_closed_form() {
+    /// The walker's cold and hot models, the spring and its installed length.
+    fn walker() -> (Model, Model, CoilSpring, f64) {
         let spring = CoilSpring::paper();
         let li = 0.0356;
         spring.check_installed(li).expect("the paper's installation");
@@ -140,6 +173,48 @@ mod tests {
         cold.add_gravity(Vector3::new(0.0, 0.0, -STANDARD_GRAVITY));
         let mut hot = cold.clone();
         hot.actuators[0].set_state(ActuatorState::Hot);
+        (cold, hot, spring, li)
+    }
+
+    /// The body's law is the law of every node that is not a foot: the walker's front node
+    /// with `body = Coulomb 0.5` heats exactly as when it is a foot with that law (it
+    /// sticks, the rear foot slides forward), and without it the front node slides back.
+    #[test]
+    fn the_body_law_acts_on_every_node_that_is_not_a_foot() {
+        let (cold, hot, _, _) = walker();
+        let ratchet = FrictionLaw::Directional {
+            forward: Vector3::x(),
+            forward_coefficient: 0.1,
+            backward_coefficient: 0.5,
+            lateral_coefficient: 0.5,
+        };
+        let body = FrictionLaw::Coulomb { coefficient: 0.5 };
+        let foot = |node, name: &str, law: &FrictionLaw| FrictionFoot {
+            foot: Foot { name: name.to_string(), node },
+            law: law.clone(),
+        };
+        let x = cold.reference_positions();
+        let settings = ContactSettings::default();
+        let heat = |ground: &GroundFriction| {
+            friction_step_with_tray(&cold, &hot, &x, ground, None, None, &settings)
+                .expect("heating")
+                .equilibrium
+                .positions
+        };
+        let both = GroundFriction::feet_only(&[foot(0, "rear", &ratchet), foot(1, "front", &body)]);
+        let rear = [foot(0, "rear", &ratchet)];
+        let on_body = heat(&GroundFriction { feet: rear.to_vec(), body });
+        let frictionless = heat(&GroundFriction::feet_only(&rear));
+        let declared = heat(&both);
+        let front_x = |p: &[f64]| p[3];
+        assert!(on_body.iter().zip(&declared).all(|(a, b)| (a - b).abs() < 1e-12));
+        assert!(declared[0] > 1e-3 && (front_x(&declared) - x[3]).abs() < 1e-9, "{declared:?}");
+        assert!(front_x(&frictionless) < x[3] - 1e-3, "{frictionless:?}");
+    }
+
+    #[test]
+    fn sma_walker_sticks_and_steps_as_the_ratchet_closed_form() {
+        let (cold, hot, spring, li) = walker();
         let (mu_f, mu_b) = (0.1, 0.5);
         let law = FrictionLaw::Directional {
             forward: Vector3::x(),

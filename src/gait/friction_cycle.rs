@@ -22,7 +22,9 @@
 //! docs/friction.md).
 
 use super::cycle::{heated_model, CycleResult, GaitError};
-use super::friction::{friction_step_with_tray, FrictionFoot, FrictionHalves, FrictionStep};
+use super::friction::{
+    friction_step_with_tray, FrictionFoot, FrictionHalves, FrictionStep, GroundFriction,
+};
 use super::motion::{FootFrame, PlanarMotion};
 use super::supports::{Foot, Slip};
 use crate::contact::{ContactEquilibrium, ContactSettings, NodeContact, RigidTray};
@@ -68,15 +70,17 @@ pub fn friction_cycle(
     previous: Option<&[NodeContact]>,
     settings: &ContactSettings,
 ) -> Result<CycleResult, GaitError> {
-    friction_cycle_with_tray(model, x_relaxed, feet, frame, heated, previous, None, settings)
+    let ground = GroundFriction::feet_only(feet);
+    friction_cycle_with_tray(model, x_relaxed, &ground, frame, heated, previous, None, settings)
 }
 
-/// [`friction_cycle`] with a rigid loading tray on the robot.
+/// [`friction_cycle`] on the ground `ground` (the body's law too), with a rigid loading tray
+/// on the robot if any.
 #[allow(clippy::too_many_arguments)]
 pub fn friction_cycle_with_tray(
     model: &Model,
     x_relaxed: &[f64],
-    feet: &[FrictionFoot],
+    ground: &GroundFriction,
     frame: &FootFrame,
     heated: &[usize],
     previous: Option<&[NodeContact]>,
@@ -86,14 +90,14 @@ pub fn friction_cycle_with_tray(
     let hot = heated_model(model, heated)?;
     let contact = |half| move |source| GaitError::Contact { half, source };
     let heat: FrictionStep =
-        friction_step_with_tray(model, &hot, x_relaxed, feet, previous, tray, settings)
+        friction_step_with_tray(model, &hot, x_relaxed, ground, previous, tray, settings)
             .map_err(contact("heating"))?;
     let x_hot = &heat.equilibrium.positions;
     let cool =
-        friction_step_with_tray(&hot, model, x_hot, feet, Some(heat.contacts()), tray, settings)
+        friction_step_with_tray(&hot, model, x_hot, ground, Some(heat.contacts()), tray, settings)
             .map_err(contact("cooling"))?;
     let x_cold = &cool.equilibrium.positions;
-    let plain: Vec<Foot> = feet.iter().map(|f| f.foot.clone()).collect();
+    let plain: Vec<Foot> = ground.feet.iter().map(|f| f.foot.clone()).collect();
     let halves = FrictionHalves {
         heating: heat.feet.clone(),
         cooling: cool.feet.clone(),

@@ -13,7 +13,7 @@ pub use cycle::{
 };
 pub use friction::{
     friction_step, friction_step_with_tray, frictional_ground, FootState, FrictionFoot,
-    FrictionHalves, FrictionStep,
+    FrictionHalves, FrictionStep, GroundFriction,
 };
 pub use friction_cycle::{as_equilibrium, friction_cycle, friction_cycle_with_tray};
 pub use motion::{FootFrame, PlanarMotion};

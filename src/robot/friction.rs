@@ -15,7 +15,7 @@
 //! Coulomb friction.
 
 use crate::contact::FrictionLaw;
-use crate::gait::{Foot, FrictionFoot};
+use crate::gait::{Foot, FrictionFoot, GroundFriction};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -46,6 +46,10 @@ pub struct FrictionSpec {
     /// Per-foot coefficients by foot name (a key left out keeps the robot's value).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub feet: BTreeMap<String, FootFriction>,
+    /// Isotropic Coulomb coefficient of every other node on the ground (the weave's body:
+    /// e.g. the cube's bulging bottom); `None`: frictionless.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<f64>,
 }
 
 /// Coefficients of one foot; a missing key keeps the value of [`FrictionSpec`].
@@ -107,7 +111,7 @@ fn check(key: String, value: f64) -> Result<(), FrictionSpecError> {
 impl FrictionSpec {
     /// The same coefficients on every foot.
     pub fn uniform(forward: f64, backward: f64, lateral: f64) -> Self {
-        Self { forward, backward, lateral, feet: BTreeMap::new() }
+        Self { forward, backward, lateral, feet: BTreeMap::new(), body: None }
     }
 
     /// Every coefficient finite and `>= 0` (the robot-wide ones first, then the feet's in
@@ -117,6 +121,9 @@ impl FrictionSpec {
             [("forward", self.forward), ("backward", self.backward), ("lateral", self.lateral)];
         for (k, v) in robot {
             check(format!("gait.friction.{k}"), v)?;
+        }
+        if let Some(v) = self.body {
+            check("gait.friction.body".into(), v)?;
         }
         for (name, f) in &self.feet {
             let keys = [("forward", f.forward), ("backward", f.backward), ("lateral", f.lateral)];
@@ -148,6 +155,15 @@ impl FrictionSpec {
             }),
             None => Ok(()),
         }
+    }
+
+    /// The ground under `feet`: their laws ([`Self::laws`]) and the body's.
+    pub fn ground(&self, feet: &[Foot], heading: [f64; 2]) -> GroundFriction {
+        let body = match self.body {
+            Some(coefficient) if coefficient > 0.0 => FrictionLaw::Coulomb { coefficient },
+            _ => FrictionLaw::Frictionless,
+        };
+        GroundFriction { feet: self.laws(feet, heading), body }
     }
 
     /// The feet with their laws, `forward` along the unit ground-plane direction

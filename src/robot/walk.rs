@@ -280,12 +280,12 @@ impl<'r> Stepper<'r> {
             )?);
         };
         let h = r.frame.heading(start);
-        let feet = friction.laws(&r.feet, [h.x, h.y]);
+        let ground = friction.ground(&r.feet, [h.x, h.y]);
         let contacts = previous.and_then(|c| c.friction.as_ref()).map(|f| &f.end_contacts[..]);
         Ok(friction_cycle_with_tray(
             &r.model,
             start,
-            &feet,
+            &ground,
             &r.frame,
             heated,
             contacts,

@@ -43,6 +43,15 @@ pub fn gait_gradient(
         }
         .into());
     }
+    if gait.friction.as_ref().and_then(|f| f.body).is_some_and(|mu| mu > 0.0) {
+        return Err(crate::robot::RobotError::Invalid {
+            key: "gait.friction.body".into(),
+            reason: "the adjoint covers friction at the feet; on the rest of the weave it is \
+                     not implemented"
+                .into(),
+        }
+        .into());
+    }
     if let Some(h) = robot.model.hinges.iter().position(|h| h.law != HingeLaw::Linear) {
         return Err(SensitivityError::NonlinearHingeLaw { hinge: h });
     }
