@@ -3,10 +3,10 @@
 //!
 //! The robot stands on the ground `z >= 0` (every node; the feet carry the given friction
 //! laws, every other node the body's law, frictionless unless `gait.friction.body`) under
-//! its loads; the actuators'
-//! stress-free lengths are ramped from their values in `from` to those in `to` (e.g. cold to
-//! hot). No supports are needed: the frictional feet hold the in-plane rigid motions, contact
-//! and the loads the vertical ones. See [`crate::contact`] and `docs/theory.md`.
+//! its loads; the actuators' stress-free lengths are ramped from their values in `from` to
+//! those in `to` (e.g. cold to hot). No supports are needed: the frictional feet hold the
+//! in-plane rigid motions, contact and the loads the vertical ones. See [`crate::contact`]
+//! and `docs/theory.md`.
 
 use super::supports::Foot;
 use crate::contact::{
