@@ -131,8 +131,9 @@ fn nearly_collapsed(model: &Model, x: &[f64]) -> Option<String> {
 /// structure that rests on too few contacts to hold it stably stalls at its balance point),
 /// and whether the exact tangent was indefinite throughout with its active-set polish never
 /// applying (the unloaded cube, balanced on the one node of its bulge, stalls so: its
-/// tangent reduced to that contact is not positive definite; docs/validation.md). `(iterations, modified, exact_polished)` count the steps taken, those with a
-/// modified tangent and those polished with the exact one.
+/// tangent reduced to that contact is not positive definite; docs/validation.md).
+/// `(iterations, modified, exact_polished)` count the steps taken, those with a modified
+/// tangent and those polished with the exact one.
 pub(super) fn stall_summary(
     residuals: &[f64],
     touching: &[usize],

@@ -87,11 +87,6 @@ impl FrictionStep {
     }
 }
 
-/// The ground with the feet's friction laws (the rest of the weave frictionless).
-pub fn frictional_ground(feet: &[FrictionFoot]) -> Obstacle {
-    GroundFriction::feet_only(feet).obstacle()
-}
-
 /// One quasi-static step from configuration `x0` (an equilibrium of `from`, or any start on
 /// or above the ground): the parameters (stress-free lengths and loads) are ramped from
 /// those of `from` to those of `to`. `previous` are the contacts of the step before (their

@@ -12,8 +12,8 @@ pub use cycle::{
     actuation_cycle, relax_on_ground, CycleResult, GaitError, GaitSettings, StickSlipRule,
 };
 pub use friction::{
-    friction_step, friction_step_with_tray, frictional_ground, FootState, FrictionFoot,
-    FrictionHalves, FrictionStep, GroundFriction,
+    friction_step, friction_step_with_tray, FootState, FrictionFoot, FrictionHalves, FrictionStep,
+    GroundFriction,
 };
 pub use friction_cycle::{as_equilibrium, friction_cycle, friction_cycle_with_tray};
 pub use motion::{FootFrame, PlanarMotion};

@@ -157,13 +157,17 @@ impl FrictionSpec {
         }
     }
 
-    /// The ground under `feet`: their laws ([`Self::laws`]) and the body's.
-    pub fn ground(&self, feet: &[Foot], heading: [f64; 2]) -> GroundFriction {
-        let body = match self.body {
+    /// The law of every node that is not a foot: Coulomb with `body`, else frictionless.
+    pub fn body_law(&self) -> FrictionLaw {
+        match self.body {
             Some(coefficient) if coefficient > 0.0 => FrictionLaw::Coulomb { coefficient },
             _ => FrictionLaw::Frictionless,
-        };
-        GroundFriction { feet: self.laws(feet, heading), body }
+        }
+    }
+
+    /// The ground under `feet`: their laws ([`Self::laws`]) and the body's.
+    pub fn ground(&self, feet: &[Foot], heading: [f64; 2]) -> GroundFriction {
+        GroundFriction { feet: self.laws(feet, heading), body: self.body_law() }
     }
 
     /// The feet with their laws, `forward` along the unit ground-plane direction

@@ -16,7 +16,8 @@ use crate::contact::RigidTray;
 use crate::model::STANDARD_GRAVITY;
 
 /// The rigid tray of `spec` on the nodes `tray` carrying `payload` N (`None` for
-/// `tray = "nodes"`, and for a massless tray without payload, which carries nothing); its loads are constant over a solve (`start_fraction = 1`).
+/// `tray = "nodes"`, and for a massless tray without payload, which carries nothing); its
+/// loads are constant over a solve (`start_fraction = 1`).
 pub fn rigid_tray(
     tray: &[usize],
     spec: &LoadSpec,

@@ -43,7 +43,8 @@ pub fn gait_gradient(
         }
         .into());
     }
-    if gait.friction.as_ref().and_then(|f| f.body).is_some_and(|mu| mu > 0.0) {
+    let body = gait.friction.as_ref().map(|f| f.body_law());
+    if body.is_some_and(|law| law != crate::contact::FrictionLaw::Frictionless) {
         return Err(crate::robot::RobotError::Invalid {
             key: "gait.friction.body".into(),
             reason: "the adjoint covers friction at the feet; on the rest of the weave it is \
