@@ -140,7 +140,7 @@ fn a_snap_whose_jump_does_not_settle_stops_the_compression_typed() {
     assert!((0.02203..0.02206).contains(from), "{err}");
     assert!((to - 0.022023).abs() < 1e-6 && *to < *from, "{err}");
     assert!(residual.is_some_and(|r| r.is_finite() && r > 0.0), "{err}");
-    assert!(err.to_string().contains("no convergence in 5 iterations"), "{err}");
+    assert!(err.to_string().contains("after 5 iterations"), "{err}");
 }
 
 /// The paper's quarter height, three times, at the default settings (before the step program

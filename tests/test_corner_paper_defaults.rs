@@ -321,7 +321,7 @@ fn newton_settings_reach_the_solver() {
     assert_eq!(
         err.to_string(),
         "form-finding: Newton did not converge: reached lambda = 0.000000 of the load path, step \
-         6.25e-2; no convergence in 1 iterations after 1 iterations, last residual 1.613e0 N at \
+         6.25e-2; no convergence after 1 iterations, last residual 1.613e0 N at \
          node 34, last increment 5.563e-2 m"
     );
 }

@@ -151,7 +151,7 @@ fn a_subcritical_snap_whose_jump_does_not_settle_is_a_typed_stop_at_the_bifurcat
     };
     assert_eq!(*half, "heating");
     assert!((0.826..0.8272).contains(lambda), "{err}");
-    assert!(reason.contains("no convergence in 3 iterations"), "{err}");
+    assert!(reason.contains("no convergence after 3 iterations"), "{err}");
     assert_eq!(positions.len(), r.model.dof_count());
     assert!(positions.iter().all(|p| p.is_finite()));
     // the switched state is the weave before the jump: its apex still above its feet (the

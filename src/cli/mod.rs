@@ -80,6 +80,12 @@ enum Command {
         /// Write trivial, rest, loaded and actuated shapes as VTK files into this folder.
         #[arg(long, value_name = "DIR")]
         vtk: Option<PathBuf>,
+        /// Also solve at the finer refinement M (and at the level nearest sqrt(m M) between):
+        /// prints each step and the Richardson estimate of the discretization error with the
+        /// observed order (none where the steps do not converge monotonically). Overrides
+        /// the problem file's [verify] refinement.
+        #[arg(long, value_name = "M")]
+        verify: Option<usize>,
     },
     /// Free-free eigenmodes at the rest shape: flexible modes (where actuators work) and
     /// stiff modes (where load is carried), energy split and eigenvalue ratio.
@@ -389,8 +395,8 @@ fn parse_shard(s: &str) -> Result<activeweave::study::Shard, String> {
 pub fn run(cli: Cli) -> anyhow::Result<bool> {
     let done = |r: anyhow::Result<()>| r.map(|()| true);
     match cli.command {
-        Command::Run { file, json, vtk } => {
-            done(run::run(file.as_deref(), json.json.as_deref(), vtk.as_deref()))
+        Command::Run { file, json, vtk, verify } => {
+            done(run::run(file.as_deref(), json.json.as_deref(), vtk.as_deref(), verify))
         }
         Command::Modes { file, count, rule, json, vtk, plots } => {
             done(modes::run(modes::ModesArgs {

@@ -4,6 +4,7 @@
 use super::output::outln;
 use super::output::{ensure_dir, refuse_overwrite, source_name, write_json};
 use activeweave::check::{fixed, sci};
+use activeweave::design::{verify_step, StepVerification};
 use activeweave::io::vtk::{write_vtk, VtkData, VtkMesh};
 use activeweave::robot::{walk, RestShape, Robot, Walk};
 use activeweave::scene::Problem;
@@ -33,6 +34,11 @@ pub struct RunReport<'a> {
     theta1_rad: f64,
     theta2_rad: f64,
     cycle_steps_m: Vec<f64>,
+    /// Every cycle's motion (step, L1, theta1, theta2), the transient ones first.
+    cycle_motions: Vec<activeweave::gait::PlanarMotion>,
+    /// The periodic orbit: period, transient cycles, means, mismatch.
+    orbit: activeweave::gait::Orbit,
+    orbit_summary: String,
     gauge_reaction_n: f64,
     newton_increments: usize,
     newton_iterations: usize,
@@ -41,6 +47,9 @@ pub struct RunReport<'a> {
     /// Gait model `friction`: which feet stuck in each cycle.
     #[serde(skip_serializing_if = "Option::is_none")]
     friction_feet: Option<Vec<CycleFeet>>,
+    /// With `--verify M`: the step at the finer levels and its Richardson error estimate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    verification: Option<StepVerification>,
 }
 
 /// The feet that stuck in one friction cycle, and whether that is the rule's choice.
@@ -94,18 +103,32 @@ pub fn spinner(message: &str) -> indicatif::ProgressBar {
 }
 
 /// The `run` subcommand.
-pub fn run(file: Option<&Path>, json: Option<&Path>, vtk: Option<&Path>) -> anyhow::Result<()> {
+pub fn run(
+    file: Option<&Path>,
+    json: Option<&Path>,
+    vtk: Option<&Path>,
+    verify: Option<usize>,
+) -> anyhow::Result<()> {
     refuse_overwrite(&file.into_iter().collect::<Vec<_>>(), &json.into_iter().collect::<Vec<_>>())?;
     let problem = load_problem(file)?;
     let t0 = Instant::now();
     let robot = assemble(&problem, file)?;
     let t1 = Instant::now();
-    let spinner = spinner(&format!("loading and {} gait cycles", problem.gait.cycles));
+    let walking = spinner("loading and gait cycles to the periodic orbit");
     let w =
         walk(&robot, &problem.gait, &problem.solver.equilibrium).with_context(|| source_name(file));
-    spinner.finish_and_clear();
+    walking.finish_and_clear();
     let w = w?;
     let t2 = Instant::now();
+    let verification = match verify.or(problem.verify.map(|v| v.refinement)) {
+        Some(fine) => {
+            let bar = spinner(&format!("verifying the step up to refinement {fine}"));
+            let v = verify_step(&problem, fine).with_context(|| source_name(file));
+            bar.finish_and_clear();
+            Some(v?)
+        }
+        None => None,
+    };
     let m = w.motion();
     let report = RunReport {
         title: &problem.title,
@@ -125,12 +148,16 @@ pub fn run(file: Option<&Path>, json: Option<&Path>, vtk: Option<&Path>) -> anyh
         theta1_rad: m.theta1,
         theta2_rad: m.theta2,
         cycle_steps_m: w.cycles.iter().map(|c| c.motion.step).collect(),
+        cycle_motions: w.cycles.iter().map(|c| c.motion).collect(),
+        orbit: w.orbit,
+        orbit_summary: w.orbit_summary(),
         gauge_reaction_n: w.cycles.iter().map(|c| c.gauge_reaction).fold(0.0, f64::max),
         newton_increments: robot.rest.stats.increments + w.increments(),
         newton_iterations: robot.rest.stats.iterations + w.iterations(),
         seconds_form_finding: (t1 - t0).as_secs_f64(),
         seconds_walk: (t2 - t1).as_secs_f64(),
         friction_feet: friction_feet(&problem, &w),
+        verification,
     };
     if let Some(dir) = vtk {
         write_shapes(dir, &robot, &w)?;
@@ -212,9 +239,14 @@ fn print_summary(r: &RunReport) {
         r.payload_n
     );
     outln!(
-        "  step size        {} mm per cycle (cycles: {})",
+        "  step size        {} mm per cycle, the mean over the period (cycles: {})",
         fixed(r.step_m * 1e3, 4),
         r.cycle_steps_m.iter().map(|s| fixed(s * 1e3, 4)).collect::<Vec<_>>().join(", ")
+    );
+    outln!(
+        "  gait             {}, repeated to {} of the step",
+        r.orbit_summary,
+        sci(r.orbit.mismatch, 1)
     );
     outln!(
         "  steering         L1 {} mm, theta1 {} rad, theta2 {} rad",
@@ -222,6 +254,9 @@ fn print_summary(r: &RunReport) {
         fixed(r.theta1_rad, 4),
         sci(r.theta2_rad, 2)
     );
+    if let Some(v) = &r.verification {
+        print_verification(v);
+    }
     for (k, f) in r.friction_feet.iter().flatten().enumerate() {
         outln!(
             "  stuck (friction) cycle {}: heating [{}], cooling [{}] ({})",
@@ -241,4 +276,37 @@ fn print_summary(r: &RunReport) {
         r.seconds_form_finding * 1e3,
         r.seconds_walk * 1e3
     );
+}
+
+fn print_verification(v: &StepVerification) {
+    let steps: Vec<String> = v
+        .levels
+        .iter()
+        .map(|l| {
+            format!("m = {}: {} mm (period {})", l.refinement, fixed(l.step_m * 1e3, 4), l.period)
+        })
+        .collect();
+    outln!("  verification     {}", steps.join(", "));
+    let r = &v.richardson;
+    match (r.order, r.extrapolated, v.relative_error()) {
+        (Some(p), Some(star), Some(e)) => outln!(
+            "  error estimate   Richardson: {} order {}, extrapolated step {} mm, this \
+             fidelity's error {} mm ({}%)",
+            if r.observed { "observed" } else { "assumed" },
+            fixed(p, 2),
+            fixed(star * 1e3, 4),
+            fixed(r.errors[0].unwrap_or(f64::NAN) * 1e3, 4),
+            fixed(100.0 * e, 1)
+        ),
+        _ => {
+            let last = v.levels.last().map_or(f64::NAN, |l| l.step_m);
+            let first = v.levels.first().map_or(f64::NAN, |l| l.step_m);
+            outln!(
+                "  error estimate   none ({}); the finest level differs by {} mm ({}%)",
+                r.note.as_deref().unwrap_or("no order"),
+                fixed((first - last) * 1e3, 4),
+                fixed(100.0 * (first - last) / last.abs().max(f64::MIN_POSITIVE), 1)
+            )
+        }
+    }
 }

@@ -565,8 +565,7 @@ impl<'s> ContactNewton<'s> {
         Err(fail(
             FailKind::Stalled,
             format!(
-                "no convergence in {} iterations (unmet at the last iterate: {unmet}; {})",
-                s.max_iterations,
+                "no convergence (unmet at the last iterate: {unmet}; {})",
                 with_collapse(stall_summary(&residuals, &touching, counts), at.model, x)
             ),
             s.max_iterations,

@@ -9,12 +9,14 @@
 pub mod picture;
 pub mod problem;
 pub mod search;
+pub mod verify;
 
 pub use picture::design_views;
 pub use problem::RobotDesign;
 pub use search::{
     optimize, verify_refinement, write_design, DesignPoint, DesignReport, Refinement,
 };
+pub use verify::{verify_step, StepVerification};
 
 use thiserror::Error;
 

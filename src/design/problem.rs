@@ -48,8 +48,6 @@ pub struct RobotDesign {
     pub payloads: Vec<f64>,
     /// The `[optimize]` section.
     pub spec: OptimizeSpec,
-    /// Equilibrium states per walk (loaded, then actuated and relaxed per cycle).
-    pub solves_per_walk: usize,
     /// The stiff mode of the starting design (tracked by MAC across designs) and the
     /// stiff eigenvalue there (the scale of the eigenvalue-gap constraint), when the
     /// constraint is on.
@@ -147,7 +145,6 @@ impl RobotDesign {
         }
         let payloads =
             if spec.payloads.is_empty() { vec![base.load.payload] } else { spec.payloads.clone() };
-        let solves_per_walk = 1 + 2 * problem.gait.cycles;
         Ok(Self {
             problem: problem.clone(),
             base,
@@ -156,7 +153,6 @@ impl RobotDesign {
             objective,
             payloads,
             spec,
-            solves_per_walk,
             stiff_reference: None,
             unloaded_margin: None,
             epigraph_variable: true,
@@ -316,7 +312,7 @@ impl RobotDesign {
                     g.gradient[2].iter().map(|v| v / reference).collect::<Vec<_>>(),
                 ));
             }
-            solves += self.solves_per_walk;
+            solves += g.states;
             objectives.push((
                 scale * g.functional_values[0],
                 g.gradient[0].iter().map(|v| scale * v).collect::<Vec<_>>(),
@@ -453,7 +449,7 @@ impl SmoothProblem for RobotDesign {
         for &payload in &self.payloads {
             let r = robot.with_payload(payload).map_err(|e| fail(&e, solves))?;
             let w = crate::robot::walk(&r, gait, newton).map_err(|e| fail(&e, solves))?;
-            solves += self.solves_per_walk;
+            solves += w.states();
             objectives.push((
                 objective_scale(self.objective) * self.objective.of(&r, gait, &w),
                 Vec::<f64>::new(),

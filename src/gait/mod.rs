@@ -5,6 +5,7 @@ pub mod cycle;
 pub mod friction;
 pub mod friction_cycle;
 pub mod motion;
+pub mod periodic;
 pub mod supports;
 pub mod tray;
 
@@ -17,6 +18,7 @@ pub use friction::{
 };
 pub use friction_cycle::{as_equilibrium, friction_cycle, friction_cycle_with_tray};
 pub use motion::{FootFrame, PlanarMotion};
+pub use periodic::{Orbit, PeriodSearch};
 pub use supports::{ground_supports, minimum_slip, Foot, Slip};
 pub use tray::{actuation_cycle_with_tray, relax_on_ground_with_tray, tray_equilibrium};
 

@@ -3,3 +3,4 @@
 //! coming sensitivities) is checked against.
 
 pub mod finite_difference;
+pub mod richardson;

@@ -44,6 +44,11 @@ use crate::solve::{NewtonSettings, SolveError};
 use crate::weave::{Weave, WeaveError};
 use thiserror::Error;
 
+/// `[a, b]` in m as `a, b` in mm with four decimals.
+fn mm_list(v: &[f64]) -> String {
+    v.iter().map(|x| format!("{:.4}", x * 1e3)).collect::<Vec<_>>().join(", ")
+}
+
 /// Why a robot could not be assembled.
 #[derive(Debug, Error)]
 pub enum RobotError {
@@ -72,6 +77,21 @@ pub enum RobotError {
     /// Bad friction input of the gait model `friction`.
     #[error(transparent)]
     Friction(#[from] FrictionSpecError),
+    /// A walk that did not settle into a periodic gait: its step is not defined.
+    #[error(
+        "the gait did not settle: no period of at most {max_period} cycles after {cycles} \
+         cycles (last steps {} mm); raise gait.max_cycles or gait.period_tolerance, or look \
+         for a snap between branches",
+        mm_list(last_steps)
+    )]
+    NotPeriodic {
+        /// Cycles walked.
+        cycles: usize,
+        /// Longest period sought.
+        max_period: usize,
+        /// The steps of the last cycles (at most 8), m.
+        last_steps: Vec<f64>,
+    },
     /// A value out of its range; the message names the key, the value and the range.
     #[error("{0}")]
     OutOfRange(String),

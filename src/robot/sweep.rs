@@ -14,8 +14,10 @@ pub struct SweepPoint {
     pub payload_multiple: f64,
     /// Payload, N.
     pub payload: f64,
-    /// Step per cycle, m.
+    /// Step per cycle, m: the mean over the periodic orbit's period.
     pub step: f64,
+    /// Cycles in the orbit's period.
+    pub period: usize,
     /// Apex height of the loaded relaxed shape, m.
     pub loaded_height: f64,
     /// Newton iterations of the point.
@@ -41,6 +43,7 @@ pub fn step_vs_payload(
                 payload_multiple: p,
                 payload: loaded.loads.payload,
                 step: w.motion().step,
+                period: w.orbit.period,
                 loaded_height: apex.map_or(f64::NAN, |a| w.loaded.positions[3 * a + 2]),
                 iterations: w.iterations(),
             })

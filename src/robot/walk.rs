@@ -8,8 +8,8 @@ use super::{Robot, RobotError};
 use crate::contact::{ContactSettings, RigidTray};
 use crate::gait::{
     actuation_cycle, actuation_cycle_with_tray, friction_cycle_with_tray, relax_on_ground,
-    relax_on_ground_with_tray, tray_equilibrium, CycleResult, GaitSettings, PlanarMotion,
-    StickSlipRule,
+    relax_on_ground_with_tray, tray_equilibrium, CycleResult, GaitSettings, Orbit, PeriodSearch,
+    PlanarMotion, StickSlipRule,
 };
 use crate::solve::{Equilibrium, NewtonSettings};
 use serde::{Deserialize, Serialize};
@@ -31,9 +31,18 @@ pub struct GaitSpec {
     pub cooling: Vec<String>,
     /// Indices of the actuators heated in each cycle (default: all; one of a mirror pair steers).
     pub heated: Option<Vec<usize>>,
-    /// Number of cycles (default 2: the first starts from the frictionless relaxed shape, the
-    /// second is periodic).
+    /// Fewest cycles walked before the walk looks for its periodic orbit (default 2: the
+    /// first starts from the frictionless relaxed shape).
     pub cycles: usize,
+    /// Most cycles walked: a gait that has not repeated by then is
+    /// [`RobotError::NotPeriodic`], never a step (default 20).
+    pub max_cycles: usize,
+    /// Longest period sought (default 4): the walk stops at the first cycle whose relaxed
+    /// state repeats one of the `max_period` before it ([`crate::gait::periodic`]).
+    pub max_period: usize,
+    /// Largest mismatch of a repeated state, relative to the period's translation
+    /// (default 1e-3).
+    pub period_tolerance: f64,
     /// Load increments the SMA ramp of each half cycle starts with (default 1: the whole
     /// ramp in one Newton solve, halved adaptively where that fails). 1 and 4 give the same
     /// steps to 1e-9 for the five robots from 0 to 70 x self-weight (docs/validation.md), 1
@@ -52,6 +61,9 @@ impl Default for GaitSpec {
             cooling: rule.cooling,
             heated: None,
             cycles: 2,
+            max_cycles: 20,
+            max_period: PeriodSearch::default().max_period,
+            period_tolerance: PeriodSearch::default().tolerance,
             actuation_increments: 1,
         }
     }
@@ -59,6 +71,9 @@ impl Default for GaitSpec {
 
 /// Most cycles one walk runs (each keeps its two states: about `100 x nodes` bytes).
 pub const MAX_CYCLES: usize = 10_000;
+
+/// Longest period a walk may look for.
+pub const MAX_PERIOD: usize = 64;
 
 /// Most increments the SMA ramp of a half cycle may start with.
 pub const MAX_ACTUATION_INCREMENTS: usize = 1_000;
@@ -80,6 +95,15 @@ impl GaitSpec {
     pub fn validate(&self) -> Result<(), String> {
         self.validate_friction().map_err(|e| e.to_string())?;
         crate::check::count_in("gait.cycles", self.cycles, 1, MAX_CYCLES)?;
+        crate::check::count_in("gait.max_cycles", self.max_cycles, self.cycles, MAX_CYCLES)?;
+        crate::check::count_in("gait.max_period", self.max_period, 1, MAX_PERIOD)?;
+        if !(self.period_tolerance > 0.0 && self.period_tolerance < 1.0) {
+            return Err(format!(
+                "gait.period_tolerance = {} is out of range: 0 < period_tolerance < 1 (a \
+                 fraction of the period's step)",
+                self.period_tolerance
+            ));
+        }
         crate::check::count_in(
             "gait.actuation_increments",
             self.actuation_increments,
@@ -97,6 +121,11 @@ impl GaitSpec {
             }
         }
         Ok(())
+    }
+
+    /// How the walk looks for its periodic orbit.
+    pub fn period_search(&self) -> PeriodSearch {
+        PeriodSearch { max_period: self.max_period, tolerance: self.period_tolerance }
     }
 
     /// The actuators heated each cycle on a robot with `count` actuators (all by default).
@@ -127,19 +156,41 @@ pub struct Walk {
     pub loaded: Equilibrium,
     /// Its minimum-slip placement.
     pub loaded_slip: crate::gait::Slip,
-    /// Every cycle.
+    /// Every cycle walked, the transient ones first.
     pub cycles: Vec<CycleResult>,
+    /// The periodic orbit the walk settled into.
+    pub orbit: Orbit,
 }
 
 impl Walk {
-    /// Motion of the last (periodic) cycle.
+    /// The gait's motion per cycle: the mean over one period of the orbit (step, L1,
+    /// theta1, theta2).
     pub fn motion(&self) -> PlanarMotion {
-        self.cycles.last().map(|c| c.motion).unwrap_or(PlanarMotion {
-            step: 0.0,
-            l1: 0.0,
-            theta1: 0.0,
-            theta2: 0.0,
-        })
+        self.orbit.mean
+    }
+
+    /// The cycles of the last period walked.
+    pub fn period_cycles(&self) -> &[CycleResult] {
+        &self.cycles[self.orbit.last_period(self.cycles.len())]
+    }
+
+    /// One line on the orbit: `period 2 after 1 transient cycle (4 walked)`.
+    pub fn orbit_summary(&self) -> String {
+        let o = &self.orbit;
+        let s = |n: usize| if n == 1 { "" } else { "s" };
+        format!(
+            "period {} after {} transient cycle{} ({} walked)",
+            o.period,
+            o.transient,
+            s(o.transient),
+            self.cycles.len()
+        )
+    }
+
+    /// Equilibrium states solved: the loaded one, then the actuated and the relaxed one of
+    /// each cycle.
+    pub fn states(&self) -> usize {
+        1 + 2 * self.cycles.len()
     }
 
     /// Newton iterations over all solves.
@@ -301,11 +352,27 @@ pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<W
     let heated =
         gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;
     let (loaded, loaded_slip) = stepper.loaded()?;
+    let search = gait.period_search();
+    let size = crate::model::model_size(&loaded.positions);
     let mut cycles: Vec<CycleResult> = Vec::new();
-    for _ in 0..gait.cycles {
+    while cycles.len() < gait.max_cycles {
         let start = cycles.last().map_or(&loaded.positions, |c| &c.relaxed.positions);
         let c = stepper.cycle_after(start, &heated, cycles.last())?;
         cycles.push(c);
+        if cycles.len() < gait.cycles {
+            continue;
+        }
+        let states: Vec<&[f64]> = std::iter::once(loaded.positions.as_slice())
+            .chain(cycles.iter().map(|c| c.relaxed.positions.as_slice()))
+            .collect();
+        let motions: Vec<PlanarMotion> = cycles.iter().map(|c| c.motion).collect();
+        if let Some(orbit) = search.orbit(&states, &motions, size) {
+            return Ok(Walk { loaded, loaded_slip, cycles, orbit });
+        }
     }
-    Ok(Walk { loaded, loaded_slip, cycles })
+    Err(RobotError::NotPeriodic {
+        cycles: cycles.len(),
+        max_period: gait.max_period,
+        last_steps: cycles.iter().rev().take(8).rev().map(|c| c.motion.step).collect(),
+    })
 }

@@ -56,6 +56,15 @@ impl RobotSpec {
         spec
     }
 
+    /// The refinement level `m`.
+    pub fn refinement(&self) -> usize {
+        match self {
+            RobotSpec::Corner(c) => c.refinement,
+            RobotSpec::Cube(c) => c.weave.refinement,
+            RobotSpec::Walker(l) | RobotSpec::Crawler(l) | RobotSpec::Dog(l) => l.weave.refinement,
+        }
+    }
+
     /// Runs the generator.
     pub fn build(&self) -> Result<Weave, WeaveError> {
         match self {
@@ -186,6 +195,18 @@ pub struct Problem {
     /// Design optimization (`activeweave optimize`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimize: Option<super::optimize::OptimizeSpec>,
+    /// A finer refinement `run` also solves, for the step's discretization error
+    /// (`run --verify M`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verify: Option<VerifySpec>,
+}
+
+/// The `[verify]` section: the refinement a step is checked at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VerifySpec {
+    /// The finer refinement `M` (above the robot's own).
+    pub refinement: usize,
 }
 
 impl Problem {

@@ -61,10 +61,12 @@ fn functionals_at(
     Ok((values, active_set(&w)))
 }
 
-/// The feet's contact states of a friction walk, one entry per cycle, half and foot
-/// (`cycle 1 cooling back_left: Sliding`); empty under the rule.
+/// The walk's orbit (`orbit: period 1 after 1 transient cycle (2 walked)`: a difference
+/// across a change of period or of cycles walked mixes two different functionals), then the
+/// feet's contact states of a friction walk, one entry per cycle, half and foot
+/// (`cycle 1 cooling back_left: Sliding`).
 pub fn active_set(w: &Walk) -> Vec<String> {
-    let mut out = Vec::new();
+    let mut out = vec![format!("orbit: {}", w.orbit_summary())];
     for (c, cycle) in w.cycles.iter().enumerate() {
         let Some(f) = &cycle.friction else { continue };
         for (half, feet) in [("heating", &f.heating), ("cooling", &f.cooling)] {

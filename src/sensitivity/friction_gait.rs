@@ -134,7 +134,8 @@ pub(super) fn sweep(
             gradient.push(g?);
             continue;
         }
-        let (mut xbar, mut g) = seeds(f, robot, &dirs, &models, &placed);
+        let weights = f.cycle_weights(robot, gait, w);
+        let (mut xbar, mut g) = seeds(f, robot, (&dirs, &models), &placed, &weights);
         for s in (1..placed.len()).rev() {
             let adjoint = halves[s - 1].adjoint(&xbar[s]);
             for (gk, dr) in g.iter_mut().zip(&half_dr[s - 1]) {

@@ -28,28 +28,29 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Functional {
-    /// Step along the initial centreline, m (last cycle).
+    /// Step along the initial centreline, m (mean over the orbit's period).
     Step,
-    /// Translation of the feet centre, m (last cycle).
+    /// Translation of the feet centre, m (mean over the period).
     L1,
-    /// Direction of the translation from the centreline, rad (last cycle).
+    /// Direction of the translation from the centreline, rad (mean over the period).
     Theta1,
-    /// Clockwise rotation of the centreline, rad (last cycle).
+    /// Clockwise rotation of the centreline, rad (mean over the period).
     Theta2,
-    /// Advance of the centre of the front feet along the initial centreline, m (last
-    /// cycle): with [`Functional::BackAdvance`], how the step splits between the ends.
+    /// Advance of the centre of the front feet along the initial centreline, m (mean over
+    /// the period): with [`Functional::BackAdvance`], how the step splits between the ends.
     FrontAdvance,
-    /// Advance of the centre of the back feet along the initial centreline, m (last cycle).
+    /// Advance of the centre of the back feet along the initial centreline, m (mean).
     BackAdvance,
     /// Height of the apex node in the loaded shape, m.
     ApexHeight,
-    /// Pull of the first SMA at the actuated state of the last cycle (hot if heated), N.
+    /// Pull of the first SMA at the actuated state (hot if heated), N: the largest over the
+    /// period's cycles.
     SmaPull,
-    /// Wahl-corrected wire shear stress of the first SMA there,
+    /// Wahl-corrected wire shear stress of the first SMA there (the largest over the period),
     /// `tau = K_W 8 F D / (pi d^3)`, Pa.
     SmaStress,
-    /// Strain energy stored at the actuated state of the last cycle (bars, hinges and
-    /// SMAs, the heated ones hot), J: the work the SMAs have put into the weave.
+    /// Strain energy stored at the actuated state (bars, hinges and SMAs, the heated ones
+    /// hot), J, the mean over the period: the work the SMAs have put into the weave.
     Energy,
     /// Stability margin under load: the lowest elastic eigenvalue of the tangent at the
     /// loaded state on frictionless ground (feet held in z, in-plane rigid motions deflated;
@@ -93,7 +94,7 @@ impl Functional {
         Functional::Energy,
     ];
 
-    /// Those of the last cycle's foot motion.
+    /// Those of the cycles' foot motion.
     pub const MOTION: [Functional; 6] = [
         Functional::Step,
         Functional::L1,
@@ -121,7 +122,7 @@ impl Functional {
         }
     }
 
-    /// Whether it is read from the last cycle's planar motion.
+    /// Whether it is read from the cycles' planar motion.
     pub fn is_motion(&self) -> bool {
         Self::MOTION.contains(self)
     }
@@ -132,26 +133,22 @@ impl Functional {
     }
 
     /// Value of the functional in a walk of `robot` with `gait` (`NaN` where it does not
-    /// apply: an SMA functional on a robot without SMAs).
+    /// apply: an SMA functional on a robot without SMAs). Functionals of the cycles are read
+    /// over the orbit's last period ([`Self::cycle_weights`]): the means of the motion and
+    /// of the energy, the largest SMA pull and stress.
     pub fn of(&self, robot: &Robot, gait: &GaitSpec, w: &Walk) -> f64 {
         let m = w.motion();
-        let hot = || w.cycles.last().map(|c| &c.actuated.positions);
+        let weighted = |value: &dyn Fn(usize) -> f64| {
+            self.cycle_weights(robot, gait, w).iter().map(|&(c, k)| k * value(c)).sum::<f64>()
+        };
         match self {
             Functional::Step => m.step,
             Functional::L1 => m.l1,
             Functional::Theta1 => m.theta1,
             Functional::Theta2 => m.theta2,
-            Functional::FrontAdvance | Functional::BackAdvance => {
-                // the last cycle runs from the state before it (loaded, or the previous
-                // cycle's end) to its relaxed state
-                let n = w.cycles.len();
-                let start = match n {
-                    0 => return 0.0,
-                    1 => &w.loaded.positions,
-                    _ => &w.cycles[n - 2].relaxed.positions,
-                };
-                self.advance(&robot.frame, start, &w.cycles[n - 1].relaxed.positions)
-            }
+            Functional::FrontAdvance | Functional::BackAdvance => weighted(&|c| {
+                self.advance(&robot.frame, cycle_start(w, c), &w.cycles[c].relaxed.positions)
+            }),
             Functional::ApexHeight => match robot.weave.set("apex") {
                 Ok([apex, ..]) => w.loaded.positions[3 * apex + 2],
                 _ => f64::NAN,
@@ -163,9 +160,21 @@ impl Functional {
             Functional::FlexibleEigenvalue => {
                 flexible(&robot.model, &robot.rest.positions).map_or(f64::NAN, |m| mean(&m.values))
             }
-            Functional::Energy => match (hot(), gait.heated_actuators(robot.model.actuators.len()))
-            {
-                (Some(x), Ok(heated)) => {
+            Functional::Energy | Functional::SmaPull | Functional::SmaStress => {
+                if w.cycles.is_empty() {
+                    return f64::NAN;
+                }
+                weighted(&|c| self.at_heated(robot, gait, &w.cycles[c].actuated.positions))
+            }
+        }
+    }
+
+    /// The value of a heated-state functional (energy, SMA pull, SMA stress) at the
+    /// actuated state `x` (`NaN` for the others, or without SMAs).
+    fn at_heated(&self, robot: &Robot, gait: &GaitSpec, x: &[f64]) -> f64 {
+        match self {
+            Functional::Energy => match gait.heated_actuators(robot.model.actuators.len()) {
+                Ok(heated) => {
                     let mut model = robot.model.clone();
                     for &i in &heated {
                         model.actuators[i].set_state(ActuatorState::Hot);
@@ -174,21 +183,41 @@ impl Functional {
                 }
                 _ => f64::NAN,
             },
-            Functional::SmaPull | Functional::SmaStress => {
-                match (hot(), robot.model.actuators.first()) {
-                    (Some(x), Some(cold)) => {
-                        let heated = gait.heated.as_ref().is_none_or(|h| h.contains(&0));
-                        let a = if heated { hot_actuator(cold) } else { cold.clone() };
-                        let pull = a.tension(x);
-                        if *self == Functional::SmaPull {
-                            pull
-                        } else {
-                            a.spring.shear_stress(pull)
-                        }
+            Functional::SmaPull | Functional::SmaStress => match robot.model.actuators.first() {
+                Some(cold) => {
+                    let heated = gait.heated.as_ref().is_none_or(|h| h.contains(&0));
+                    let a = if heated { hot_actuator(cold) } else { cold.clone() };
+                    let pull = a.tension(x);
+                    if *self == Functional::SmaPull {
+                        pull
+                    } else {
+                        a.spring.shear_stress(pull)
                     }
-                    _ => f64::NAN,
                 }
+                None => f64::NAN,
+            },
+            _ => f64::NAN,
+        }
+    }
+
+    /// The cycles a cycle functional reads and their weights: `1/p` on each cycle of the
+    /// orbit's last period for the motion and the energy (their means), `1` on the cycle of
+    /// the largest value for the SMA pull and stress (the worst cycle bounds the wire; its
+    /// gradient is that cycle's, exact where the largest is unique). Empty for the others.
+    pub fn cycle_weights(&self, robot: &Robot, gait: &GaitSpec, w: &Walk) -> Vec<(usize, f64)> {
+        let period = w.orbit.last_period(w.cycles.len());
+        let p = period.len().max(1) as f64;
+        match self {
+            _ if self.is_motion() => period.map(|c| (c, 1.0 / p)).collect(),
+            Functional::Energy => period.map(|c| (c, 1.0 / p)).collect(),
+            Functional::SmaPull | Functional::SmaStress => {
+                let value = |c: usize| self.at_heated(robot, gait, &w.cycles[c].actuated.positions);
+                period
+                    .max_by(|&a, &b| value(a).total_cmp(&value(b)))
+                    .map(|c| vec![(c, 1.0)])
+                    .unwrap_or_default()
             }
+            _ => Vec::new(),
         }
     }
 
@@ -255,6 +284,15 @@ impl Functional {
             }
         }
         (gy, gr)
+    }
+}
+
+/// The relaxed state cycle `c` (0-based) of `w` starts from: the loaded one, or the end of
+/// the cycle before.
+pub(crate) fn cycle_start(w: &Walk, c: usize) -> &[f64] {
+    match c {
+        0 => &w.loaded.positions,
+        _ => &w.cycles[c - 1].relaxed.positions,
     }
 }
 

@@ -1,13 +1,17 @@
-//! The reverse sweep over a walk: exact gradients of the last cycle's planar motion (step,
-//! L1, theta1, theta2) and of state functionals (apex height under load, SMA pull and wire
-//! stress when actuated) with respect to design parameters.
+//! The reverse sweep over a walk: exact gradients of the periodic mean of the planar motion
+//! (step, L1, theta1, theta2) and of state functionals (apex height under load, SMA pull and
+//! wire stress when actuated) with respect to design parameters. The sweep runs through
+//! every cycle walked (the transient ones too): the mean over the orbit's last period is a
+//! function of the whole chain, and unrolling it is exact for the cycles walked (the
+//! alternative, the adjoint of the orbit's fixed point, Christianson 1994, agrees with it
+//! to the orbit's mismatch).
 //!
 //! States, in order: the loaded shape (no foot sticking), then per cycle heating (the
 //! `heating` feet stick) and cooling (the `cooling` feet stick). State `s` solves
 //! `R_s(u_s) = 0` with its prescribed DOFs (feet) at the values of the placed state
 //! before it, `b = x_{s-1}` (the rest shape for the first), and is placed by minimum slip,
-//! `x_s = M(u_s, b)`. For `J(y, r)` of the last cycle (`y` its start, `r` its end) the
-//! sweep runs from the last state back to the first:
+//! `x_s = M(u_s, b)`. For `J = sum_c w_c J(y_c, r_c)` over the cycles of the period (`y_c`
+//! a cycle's start, `r_c` its end) the sweep runs from the last state back to the first:
 //!
 //! ```text
 //! (ubar, bbar) = M^T xbar_s             (crate::sensitivity::slip)
@@ -154,7 +158,8 @@ pub(super) fn rule_sweep(
             gradient.push(eigen_gradient(*f, robot, &dirs[0], &states[0], lin, dr)?);
             continue;
         }
-        let (mut xbar, mut g) = seeds(f, robot, &dirs, &models, &placed);
+        let weights = f.cycle_weights(robot, gait, w);
+        let (mut xbar, mut g) = seeds(f, robot, (&dirs, &models), &placed, &weights);
         for s in (0..states.len()).rev() {
             let at = (before(s), robot.feet.as_slice());
             let bbar =
@@ -183,59 +188,78 @@ pub(super) fn placed_states(w: &Walk) -> Vec<&[f64]> {
 }
 
 /// The adjoint seeds of `f`: `dJ/dx_s` per state and the explicit `dJ/dp` per parameter
-/// (`dirs[s]`: the parameters' directions in state `s`).
+/// (`dirs[s]`: the parameters' directions in state `s`). `weights` are the cycles `f` reads
+/// and their weights ([`Functional::cycle_weights`]): cycle `c` runs from state `2c` to
+/// `2c + 2` through its heated state `2c + 1`.
 pub(super) fn seeds(
     f: &Functional,
     robot: &Robot,
-    dirs: &[Vec<ModelDirection>],
-    models: &[&Model],
+    (dirs, models): (&[Vec<ModelDirection>], &[&Model]),
     placed: &[&[f64]],
+    weights: &[(usize, f64)],
 ) -> (Vec<Vec<f64>>, Vec<f64>) {
     let n = placed[0].len();
-    let last = models.len() - 1;
     let mut xbar = vec![vec![0.0; n]; models.len()];
     let mut explicit = vec![0.0; dirs[0].len()];
+    let axpy =
+        |y: &mut [f64], k: f64, x: &[f64]| y.iter_mut().zip(x).for_each(|(a, b)| *a += k * b);
+    if f.is_motion() {
+        for &(c, k) in weights {
+            let (gy, gr) = f.motion_gradient(&robot.frame, placed[2 * c], placed[2 * c + 2]);
+            axpy(&mut xbar[2 * c], k, &gy);
+            axpy(&mut xbar[2 * c + 2], k, &gr);
+        }
+        return (xbar, explicit);
+    }
+    if *f == Functional::ApexHeight {
+        if let Ok([apex, ..]) = robot.weave.set("apex") {
+            xbar[0][3 * apex + 2] = 1.0;
+        }
+        return (xbar, explicit);
+    }
+    for &(c, k) in weights {
+        let s = 2 * c + 1;
+        let (seed, change) = heated_seed(f, models[s], placed[s], &dirs[s]);
+        axpy(&mut xbar[s], k, &seed);
+        axpy(&mut explicit, k, &change);
+    }
+    (xbar, explicit)
+}
+
+/// `(dJ/dx, dJ/dp at fixed x)` of a heated-state functional (energy, SMA pull or stress) at
+/// the heated state `x` of `model`, the parameters' directions `dirs` there.
+fn heated_seed(
+    f: &Functional,
+    model: &Model,
+    x: &[f64],
+    dirs: &[ModelDirection],
+) -> (Vec<f64>, Vec<f64>) {
+    let mut xbar = vec![0.0; x.len()];
+    let mut explicit = vec![0.0; dirs.len()];
     match f {
-        _ if f.is_motion() => {
-            let (gy, gr) = f.motion_gradient(&robot.frame, placed[last - 2], placed[last]);
-            xbar[last] = gr;
-            xbar[last - 2] = gy;
-        }
-        Functional::ApexHeight => {
-            if let Ok([apex, ..]) = robot.weave.set("apex") {
-                xbar[0][3 * apex + 2] = 1.0;
-            }
-        }
         Functional::Energy => {
-            // E(x_s) at the last heating state: dE/dx is the internal force; at fixed x,
-            // dE = 1/2 (L - L0)^2 dk for bars, 1/2 (theta - theta0)^2 dk for hinges, and
-            // K (L - L0) (dL - dL0) + 1/2 (L - L0)^2 dK for the SMAs (dL: ends moving)
-            let s = last - 1;
-            let (model, x) = (models[s], placed[s]);
+            // dE/dx is the internal force; at fixed x, dE = 1/2 (L - L0)^2 dk for bars,
+            // 1/2 (theta - theta0)^2 dk for hinges, and K (L - L0) (dL - dL0) + 1/2 (L - L0)^2 dK
+            // for the SMAs (dL: ends moving)
             let asm = Assembler::new(model, DofMap::all_free(model.dof_count()));
             // a collapsed element fails the walk before it gets here
-            let _ = asm.internal_force(model, x, &mut xbar[s]);
-            for (g, d) in explicit.iter_mut().zip(&dirs[s]) {
+            let _ = asm.internal_force(model, x, &mut xbar);
+            for (g, d) in explicit.iter_mut().zip(dirs) {
                 *g += energy_change(model, x, d);
             }
         }
         Functional::SmaPull | Functional::SmaStress => {
-            // F = K (L - L0) of actuator 0 at the last heating state; tau = c F with
-            // c = K_W 8 D / (pi d^3), which the wire and coil diameters change
-            let s = last - 1;
-            let Some(a) = models[s].actuators.first() else { return (xbar, explicit) };
-            let c = match f {
-                Functional::SmaStress => a.spring.shear_stress(1.0),
-                _ => 1.0,
-            };
+            // F = K (L - L0) of actuator 0; tau = c F with c = K_W 8 D / (pi d^3), which
+            // the wire and coil diameters change
+            let Some(a) = model.actuators.first() else { return (xbar, explicit) };
             let stress = matches!(f, Functional::SmaStress);
-            let x = placed[s];
+            let c = if stress { a.spring.shear_stress(1.0) } else { 1.0 };
             let [xa, xb] = a.end_positions(x);
             let d = xb - xa;
-            let f = c * a.rate() / d.norm() * d;
-            a.ends[1].spread(&f, &mut xbar[s]);
-            a.ends[0].spread(&-f, &mut xbar[s]);
-            for (g, dir) in explicit.iter_mut().zip(&dirs[s]) {
+            let force = c * a.rate() / d.norm() * d;
+            a.ends[1].spread(&force, &mut xbar);
+            a.ends[0].spread(&-force, &mut xbar);
+            for (g, dir) in explicit.iter_mut().zip(dirs) {
                 let (dl0, dk) = (dir.actuator_rest[0], dir.actuator_rate[0]);
                 // the length changes at fixed x where the ends move on the mesh
                 let dl: f64 = (0..2)

@@ -10,7 +10,8 @@ use crate::robot::{walk, GaitModel, GaitSpec, Robot, Walk};
 use crate::solve::NewtonSettings;
 use serde::Serialize;
 
-/// Gradients of functionals of the last cycle with respect to parameters.
+/// Gradients of a walk's functionals (those of the cycles over the orbit's period) with
+/// respect to parameters.
 #[derive(Debug, Clone, Serialize)]
 pub struct GaitGradient {
     /// Parameter names, in column order.
@@ -23,10 +24,15 @@ pub struct GaitGradient {
     pub functional_values: Vec<f64>,
     /// `gradient[f][p] = dJ_f / dp_p`.
     pub gradient: Vec<Vec<f64>>,
+    /// The orbit the walk settled into.
+    pub orbit: crate::gait::Orbit,
+    /// Equilibrium states of the walk (loaded, then actuated and relaxed per cycle).
+    pub states: usize,
 }
 
-/// Walks `robot` and returns the exact gradients of `functionals` of its last cycle with
-/// respect to `parameters`, by one reverse sweep per functional over the walk's states.
+/// Walks `robot` and returns the exact gradients of `functionals` (read over the orbit's
+/// period) with respect to `parameters`, by one reverse sweep per functional over every
+/// state walked.
 pub fn gait_gradient(
     robot: &Robot,
     gait: &GaitSpec,
@@ -81,6 +87,8 @@ impl GaitGradient {
             functionals: functionals.to_vec(),
             functional_values: functionals.iter().map(|f| f.of(robot, gait, w)).collect(),
             gradient,
+            orbit: w.orbit,
+            states: w.states(),
         }
     }
 }

@@ -345,13 +345,7 @@ impl<'s> Newton<'s> {
             x.copy_from_slice(&trial);
             self.chord_corrections(model, x, &free, &mut step, &mut trial, &mut e0, allowance);
         }
-        Err(fail(
-            format!("no convergence in {} iterations", s.max_iterations),
-            s.max_iterations,
-            &residuals,
-            node,
-            last_inc,
-        ))
+        Err(fail("no convergence".into(), s.max_iterations, &residuals, node, last_inc))
     }
 
     /// Restoration of a rejected full step `y = x + p` (a second-order correction, as SQP

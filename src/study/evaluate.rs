@@ -92,6 +92,8 @@ impl<'s> RobotEvaluator<'s> {
         let eigen_ratio = if point.modes { Some(eigen_ratio(point, &robot)?) } else { None };
         Ok(PointOutput {
             step_m: w.motion().step,
+            period: w.orbit.period,
+            cycle_steps_m: w.cycles.iter().map(|c| c.motion.step).collect(),
             payload_multiple: robot.loads.payload_multiple,
             payload_n: robot.loads.payload,
             loaded_height_m: apex.map(|a| w.loaded.positions[3 * a + 2]),

@@ -17,8 +17,14 @@ pub struct PointDesign {
 /// What a point computes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct PointOutput {
-    /// Step per cycle (last cycle), m.
+    /// Step per cycle, m: the mean over the periodic orbit's period.
     pub step_m: f64,
+    /// Cycles in the orbit's period (0 in stores written before the orbit was sought).
+    #[serde(default)]
+    pub period: usize,
+    /// Every cycle's step, the transient ones first, m.
+    #[serde(default)]
+    pub cycle_steps_m: Vec<f64>,
     /// Payload, multiple of the self-weight.
     pub payload_multiple: f64,
     /// Payload, N.

@@ -28,7 +28,8 @@ fn the_contact_descent_with_negative_curvature_leaves_the_saddle_for_the_buckled
     let err = from_the_saddle(load, 1e-3, &creeping).unwrap_err();
     assert!(matches!(err, ContactError::NotConverged(_)), "{err}");
     assert!(
-        err.to_string().contains("no convergence in 60 iterations")
+        err.to_string().contains("no convergence (")
+            && err.to_string().contains("after 60 iterations")
             && err.to_string().contains("the exact tangent was indefinite at every iterate"),
         "{err}"
     );
