@@ -1,10 +1,13 @@
 //! Failure survey of SMA placements on the woven corner: every `STRIDE`-th mirror pair of
 //! grid holes (all pairs, no length filter), the paper's spring, walked at the default 20 x
 //! self-weight with the stick-slip rule, m = 1; failures grouped by named reason.
-//! Run: `cargo run --release --example heating_snap_survey -- [STRIDE] [plain|positive|negative]`
+//! Run: `cargo run --release --example heating_snap_survey -- [STRIDE] [plain|positive|negative|all]`
 //! (default 20; `plain` without `limit_points`; `positive` or `negative`: with the branch
-//! chosen at bifurcations, `[solver.equilibrium] bifurcation`). Every failure's full message
-//! goes to stderr.
+//! chosen at bifurcations, `[solver.equilibrium] bifurcation`; `all`: at the defaults, over
+//! every unordered pair of the 108 face references `(face, i, j)`, i, j in 0..=5 on each of
+//! the three faces: 5778 pairs, a node on a fold counted once per face, the same hole twice
+//! and pairs too close for the spring included, as the survey counts them). Every
+//! failure's full message goes to stderr.
 
 use activeweave::model::{node_position, CoilSpring};
 use activeweave::robot::{install, walk, ActuatorSpec, HoleRef, Robot};
@@ -24,6 +27,7 @@ fn main() -> anyhow::Result<()> {
     let mut problem = Problem::default_corner();
     // `-- STRIDE plain`: the load-controlled Newton only (the default of the solver)
     let mode = std::env::args().nth(2).unwrap_or_default();
+    let all = mode == "all";
     problem.solver.equilibrium.limit_points = mode != "plain";
     problem.solver.equilibrium.bifurcation = match mode.as_str() {
         "positive" => activeweave::solve::BranchChoice::Positive,
@@ -39,7 +43,9 @@ fn main() -> anyhow::Result<()> {
         for i in 0..=5 {
             for j in 0..=5 {
                 if let Some(node) = f.grid_node(i, j) {
-                    if holes.contains(&node) && !refs.iter().any(|(m, _)| *m == node) {
+                    let fresh =
+                        all || (holes.contains(&node) && !refs.iter().any(|(m, _)| *m == node));
+                    if fresh {
                         refs.push((node, HoleRef::grid(&f.name, i, j)));
                     }
                 }
@@ -50,7 +56,7 @@ fn main() -> anyhow::Result<()> {
     for (a, (na, ra)) in refs.iter().enumerate() {
         for (nb, rb) in &refs[a + 1..] {
             let (pa, pb) = (node_position(x, *na), node_position(x, *nb));
-            if pa.y + pb.y > 1e-9 {
+            if all || pa.y + pb.y > 1e-9 {
                 pairs.push((ra.clone(), rb.clone()));
             }
         }

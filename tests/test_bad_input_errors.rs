@@ -184,8 +184,8 @@ fn iteration_budget_exhausted_does_not_converge() {
     assert_eq!(
         err.to_string(),
         "Newton did not converge: reached lambda = 0.000000 of the load path, step 1.25e-1; no \
-         convergence in 1 iterations after 1 iterations, last residual 1.210e-3 N at node 2, \
-         last increment 2.500e-2 m"
+         convergence after 1 iterations, last residual 1.210e-3 N at node 2, last increment \
+         2.500e-2 m"
     );
 }
 

@@ -11,8 +11,8 @@ use activeweave::contact::ContactStatus;
 use activeweave::gait::{minimum_slip, PlanarMotion, StickSlipRule};
 use activeweave::model::ActuatorState;
 use activeweave::robot::{
-    integrate, walk, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec, Robot, RobotError,
-    Schedule, Stepper,
+    integrate, walk, walk_cycles, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec, Robot,
+    RobotError, Schedule, Stepper,
 };
 use activeweave::scene::{Problem, SceneError};
 use activeweave::solve::{solve_static, NewtonSettings, StaticProblem, Supports};
@@ -124,16 +124,18 @@ const RATCHET: [f64; 3] = [0.2, 0.8, 8.0];
 fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
     let (p, robot) = corner();
     let t = std::time::Instant::now();
-    let rule =
-        walk(&robot, &GaitSpec { cycles: 1, ..p.gait.clone() }, &p.solver.equilibrium).unwrap();
+    // one cycle of each model from the same loaded state (the friction gait's orbit is
+    // another matter: its steps shrink for tens of cycles, docs/friction.md)
+    let rule = walk_cycles(&robot, &p.gait, &p.solver.equilibrium, 1).unwrap();
     let t_rule = t.elapsed();
     let t = std::time::Instant::now();
     let gait = friction_gait(&p, RATCHET);
-    let fric = walk(&robot, &gait, &p.solver.equilibrium).unwrap();
+    let fric = walk_cycles(&robot, &gait, &p.solver.equilibrium, 1).unwrap();
     let t_fric = t.elapsed();
     let c = &fric.cycles[0];
     let halves = c.friction.as_ref().expect("the friction model records the feet");
-    println!("rule {:?} in {t_rule:?}; friction {:?} in {t_fric:?}", rule.motion(), fric.motion());
+    let (rule_motion, fric_motion) = (rule.cycles[0].motion, fric.cycles[0].motion);
+    println!("rule {rule_motion:?} in {t_rule:?}; friction {fric_motion:?} in {t_fric:?}");
     for f in halves.heating.iter().chain(&halves.cooling) {
         println!("  {f:?}");
     }
@@ -141,7 +143,7 @@ fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
     assert_eq!(halves.cooling_sticking(), vec!["back_left", "back_right"]);
     assert!(halves.follows(&p.gait.heating, &p.gait.cooling));
     assert!(rule.cycles[0].friction.is_none());
-    let (s_rule, s_fric) = (rule.motion().step, fric.motion().step);
+    let (s_rule, s_fric) = (rule_motion.step, fric_motion.step);
     let force = |h: &[activeweave::gait::FootState]| -> Vec<[f64; 3]> {
         h.iter().map(|f| f.friction_force).collect()
     };
@@ -191,7 +193,7 @@ fn ratchet_feet_stick_as_the_rule_and_step_as_the_rule() {
         cool_only - s_rule
     );
     assert!(cool_only < s_rule && heat_only > s_rule);
-    assert!(fric.motion().theta2.abs() < 1e-6, "a symmetric gait goes straight");
+    assert!(fric_motion.theta2.abs() < 1e-6, "a symmetric gait goes straight");
 }
 
 /// The dog (m = 1) at 40 x its self-weight, nodal payload, ratchet feet, two cycles. In the
@@ -273,7 +275,7 @@ fn friction_path_cycles_chain_like_walk() {
     let gait = friction_gait(&p, RATCHET);
     let schedule: Schedule = "both*2".parse().unwrap();
     let both = integrate(&robot, &gait, &schedule, &p.solver.equilibrium, &mut |_| {}).unwrap();
-    let w = walk(&robot, &GaitSpec { cycles: 2, ..gait.clone() }, &p.solver.equilibrium).unwrap();
+    let w = walk_cycles(&robot, &gait, &p.solver.equilibrium, 2).unwrap();
     for (rec, c) in both.records.iter().zip(&w.cycles) {
         assert!((rec.step - c.motion.step).abs() < 1e-12, "{} vs {}", rec.step, c.motion.step);
     }

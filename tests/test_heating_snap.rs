@@ -65,7 +65,8 @@ fn the_heating_snap_of_xy55_zx12_turns_the_corner_inside_out_through_the_ground(
     // the negative-curvature steps the jump crept near a saddle and stopped after 400
     // iterations (a typed SnapThrough)
     let (r, problem) = corner_with(HoleRef::grid("xy", 5, 5), HoleRef::grid("zx", 1, 2));
-    let plain = walk(&r, &problem.gait, &problem.solver.equilibrium).unwrap_err().to_string();
+    let fast = NewtonSettings { limit_points: false, ..problem.solver.equilibrium.clone() };
+    let plain = walk(&r, &problem.gait, &fast).unwrap_err().to_string();
     assert!(
         plain.starts_with(
             "heating half of the cycle: Newton did not converge: reached lambda = 0.8"

@@ -180,3 +180,74 @@ fn the_adjoint_of_the_periodic_mean_matches_central_differences() {
         }
     }
 }
+
+#[test]
+fn run_json_carries_the_orbit_and_every_cycle() {
+    let (code, out, err) =
+        common::cli::activeweave(&["run", "problems/corner_period_two.toml", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["orbit"]["period"], 2);
+    assert_eq!(v["orbit"]["transient"], 1);
+    assert_eq!(v["cycle_motions"].as_array().unwrap().len(), 3);
+    let steps: Vec<f64> =
+        v["cycle_steps_m"].as_array().unwrap().iter().map(|s| s.as_f64().unwrap()).collect();
+    let mean = v["step_m"].as_f64().unwrap();
+    assert!((mean - 0.5 * (steps[1] + steps[2])).abs() < 1e-15, "{mean} {steps:?}");
+    assert_eq!(v["orbit"]["mean"]["step"].as_f64().unwrap(), mean);
+    assert_eq!(v["orbit_summary"], "period 2 after 1 transient cycle (3 walked)");
+}
+
+/// `run --verify 3` on the default corner: the steps at m = 1, 2, 3 (0.3225, 0.7164 and
+/// 0.4774 mm) are not monotone, so no order and no error are claimed, and the output says so.
+#[test]
+fn run_verify_reports_the_levels_and_claims_no_error_where_the_steps_are_not_monotone() {
+    let (code, out, err) = common::cli::activeweave(&["run", "--verify", "3"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains(
+            "  verification     m = 1: 0.3225 mm (period 1), m = 2: 0.7164 mm (period 1), m = 3: \
+             0.4774 mm (period 1)"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("  error estimate   none (the differences change sign"), "{out}");
+    let (code, out, err) = common::cli::activeweave(&["run", "--verify", "3", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = &v["verification"]["richardson"];
+    assert_eq!(r["levels"], serde_json::json!([1, 2, 3]));
+    assert!(r["order"].is_null() && r["extrapolated"].is_null());
+    let (code, _, err) = common::cli::activeweave(&["run", "--verify", "1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(
+            "verify = 1 is out of range: the verification refinement must exceed the problem's \
+             refinement 1"
+        ),
+        "{err}"
+    );
+}
+
+/// The table "Periodic gaits" of docs/validation.md, every cell recomputed.
+#[test]
+fn the_periodic_gaits_table_matches_the_code() {
+    let header = "| problem | payload | steps of the cycles walked (mm) |";
+    for file in ["problems/woven_corner.toml", "problems/corner_period_two.toml"] {
+        let p = Problem::read(Path::new(file)).unwrap();
+        let r = p.assemble_robot().unwrap();
+        let w = walk(&r, &p.gait, &p.solver.equilibrium).unwrap();
+        let steps: Vec<f64> = w.cycles.iter().map(|c| c.motion.step).collect();
+        let row = common::doc::row(header, file);
+        let cells = [
+            format!("{} x", p.load.payload),
+            mm(&steps).join(", "),
+            w.orbit.period.to_string(),
+            w.orbit.transient.to_string(),
+            format!("{:.4}", w.motion().step * 1e3),
+        ];
+        for (k, cell) in cells.iter().enumerate() {
+            assert_eq!(&row[k + 1], cell, "{file}, column {}", k + 1);
+        }
+    }
+}

@@ -61,8 +61,14 @@ fn check(
     let (p, r) = friction_corner(mu, payload, contact);
     let (gait, newton) = (&p.gait, &p.solver.equilibrium);
     let w = walk(&r, gait, newton).unwrap();
+    // the walk runs to its orbit: every cycle walked in the regime `expected` (one cycle's
+    // feet, `heating back_left: Sliding`, ...)
+    let every_cycle: Vec<String> = (1..=w.cycles.len())
+        .flat_map(|c| expected.iter().map(move |e| format!("cycle {c} {e}")))
+        .collect();
     let set = active_set(&w);
-    assert_eq!(set, expected, "the regime's active set");
+    assert_eq!(set[0], format!("orbit: {}", w.orbit_summary()));
+    assert_eq!(set[1..], every_cycle, "the regime's active set");
     let mut params = Parameter::all(&r);
     if let Some(names) = only {
         params.retain(|q| names.contains(&q.name.as_str()));
@@ -143,24 +149,24 @@ fn friction_corner_sma_force_rows_converged() {
 
 /// The feet's states of the rule regime (20 x, `0.02, 0.8, 8`).
 const RULE_SET: [&str; 6] = [
-    "cycle 1 heating back_left: Sliding",
-    "cycle 1 heating back_right: Sliding",
-    "cycle 1 heating front: Sticking",
-    "cycle 1 cooling back_left: Sticking",
-    "cycle 1 cooling back_right: Sticking",
-    "cycle 1 cooling front: Sliding",
+    "heating back_left: Sliding",
+    "heating back_right: Sliding",
+    "heating front: Sticking",
+    "cooling back_left: Sticking",
+    "cooling back_right: Sticking",
+    "cooling front: Sliding",
 ];
 
 #[test]
 #[ignore]
 fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
     let set = [
-        "cycle 1 heating back_left: Sliding",
-        "cycle 1 heating back_right: Sliding",
-        "cycle 1 heating front: Sticking",
-        "cycle 1 cooling back_left: Sliding",
-        "cycle 1 cooling back_right: Sliding",
-        "cycle 1 cooling front: Sliding",
+        "heating back_left: Sliding",
+        "heating back_right: Sliding",
+        "heating front: Sticking",
+        "cooling back_left: Sliding",
+        "cooling back_right: Sliding",
+        "cooling front: Sliding",
     ];
     check(([0.2, 0.8, 0.8], 0.0, None), &set, &[1e-3, 1e-4], None);
 }

@@ -105,7 +105,8 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
     if let Some(dir) = args.out {
         write_outputs(dir, &design, &report)?;
     }
-    let refinement = match args.verify_refinement {
+    let verify = args.verify_refinement.or(design.problem.verify.map(|v| v.refinement));
+    let refinement = match verify {
         Some(m) => Some(
             verify_refinement(&design, &report, m)
                 .with_context(|| format!("re-evaluating at refinement {m}"))?,
@@ -140,6 +141,27 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
                         "THE ORDER CHANGES"
                     }
                 );
+                let e = &r.best_levels;
+                let values: Vec<String> = e
+                    .levels
+                    .iter()
+                    .zip(&e.values)
+                    .map(|(l, v)| format!("m = {l}: {v:.6}"))
+                    .collect();
+                match (e.order, e.extrapolated) {
+                    (Some(p), Some(star)) => outln!(
+                        "best design by refinement {}; Richardson: {} order {p:.2}, \
+                         extrapolated {star:.6}, error at the optimization's level {:+.6}",
+                        values.join(", "),
+                        if e.observed { "observed" } else { "assumed" },
+                        e.errors[0].unwrap_or(f64::NAN)
+                    ),
+                    _ => outln!(
+                        "best design by refinement {}; no error estimate ({})",
+                        values.join(", "),
+                        e.note.as_deref().unwrap_or("no order")
+                    ),
+                }
             }
         }
     }

@@ -164,12 +164,21 @@ impl RobotDesign {
             }
             if d.spec.constraints.min_stability > 0.0 {
                 let unloaded = d.base.with_payload(0.0)?;
-                let (gait, newton) = (&d.problem.gait, &d.problem.solver.equilibrium);
+                let (gait, newton) = (&d.problem.gait, &d.newton());
                 let w = crate::robot::walk(&unloaded, gait, newton)?;
                 d.unloaded_margin = Some(Functional::StabilityMargin.of(&unloaded, gait, &w));
             }
             Ok(d)
         })
+    }
+
+    /// The Newton settings of the design's walks: the problem's, following limit points only
+    /// with `[optimize] follow_limit_points`.
+    pub fn newton(&self) -> crate::solve::NewtonSettings {
+        crate::solve::NewtonSettings {
+            limit_points: self.spec.follow_limit_points,
+            ..self.problem.solver.equilibrium.clone()
+        }
     }
 
     /// Whether the objective has an epigraph variable (worst over several payloads).
@@ -289,7 +298,7 @@ impl RobotDesign {
         let fail =
             |e: &dyn std::fmt::Display, solves| EvalFailure::with_solves(e.to_string(), solves);
         let robot = self.robot_at(&x[..n]).map_err(|e| fail(&e, 0))?;
-        let (gait, newton) = (&self.problem.gait, &self.problem.solver.equilibrium);
+        let (gait, newton) = (&self.problem.gait, &self.newton());
         let scale = objective_scale(self.objective);
         let c = &self.spec.constraints;
         let mut solves = 0;
@@ -440,7 +449,7 @@ impl SmoothProblem for RobotDesign {
         let fail =
             |e: &dyn std::fmt::Display, solves| EvalFailure::with_solves(e.to_string(), solves);
         let robot = self.robot_at(&x[..n]).map_err(|e| fail(&e, 0))?;
-        let (gait, newton) = (&self.problem.gait, &self.problem.solver.equilibrium);
+        let (gait, newton) = (&self.problem.gait, &self.newton());
         let c = &self.spec.constraints;
         let mut solves = 0;
         let mut objectives = Vec::new();

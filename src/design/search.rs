@@ -239,23 +239,39 @@ pub struct Refinement {
     pub best: f64,
     /// Whether the best design is still better than the start.
     pub order_holds: bool,
+    /// The best design's objective at the optimization's level, the level between (if any)
+    /// and `refinement`, with the Richardson estimate of each level's error
+    /// ([`super::verify::verification_levels`]).
+    pub best_levels: crate::numeric::richardson::Richardson,
 }
 
 /// Re-evaluates the start and the best design of `report` at refinement `m` (face
-/// coordinates address the same physical points at every level).
+/// coordinates address the same physical points at every level), and the best design at the
+/// level between the optimization's and `m`, for its Richardson error estimate.
 pub fn verify_refinement(
     design: &RobotDesign,
     report: &DesignReport,
     m: usize,
 ) -> Result<Refinement, DesignError> {
-    let mut problem = design.problem.clone();
-    problem.robot = problem.robot.with_refinement(m);
-    let mut fine = RobotDesign::new(&problem)?;
-    fine.epigraph_variable = false;
-    let value = |p: &DesignPoint| -> Result<f64, DesignError> {
-        let x: Vec<f64> = p.variables.iter().map(|v| v.1).collect();
-        Ok(fine.evaluate_values(&x).map_err(|e| DesignError::Optimizer(e.reason))?.objective)
+    let at_level = |level: usize| -> Result<RobotDesign, DesignError> {
+        let mut problem = design.problem.clone();
+        problem.robot = problem.robot.with_refinement(level);
+        let mut d = RobotDesign::new(&problem)?;
+        d.epigraph_variable = false;
+        Ok(d)
     };
-    let (start, best) = (value(&report.start)?, value(&report.best)?);
-    Ok(Refinement { refinement: m, start, best, order_holds: best > start })
+    let value = |d: &RobotDesign, p: &DesignPoint| -> Result<f64, DesignError> {
+        let x: Vec<f64> = p.variables.iter().map(|v| v.1).collect();
+        Ok(d.evaluate_values(&x).map_err(|e| DesignError::Optimizer(e.reason))?.objective)
+    };
+    let fine = at_level(m)?;
+    let (start, best) = (value(&fine, &report.start)?, value(&fine, &report.best)?);
+    let own = design.problem.robot.refinement();
+    let levels = super::verify::verification_levels(own, m.max(own + 1));
+    let mut values = Vec::with_capacity(levels.len());
+    for &level in &levels {
+        values.push(if level == m { best } else { value(&at_level(level)?, &report.best)? });
+    }
+    let best_levels = crate::numeric::richardson::Richardson::new(&levels, &values, None);
+    Ok(Refinement { refinement: m, start, best, order_holds: best > start, best_levels })
 }

@@ -95,6 +95,10 @@ struct State {
     multipliers: Vec<f64>,
     /// Last KKT residual.
     kkt: Option<f64>,
+    /// The feasible iterate of the largest objective so far: where the run ends on an
+    /// infeasible iterate (the merit's penalty allows a small violation while the iterates
+    /// creep along an active bound), this is the result.
+    best_feasible: Option<Point>,
 }
 
 /// What one iteration's trial step was.
@@ -332,7 +336,9 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
             rho: s.initial_penalty,
             multipliers: vec![0.0; self.names.len()],
             kkt: None,
+            best_feasible: None,
         };
+        self.keep_if_best(&mut st);
         let mut bfgs = DampedBfgs::new(n, s.initial_hessian);
         let mut qp_failures = 0;
         for it in 1..=s.max_iterations {
@@ -409,6 +415,7 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
                     step.accepted = ratio >= s.accept_ratio;
                     if step.accepted {
                         st.cur = trial;
+                        self.keep_if_best(&mut st);
                         "accepted".to_string()
                     } else {
                         "rejected: ratio below threshold".to_string()
@@ -424,27 +431,42 @@ impl<P: SmoothProblem + ?Sized> Run<'_, P> {
         self.finish(&st, Termination::MaxIterations, s.max_iterations)
     }
 
-    /// The result at the current iterate.
+    /// Remembers the current iterate where it is feasible and better than the best so far.
+    fn keep_if_best(&self, st: &mut State) {
+        let better = |b: &Point| st.cur.lin.f < b.lin.f;
+        if self.feasible(&st.cur) && st.best_feasible.as_ref().is_none_or(better) {
+            st.best_feasible = Some(st.cur.clone());
+        }
+    }
+
+    /// The result at the current iterate, or at the best feasible iterate where the current
+    /// one is infeasible (its multipliers and KKT residual are then those of the current one,
+    /// not reported).
     fn finish(&mut self, st: &State, termination: Termination, iterations: usize) -> SqpResult {
         let m = self.m;
-        let values = Self::constraint_values(&st.cur.values);
+        let fallback = st.best_feasible.as_ref().filter(|_| !self.feasible(&st.cur));
+        let point = fallback.unwrap_or(&st.cur);
+        let values = Self::constraint_values(&point.values);
         let constraints = (values.iter().enumerate())
             .map(|(i, &value)| ConstraintReport {
                 name: self.names[i].clone(),
                 value,
                 active: value <= self.settings.active_tolerance,
-                multiplier: st.multipliers.get(i).copied().unwrap_or(0.0),
+                multiplier: match fallback {
+                    None => st.multipliers.get(i).copied().unwrap_or(0.0),
+                    Some(_) => 0.0,
+                },
                 cluster: i >= m,
             })
             .collect();
-        let worst = st.cur.values.worst_violation();
+        let worst = point.values.worst_violation();
         SqpResult {
-            x: st.cur.x.clone(),
-            objective: -st.cur.lin.f,
+            x: point.x.clone(),
+            objective: -point.lin.f,
             constraints,
             worst_violation: worst,
             feasible: worst <= self.settings.feasibility_tolerance,
-            kkt_residual: st.kkt,
+            kkt_residual: if fallback.is_some() { None } else { st.kkt },
             termination,
             iterations,
             evaluations: self.evaluations,

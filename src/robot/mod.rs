@@ -34,8 +34,8 @@ pub use schedule::{PathSpec, Schedule, ScheduleError, ScheduleItem, Which};
 pub use sweep::{step_vs_payload, SweepPoint};
 pub use tray::rigid_tray;
 pub use walk::{
-    friction_settings, walk, FootFriction, FrictionSpec, FrictionSpecError, GaitModel, GaitSpec,
-    Stepper, Walk,
+    friction_settings, walk, walk_cycles, Cycles, FootFriction, FrictionSpec, FrictionSpecError,
+    GaitModel, GaitSpec, Stepper, Walk,
 };
 
 use crate::gait::{Foot, FootFrame};

@@ -346,33 +346,88 @@ impl<'r> Stepper<'r> {
     }
 }
 
-/// Relaxes `robot` under its load and runs the gait.
+/// Relaxes `robot` under its load and runs the gait to its periodic orbit: at least
+/// `gait.cycles` cycles, at most `gait.max_cycles`, stopping at the first cycle whose relaxed
+/// state repeats one of the `gait.max_period` before it ([`crate::gait::periodic`]). A gait
+/// that does not repeat is [`RobotError::NotPeriodic`].
 pub fn walk(robot: &Robot, gait: &GaitSpec, newton: &NewtonSettings) -> Result<Walk, RobotError> {
+    let search = gait.period_search();
+    let mut orbit = None;
+    let transient = walk_while(robot, gait, newton, &mut |loaded, cycles| {
+        if cycles.len() < gait.cycles {
+            return true;
+        }
+        let states: Vec<&[f64]> = std::iter::once(loaded)
+            .chain(cycles.iter().map(|c| c.relaxed.positions.as_slice()))
+            .collect();
+        let motions: Vec<PlanarMotion> = cycles.iter().map(|c| c.motion).collect();
+        orbit = search.orbit(&states, &motions, crate::model::model_size(loaded));
+        orbit.is_none() && cycles.len() < gait.max_cycles
+    })?;
+    match orbit {
+        Some(orbit) => Ok(Walk {
+            loaded: transient.loaded,
+            loaded_slip: transient.loaded_slip,
+            cycles: transient.cycles,
+            orbit,
+        }),
+        None => Err(RobotError::NotPeriodic {
+            cycles: transient.cycles.len(),
+            max_period: gait.max_period,
+            last_steps: transient
+                .cycles
+                .iter()
+                .rev()
+                .take(8)
+                .rev()
+                .map(|c| c.motion.step)
+                .collect(),
+        }),
+    }
+}
+
+/// The loaded state and the cycles of a walk that is not asked for its orbit.
+#[derive(Debug, Clone, Serialize)]
+pub struct Cycles {
+    /// Relaxed equilibrium under load before the first cycle.
+    pub loaded: Equilibrium,
+    /// Its minimum-slip placement.
+    pub loaded_slip: crate::gait::Slip,
+    /// The cycles walked.
+    pub cycles: Vec<CycleResult>,
+}
+
+/// The first `count` cycles of the gait, periodic or not: for comparing single cycles of two
+/// gait models, or for looking at a transient. A step read from them is not the gait's step
+/// ([`walk`] is).
+pub fn walk_cycles(
+    robot: &Robot,
+    gait: &GaitSpec,
+    newton: &NewtonSettings,
+    count: usize,
+) -> Result<Cycles, RobotError> {
+    crate::check::count_in("cycles", count, 1, MAX_CYCLES).map_err(RobotError::OutOfRange)?;
+    walk_while(robot, gait, newton, &mut |_, cycles| cycles.len() < count)
+}
+
+/// Relaxes `robot` under its load and runs cycles while `more(loaded, cycles)` says so.
+fn walk_while(
+    robot: &Robot,
+    gait: &GaitSpec,
+    newton: &NewtonSettings,
+    more: &mut dyn FnMut(&[f64], &[CycleResult]) -> bool,
+) -> Result<Cycles, RobotError> {
     let stepper = Stepper::new(robot, gait, newton)?;
     let heated =
         gait.heated_actuators(robot.model.actuators.len()).map_err(RobotError::OutOfRange)?;
     let (loaded, loaded_slip) = stepper.loaded()?;
-    let search = gait.period_search();
-    let size = crate::model::model_size(&loaded.positions);
     let mut cycles: Vec<CycleResult> = Vec::new();
-    while cycles.len() < gait.max_cycles {
+    loop {
         let start = cycles.last().map_or(&loaded.positions, |c| &c.relaxed.positions);
         let c = stepper.cycle_after(start, &heated, cycles.last())?;
         cycles.push(c);
-        if cycles.len() < gait.cycles {
-            continue;
-        }
-        let states: Vec<&[f64]> = std::iter::once(loaded.positions.as_slice())
-            .chain(cycles.iter().map(|c| c.relaxed.positions.as_slice()))
-            .collect();
-        let motions: Vec<PlanarMotion> = cycles.iter().map(|c| c.motion).collect();
-        if let Some(orbit) = search.orbit(&states, &motions, size) {
-            return Ok(Walk { loaded, loaded_slip, cycles, orbit });
+        if !more(&loaded.positions, &cycles) {
+            return Ok(Cycles { loaded, loaded_slip, cycles });
         }
     }
-    Err(RobotError::NotPeriodic {
-        cycles: cycles.len(),
-        max_period: gait.max_period,
-        last_steps: cycles.iter().rev().take(8).rev().map(|c| c.motion.step).collect(),
-    })
 }

@@ -115,6 +115,12 @@ pub struct OptimizeSpec {
     /// SQP settings.
     #[serde(default = "sqp_defaults")]
     pub sqp: SqpSettings,
+    /// Follow a design's failing ramp through its limit point, as `run` does, so that the
+    /// failure is named (default false: a failing ramp stops at once and the evaluation is
+    /// recorded as failed with its short reason; following costs 10 x more on the 300 hole
+    /// pairs of `problems/optimize_corner_holes.toml`, docs/performance.md).
+    #[serde(default)]
+    pub follow_limit_points: bool,
 }
 
 fn step() -> String {

@@ -45,7 +45,9 @@ pub struct NewtonSettings {
     pub bar_softening: f64,
     /// Where the load ramp of a gait half cycle or of the relaxed shape stops, follow the
     /// path through the limit point and the snap ([`crate::solve::solve_through_limit_points`]);
-    /// off by default: a failing ramp then costs up to ~15 x more.
+    /// on by default, so that a design that fails says why (a snap-through, a bifurcation, a
+    /// collapsed hinge, with its ramp fraction). Converging ramps cost the same either way;
+    /// a failing one costs up to ~15 x more: `false` keeps the fast, unnamed failure.
     pub limit_points: bool,
     /// With `limit_points`: what a followed path that loses stability at a bifurcation does
     /// (default: stop with [`crate::solve::SolveError::Bifurcation`]).
@@ -104,7 +106,7 @@ impl Default for NewtonSettings {
             singular_ratio: 1e-12,
             check_every_increment: false,
             bar_softening: 1.0,
-            limit_points: false,
+            limit_points: true,
             bifurcation: BranchChoice::Stop,
             negative_curvature: false,
             snap_iterations: 400,

@@ -196,7 +196,7 @@ fn the_descent_with_negative_curvature_leaves_the_saddle_for_the_buckled_closed_
     let load = 1.02 * C / radius(0.0);
     let creeping = NewtonSettings::default();
     let err = from_the_saddle(load, 1e-5, &creeping).unwrap_err();
-    assert!(err.to_string().contains("no convergence in 40 iterations"), "{err}");
+    assert!(err.to_string().contains("no convergence after 40 iterations"), "{err}");
     // stepping along the direction of negative curvature, it settles on the buckled branch
     // of the closed form, either side by the sign of the tilt
     let settling = NewtonSettings { negative_curvature: true, ..creeping };
