@@ -4,6 +4,7 @@
 
 pub mod actuators;
 pub mod attachment;
+pub mod clearance;
 pub mod compression;
 pub mod crush;
 pub mod form_finding;
@@ -19,6 +20,10 @@ pub mod tray;
 pub mod walk;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
+pub use clearance::{
+    Clearance, ClearanceError, CollapsedHinge, Crossing, FlatTriangle, FoldedHinge, Inspection,
+    ShortSma, DEFAULT_FOLD_TOLERANCE,
+};
 pub use compression::{
     compress, compress_with_progress, Compression, CompressionError, CompressionSpec, PlateRecord,
     Stroke,
