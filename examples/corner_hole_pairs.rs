@@ -49,6 +49,7 @@ fn main() -> anyhow::Result<()> {
                 mirror: true,
                 spring: activeweave::model::CoilSpring::paper(),
                 installed_length: None,
+                pad: 0.0,
             };
             let weave = problem.robot.build().ok()?;
             let robot =

@@ -68,6 +68,7 @@ fn main() -> anyhow::Result<()> {
                 mirror: true,
                 spring: CoilSpring::paper(),
                 installed_length: None,
+                pad: 0.0,
             };
             let mut r = base.clone();
             let step = install(&mut r.model, &r.weave, &r.rest.positions, &[spec])

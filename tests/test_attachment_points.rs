@@ -37,8 +37,8 @@ fn integer_coordinates_reproduce_the_hole_model() {
     let robot = problem.assemble_robot().unwrap();
     let mut holes = robot.clone();
     for (a, installed) in holes.model.actuators.iter_mut().zip(&robot.actuators) {
-        assert_eq!(a.ends.map(|e| e.weights.iter().filter(|&&w| w != 0.0).count()), [1, 1]);
-        assert_ne!(a.ends[0].nodes[0], a.ends[0].nodes[1], "four distinct nodes an end");
+        assert_eq!(a.ends.map(|e| e.weights().iter().filter(|&&w| w != 0.0).count()), [1, 1]);
+        assert_ne!(a.ends[0].nodes()[0], a.ends[0].nodes()[1], "four distinct nodes an end");
         a.ends = installed.nodes.map(Attachment::node);
     }
     let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);

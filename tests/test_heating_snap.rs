@@ -24,6 +24,7 @@ fn corner_with(from: HoleRef, to: HoleRef) -> (Robot, Problem) {
         mirror: true,
         spring: CoilSpring::paper(),
         installed_length: None,
+        pad: 0.0,
     };
     r.actuators = install(&mut r.model, &r.weave, &r.rest.positions, &[spec]).unwrap();
     (r, problem)

@@ -264,6 +264,7 @@ fn with_pair(base: &Robot, from: &HoleRef, to: &HoleRef) -> Robot {
         mirror: true,
         spring: CoilSpring::paper(),
         installed_length: None,
+        pad: 0.0,
     };
     let mut r = base.clone();
     r.actuators = install(&mut r.model, &r.weave, &r.rest.positions, &[spec]).unwrap();

@@ -53,7 +53,7 @@ fn direction(rest: f64, rate: f64) -> ModelDirection {
     ModelDirection {
         actuator_rest: vec![rest],
         actuator_rate: vec![rate],
-        actuator_ends: vec![[[0.0; 4]; 2]],
+        actuator_ends: vec![[[0.0; activeweave::model::element::ATTACHMENT_CAPACITY]; 2]],
         forces: vec![0.0; 6],
         ..Default::default()
     }

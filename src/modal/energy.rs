@@ -145,7 +145,9 @@ pub fn energy_splits(
             // the ends' motion W phi (6 entries)
             let end = |e: usize, r: usize| {
                 let at = &a.ends[e];
-                (0..4).map(|k| at.weights[k] * modes[(3 * at.nodes[k] + r, j)]).sum::<f64>()
+                (at.nodes().iter().zip(at.weights()))
+                    .map(|(&n, &w)| w * modes[(3 * n + r, j)])
+                    .sum::<f64>()
             };
             let phi = SVector::<f64, 6>::from_fn(|r, _| end(r / 3, r % 3));
             m.actuators += 0.5 * phi.dot(&(ke * phi));

@@ -12,9 +12,12 @@ use nalgebra::{Matrix3, Vector3};
 
 const NONE: u32 = u32::MAX;
 
-/// Value slots of one active bar: 8 x 8 node blocks of 3 columns (its two ends are
-/// interpolated from up to four nodes each, see `element::Attachment`).
-const ACTUATOR_SLOTS: usize = 3 * 64;
+/// Value slots of one active bar with `k` node slots (its two ends are interpolated from
+/// 4 nodes each for a point, more for a pad, see `element::Attachment`): `k x k` node blocks
+/// of 3 columns.
+fn actuator_slots(k: usize) -> usize {
+    3 * k * k
+}
 
 /// Which degrees of freedom are free (unknown) and which are prescribed.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,9 +142,11 @@ pub struct Assembler {
     symbolic: SymbolicSparseColMat<usize>,
     /// Per node: bit `c` set when DOF `3 n + c` is free.
     node_free: Vec<u8>,
-    /// Block slots of the bars (12 each), then the actuators (12 each), then the hinges (48 each).
+    /// Block slots of the bars (12 each), then the actuators (`3 k^2` each for `k` node
+    /// slots), then the hinges (48 each).
     slots: Vec<u32>,
-    actuator_offset: usize,
+    /// Start of every actuator's slots (one more entry: the hinges' start).
+    actuator_offsets: Vec<usize>,
     hinge_offset: usize,
     diagonal_slots: Vec<usize>,
     reference: Vec<f64>,
@@ -174,14 +179,17 @@ impl Assembler {
             })
             .collect();
         let (nb, na) = (model.bars.len(), model.actuators.len());
-        let actuator_offset = 12 * nb;
-        let hinge_offset = actuator_offset + ACTUATOR_SLOTS * na;
-        let actuator_nodes: Vec<[usize; 8]> = model.actuators.iter().map(|a| a.nodes()).collect();
+        let actuator_nodes: Vec<Vec<usize>> = model.actuators.iter().map(|a| a.nodes()).collect();
+        let mut actuator_offsets = vec![12 * nb];
+        for ns in &actuator_nodes {
+            actuator_offsets.push(actuator_offsets.last().unwrap_or(&0) + actuator_slots(ns.len()));
+        }
+        let hinge_offset = actuator_offsets[na];
         let element = |e: usize| -> (&[usize], usize) {
             if e < nb {
                 (&model.bars[e].nodes, 12 * e)
             } else if e < nb + na {
-                (&actuator_nodes[e - nb], actuator_offset + ACTUATOR_SLOTS * (e - nb))
+                (&actuator_nodes[e - nb], actuator_offsets[e - nb])
             } else {
                 let h = e - nb - na;
                 (&model.hinges[h].nodes, hinge_offset + 48 * h)
@@ -270,7 +278,7 @@ impl Assembler {
             symbolic,
             node_free,
             slots,
-            actuator_offset,
+            actuator_offsets,
             hinge_offset,
             diagonal_slots,
             reference: model.reference_positions(),
@@ -454,16 +462,16 @@ impl Assembler {
         for (i, a) in model.actuators.iter().enumerate() {
             let (_, g, h) = a.derivatives(x, true).map_err(|er| er.at(i))?;
             let Some(h) = h else { unreachable!("the Hessian was asked for") };
-            let base = self.actuator_offset + ACTUATOR_SLOTS * i;
-            let slots = &self.slots[base..base + ACTUATOR_SLOTS];
+            let slots = &self.slots[self.actuator_offsets[i]..self.actuator_offsets[i + 1]];
             // W^T H W: node block (k, l) is w_k w_l H[end(k), end(l)]
-            let nodes = a.nodes();
-            for k in (0..8).filter(|&k| a.weight(k) != 0.0) {
-                for l in (0..8).filter(|&l| a.weight(l) != 0.0) {
-                    let w = a.weight(k) * a.weight(l);
-                    let (p, q) = (3 * (k / 4), 3 * (l / 4));
-                    let s = &slots[3 * (8 * k + l)..][..3];
-                    add_block(values, s, free[nodes[k]], |r, c| w * h[(p + r, q + c)]);
+            let n = a.node_count();
+            for k in (0..n).filter(|&k| a.weight(k) != 0.0) {
+                let (ek, wk, nk) = (a.slot(k).0, a.weight(k), a.node(k));
+                for l in (0..n).filter(|&l| a.weight(l) != 0.0) {
+                    let w = wk * a.weight(l);
+                    let (p, q) = (3 * ek, 3 * a.slot(l).0);
+                    let s = &slots[3 * (n * k + l)..][..3];
+                    add_block(values, s, free[nk], |r, c| w * h[(p + r, q + c)]);
                 }
             }
             if let Some(out) = grad.as_deref_mut() {

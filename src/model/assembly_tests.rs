@@ -1,6 +1,7 @@
 //! Tests of the assembler against a straightforward dense assembly.
 
 use super::*;
+use crate::model::element::Attachment;
 use crate::model::sample::sheet;
 use crate::model::{ActiveBar, ActuatorState, CoilSpring};
 use nalgebra::DMatrix;
@@ -40,6 +41,13 @@ fn model_and_dofs() -> (Model, DofMap, Vec<f64>) {
     model.masses.resize(model.node_count(), 0.0);
     let n = model.node_count();
     let mut act = ActiveBar::new([1, n - 2], CoilSpring::paper(), 0.02);
+    act.set_state(ActuatorState::Hot);
+    model.actuators.push(act);
+    // a pad-like end of 9 nodes (slots of different counts per actuator)
+    let w = [0.05, 0.1, 0.05, 0.1, 0.4, 0.1, 0.05, 0.1, 0.05];
+    let pad = Attachment::from_parts(&[0, 1, 2, 4, 5, 6, 8, 9, 10], &w).unwrap();
+    let ends = [pad, Attachment::bilinear([n - 7, n - 6, n - 3, n - 2], 0.3, 0.6)];
+    let mut act = ActiveBar::attached(ends, CoilSpring::paper(), 0.015);
     act.set_state(ActuatorState::Hot);
     model.actuators.push(act);
     for (i, b) in model.bars.iter_mut().enumerate() {
@@ -94,15 +102,16 @@ fn pattern_and_values_match_the_straightforward_assembly() {
             add(&b.nodes, g.as_slice(), k.unwrap().transpose().as_slice());
         }
         for a in &model.actuators {
-            // W^T g and W^T H W on the 8 interpolation nodes
+            // W^T g and W^T H W on the interpolation nodes
             let (_, g, k) = a.derivatives(&x, true).unwrap();
             let k = k.unwrap();
-            let gn: Vec<f64> = (0..24).map(|r| a.weight(r / 3) * g[3 * (r / 12) + r % 3]).collect();
-            let kn: Vec<f64> = (0..24 * 24)
+            let d = 3 * a.node_count();
+            let end = |r: usize| 3 * a.slot(r / 3).0 + r % 3;
+            let gn: Vec<f64> = (0..d).map(|r| a.weight(r / 3) * g[end(r)]).collect();
+            let kn: Vec<f64> = (0..d * d)
                 .map(|i| {
-                    let (r, c) = (i / 24, i % 24);
-                    let w = a.weight(r / 3) * a.weight(c / 3);
-                    w * k[(3 * (r / 12) + r % 3, 3 * (c / 12) + c % 3)]
+                    let (r, c) = (i / d, i % d);
+                    a.weight(r / 3) * a.weight(c / 3) * k[(end(r), end(c))]
                 })
                 .collect();
             add(&a.nodes(), &gn, &kn);

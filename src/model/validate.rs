@@ -124,11 +124,13 @@ fn non_negative(
 /// An active bar's end: nodes in range, distinct where weighted, finite non-negative
 /// weights that sum to 1.
 fn check_attachment(index: usize, end: &Attachment, count: usize) -> Result<(), ModelError> {
-    let used: Vec<usize> =
-        (0..4).filter(|&k| end.weights[k] != 0.0).map(|k| end.nodes[k]).collect();
+    let used: Vec<usize> = (end.nodes().iter().zip(end.weights()))
+        .filter(|(_, &w)| w != 0.0)
+        .map(|(&n, _)| n)
+        .collect();
     check_nodes("active bar", index, &used, count)?;
-    let sum: f64 = end.weights.iter().sum();
-    let bad = end.weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)).copied();
+    let sum: f64 = end.weights().iter().sum();
+    let bad = end.weights().iter().find(|w| !(w.is_finite() && **w >= 0.0)).copied();
     if let Some(value) = bad.or(((sum - 1.0).abs() > 1e-12).then_some(sum)) {
         return Err(ModelError::InvalidValue {
             kind: "active bar",

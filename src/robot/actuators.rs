@@ -9,8 +9,9 @@
 //! distance in the rest shape unless given: the paper pre-stretches the coil to exactly the
 //! hole distance, so the cold SMA carries no force.
 
-use super::attachment::{locate, Located, Mirror};
+use super::attachment::{check_pad, locate, locate_pad, Located, Mirror};
 use super::RobotError;
+use crate::model::element::EndWeights;
 use crate::model::{ActiveBar, CoilSpring, Model};
 use crate::weave::Weave;
 use serde::{Deserialize, Serialize};
@@ -58,6 +59,12 @@ pub struct ActuatorSpec {
     /// Installed length, m (default: hole distance in the rest shape).
     #[serde(default)]
     pub installed_length: Option<f64>,
+    /// Side of the square bonded pad of each end, m (default 0: a point end). The end is
+    /// the pad average of the face's bilinear interpolation over a square centred at the
+    /// end's point, aligned with the face's `u`, `v` axes and clipped to the face
+    /// ([`super::attachment::locate_pad`]); the mirror image has the same pad.
+    #[serde(default)]
+    pub pad: f64,
 }
 
 impl ActuatorSpec {
@@ -71,6 +78,7 @@ impl ActuatorSpec {
             mirror: true,
             spring: CoilSpring::paper(),
             installed_length: None,
+            pad: 0.0,
         }
     }
 }
@@ -105,16 +113,17 @@ pub struct InstalledActuator {
     /// (identity for the spec's own actuator, the mirror's Jacobian for its image).
     #[serde(skip)]
     pub coordinate_map: [[[f64; 2]; 2]; 2],
-    /// Weight rates of each end, `dw/du` and `dw/dv` per grid square.
+    /// Weight rates of each end, `dw/du` and `dw/dv` per grid square (slot by slot of the
+    /// end's attachment in the model).
     #[serde(skip)]
-    pub weight_rates: [[[f64; 4]; 2]; 2],
+    pub weight_rates: [[EndWeights; 2]; 2],
 }
 
 /// Node of a hole (a face point at integer coordinates).
 pub fn resolve_hole(weave: &Weave, hole: &HoleRef, key: &str) -> Result<usize, RobotError> {
     let at = locate(weave, hole, key)?.attachment;
-    match at.weights.iter().position(|&w| w == 1.0) {
-        Some(k) => Ok(at.nodes[k]),
+    match at.weights().iter().position(|&w| w == 1.0) {
+        Some(k) => Ok(at.nodes()[k]),
         None => Err(RobotError::Invalid {
             key: format!("{key}.at"),
             reason: format!("{:?} is not a grid corner (a hole): give integers", hole.at),
@@ -141,8 +150,13 @@ fn pairs(
     spec: &ActuatorSpec,
     key: &str,
 ) -> Result<Vec<Pair>, RobotError> {
-    let a = locate(weave, &spec.from, &format!("{key}.from"))?;
-    let b = locate(weave, &spec.to, &format!("{key}.to"))?;
+    let pad_key = format!("{key}.pad");
+    check_pad(spec.pad, &pad_key)?;
+    let end = |hole: &HoleRef, which: &str| {
+        locate_pad(weave, hole, spec.pad, &format!("{key}.{which}"), &pad_key)
+    };
+    let a = end(&spec.from, "from")?;
+    let b = end(&spec.to, "to")?;
     let x = weave.model.reference_positions();
     let [pa, pb] = [&a, &b].map(|l| l.attachment.position(&x));
     let size = weave.faces.iter().map(|f| f.square_side).fold(0.0, f64::max);
@@ -163,8 +177,8 @@ fn pairs(
         let mirror = Mirror::new(weave)?;
         let (ma, map_a) = mirror.image(weave, &spec.from, &format!("{key}.from"))?;
         let (mb, map_b) = mirror.image(weave, &spec.to, &format!("{key}.to"))?;
-        let la = locate(weave, &ma, &format!("{key}.from"))?;
-        let lb = locate(weave, &mb, &format!("{key}.to"))?;
+        let la = end(&ma, "from")?;
+        let lb = end(&mb, "to")?;
         let [qa, qb] = [&la, &lb].map(|l| l.attachment.position(&x));
         let same =
             |p: nalgebra::Vector3<f64>, q: nalgebra::Vector3<f64>| (p - q).norm() <= 1e-9 * size;

@@ -4,7 +4,9 @@
 //! A point `(u, v)` (grid squares along the face's `u` and `v`) lies in one sub-square of the
 //! face (`Face::locate`); its weights are bilinear in the local coordinates
 //! `(s, t) = (u m - p, v m - q)`, so `dw/du = m dw/ds` and `dw/dv = m dw/dt`. Integer
-//! coordinates are the grid-corner holes (weight 1 on the hole's node).
+//! coordinates are the grid-corner holes (weight 1 on the hole's node). An end bonded
+//! through a square pad of side `b > 0` is the pad average of that interpolation, with exact
+//! rates ([`super::pad`]); `b = 0` is the point.
 //!
 //! **Mirror.** Robots are mirror-symmetric about the vertical plane through their heading,
 //! `y = 0` after [`super::placement`]. The mirror of a face point is computed on the trivial
@@ -14,7 +16,7 @@
 //! gradient of a mirrored end back to the design coordinates.
 
 use super::{placement, HoleRef, RobotError};
-use crate::model::element::{bilinear_weight_derivatives, Attachment};
+use crate::model::element::{bilinear_weight_derivatives, Attachment, EndWeights};
 use crate::model::node_position;
 use crate::weave::{Placement, Weave};
 use nalgebra::{Matrix3, Vector3};
@@ -24,12 +26,25 @@ use nalgebra::{Matrix3, Vector3};
 pub struct Located {
     /// The interpolated point.
     pub attachment: Attachment,
-    /// `dw/du` and `dw/dv` of its four weights, per grid square.
-    pub weight_rates: [[f64; 4]; 2],
+    /// `dw/du` and `dw/dv` of its weights (slot by slot), per grid square.
+    pub weight_rates: [EndWeights; 2],
 }
 
-/// Resolves the face point `hole` of `weave`; `key` names it in errors.
+/// Resolves the face point `hole` of `weave` (a point end); `key` names it in errors.
 pub fn locate(weave: &Weave, hole: &HoleRef, key: &str) -> Result<Located, RobotError> {
+    locate_pad(weave, hole, 0.0, key, "pad")
+}
+
+/// Resolves the face point `hole` of `weave` bonded through a square pad of side `pad` (m;
+/// `0`: the point itself, bilinear in its sub-square); `key` names the point and `pad_key`
+/// the pad in errors. The pad must be finite, `>= 0` and below the face's smaller side.
+pub fn locate_pad(
+    weave: &Weave,
+    hole: &HoleRef,
+    pad: f64,
+    key: &str,
+    pad_key: &str,
+) -> Result<Located, RobotError> {
     let face = weave.face(&hole.face).ok_or_else(|| RobotError::Invalid {
         key: format!("{key}.face"),
         reason: format!(
@@ -50,11 +65,46 @@ pub fn locate(weave: &Weave, hole: &HoleRef, key: &str) -> Result<Located, Robot
             face.squares[1]
         ),
     })?;
+    check_pad(pad, pad_key)?;
+    let size = face.squares[0].min(face.squares[1]) as f64 * face.square_side;
+    if pad >= size {
+        return Err(RobotError::Invalid {
+            key: pad_key.to_string(),
+            reason: format!(
+                "{} m does not fit on face '{}': the pad's side must be below the face's \
+                 smaller side, {} m",
+                crate::check::short(pad),
+                hole.face,
+                crate::check::short(size)
+            ),
+        });
+    }
+    if pad > 0.0 {
+        let (attachment, weight_rates) = super::pad::pad_attachment(face, [u, v], pad, pad_key)?;
+        return Ok(Located { attachment, weight_rates });
+    }
     let m = face.refinement as f64;
     let [ds, dt] = bilinear_weight_derivatives(s, t);
-    Ok(Located {
-        attachment: Attachment::bilinear(corners, s, t),
-        weight_rates: [ds.map(|w| m * w), dt.map(|w| m * w)],
+    let mut weight_rates = [[0.0; crate::model::element::ATTACHMENT_CAPACITY]; 2];
+    for k in 0..4 {
+        weight_rates[0][k] = m * ds[k];
+        weight_rates[1][k] = m * dt[k];
+    }
+    Ok(Located { attachment: Attachment::bilinear(corners, s, t), weight_rates })
+}
+
+/// `Ok` when the pad side `pad` (m) is finite and `>= 0`; else an error on `pad_key`.
+pub fn check_pad(pad: f64, pad_key: &str) -> Result<(), RobotError> {
+    if pad.is_finite() && pad >= 0.0 {
+        return Ok(());
+    }
+    Err(RobotError::Invalid {
+        key: pad_key.to_string(),
+        reason: format!(
+            "{} is out of range: the side of the square bonded pad of each end must be finite \
+             and >= 0 (m; 0 is a point end)",
+            crate::check::short(pad)
+        ),
     })
 }
 

@@ -10,6 +10,7 @@ pub mod form_finding;
 pub mod friction;
 pub mod loading;
 pub mod modes;
+mod pad;
 pub mod path;
 pub mod plate_step;
 pub mod recovery;

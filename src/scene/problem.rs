@@ -279,6 +279,11 @@ impl Problem {
                 .map_err(SceneError::OutOfRange)?;
         }
         PAYLOAD_RANGE.check("load.payload", self.load.payload).map_err(SceneError::OutOfRange)?;
+        for (i, a) in self.actuators.iter().enumerate() {
+            crate::check::Range::NON_NEGATIVE
+                .check(&format!("actuators[{i}].pad"), a.pad)
+                .map_err(SceneError::OutOfRange)?;
+        }
         self.gait.validate_friction()?;
         self.gait.validate().map_err(SceneError::OutOfRange)?;
         self.path.validate().map_err(SceneError::OutOfRange)?;

@@ -16,6 +16,7 @@
 //! of ends). The rate `K = G d^4 / (8 n D^3)` then falls as `1 / L`: `dK/dL = -K / L`.
 
 use super::SensitivityError;
+use crate::model::element::{EndWeights, ATTACHMENT_CAPACITY};
 use crate::model::ActiveBar;
 use crate::model::{ActuatorState, CoilSpring, Model};
 use crate::robot::loading::tray_weights;
@@ -122,7 +123,7 @@ pub struct ModelDirection {
     pub actuator_rate: Vec<f64>,
     /// `d w / dp` of the interpolation weights of both ends, per actuator (the ends move on
     /// the mesh).
-    pub actuator_ends: Vec<[[f64; 4]; 2]>,
+    pub actuator_ends: Vec<[EndWeights; 2]>,
     /// `d c / dp` per actuator of the wire stress per unit pull `c = K_W 8 D / (pi d^3)`,
     /// Pa/N per unit of `p`.
     pub actuator_stress_factor: Vec<f64>,
@@ -366,7 +367,7 @@ impl Parameter {
         let mut d = ModelDirection {
             actuator_rest: vec![0.0; na],
             actuator_rate: vec![0.0; na],
-            actuator_ends: vec![[[0.0; 4]; 2]; na],
+            actuator_ends: vec![[[0.0; ATTACHMENT_CAPACITY]; 2]; na],
             actuator_stress_factor: vec![0.0; na],
             forces: vec![0.0; model.dof_count()],
             ..Default::default()
@@ -409,7 +410,7 @@ impl Parameter {
                     // the actuator's own coordinates of this end move by J e_axis
                     let map = installed.coordinate_map[end];
                     let rates = installed.weight_rates[end];
-                    let dw: [f64; 4] = std::array::from_fn(|k| {
+                    let dw: EndWeights = std::array::from_fn(|k| {
                         map[0][axis] * rates[0][k] + map[1][axis] * rates[1][k]
                     });
                     d.actuator_ends[i][end] = dw;
@@ -495,10 +496,10 @@ fn thickness_direction(robot: &Robot, model: &Model, d: &mut ModelDirection) {
 
 /// The change of the distance between the ends of `a` in configuration `x` when the weights
 /// of end `end` change by `dw`: `e . (+-) sum_k dw_k x_k` (`+` for the second end).
-pub fn end_motion_along_axis(a: &ActiveBar, end: usize, dw: &[f64; 4], x: &[f64]) -> f64 {
+pub fn end_motion_along_axis(a: &ActiveBar, end: usize, dw: &EndWeights, x: &[f64]) -> f64 {
     let [xa, xb] = a.end_positions(x);
     let e = (xb - xa) / (xb - xa).norm();
-    let moved = crate::model::element::Attachment { nodes: a.ends[end].nodes, weights: *dw };
+    let moved = a.ends[end].with_weights(dw);
     let sign = if end == 0 { -1.0 } else { 1.0 };
     sign * e.dot(&moved.position(x))
 }

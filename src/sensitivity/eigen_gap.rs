@@ -47,6 +47,7 @@ use super::functional::{flexible_cluster, Grouping};
 use super::tangent_derivative::Parameter as Element;
 use super::SensitivityError;
 use crate::modal::{clusters, stiff_mode, StiffModeRule};
+use crate::model::element::ATTACHMENT_CAPACITY;
 use crate::model::DofMap;
 use crate::robot::modes::{payload_direction, StiffRule};
 use crate::robot::Robot;
@@ -192,7 +193,7 @@ pub fn explicit_change(d: &ModelDirection) -> TangentChange {
         explicit.push((Element::ActuatorRate(i), dk));
     }
     for (actuator, dw) in d.actuator_ends.iter().enumerate() {
-        for (end, node) in (0..2).flat_map(|e| (0..4).map(move |k| (e, k))) {
+        for (end, node) in (0..2).flat_map(|e| (0..ATTACHMENT_CAPACITY).map(move |k| (e, k))) {
             explicit.push((Element::ActuatorEndWeight { actuator, end, node }, dw[end][node]));
         }
     }

@@ -16,7 +16,7 @@
 //! `W`, and a change `W'` of the weights adds `W'^T g + W^T H (W' x)`.)
 
 use super::design::ModelDirection;
-use crate::model::element::{Attachment, ElementError};
+use crate::model::element::{ElementError, EndWeights};
 use crate::model::{node_position, Model};
 
 fn axial(out: &mut [f64], x: &[f64], [i, j]: [usize; 2], scale: impl Fn(f64) -> f64) {
@@ -36,11 +36,11 @@ fn moving_ends(
     out: &mut [f64],
     x: &[f64],
     a: &crate::model::ActiveBar,
-    dw: &[[f64; 4]; 2],
+    dw: &[EndWeights; 2],
 ) -> Result<(), ElementError> {
     let (_, g, h) = a.derivatives(x, true)?;
     let Some(h) = h else { unreachable!("the Hessian was asked for") };
-    let rates = [0, 1].map(|e| Attachment { nodes: a.ends[e].nodes, weights: dw[e] });
+    let rates = [0, 1].map(|e| a.ends[e].with_weights(&dw[e]));
     let moved: Vec<f64> =
         rates.iter().flat_map(|r| r.position(x).iter().copied().collect::<Vec<_>>()).collect();
     let f = h * nalgebra::SVector::<f64, 6>::from_column_slice(&moved);

@@ -99,9 +99,53 @@ pub enum Parameter {
     },
 }
 
+/// The ends of an axial spring: a bar's two nodes, or an active bar's attachments (borrowed:
+/// an attachment is a fixed-capacity array, too large to copy per bar).
+#[derive(Clone, Copy)]
+enum Ends<'m> {
+    Nodes([usize; 2]),
+    Attached(&'m [Attachment; 2]),
+}
+
+impl Ends<'_> {
+    /// Relative motion `u_b - u_a` of the ends.
+    #[inline]
+    fn relative(&self, u: &[f64]) -> Vector3<f64> {
+        match self {
+            Ends::Nodes([i, j]) => node(u, *j) - node(u, *i),
+            Ends::Attached(a) => relative(u, a),
+        }
+    }
+
+    /// Adds `+g` on the second end and `-g` on the first (spread by the weights).
+    #[inline]
+    fn spread(&self, g: &Vector3<f64>, out: &mut [f64]) {
+        match self {
+            Ends::Nodes([i, j]) => {
+                for c in 0..3 {
+                    out[3 * j + c] += g[c];
+                    out[3 * i + c] += -g[c];
+                }
+            }
+            Ends::Attached(a) => {
+                a[1].spread(g, out);
+                a[0].spread(&-g, out);
+            }
+        }
+    }
+
+    /// Every weighted node with its signed weight (`-w` first end, `+w` second).
+    fn signed(&self) -> Vec<(usize, f64)> {
+        match self {
+            Ends::Nodes([i, j]) => vec![(*i, -1.0), (*j, 1.0)],
+            Ends::Attached(a) => signed(a),
+        }
+    }
+}
+
 /// An axial spring (bar or active bar) at the configuration.
-struct Axial {
-    ends: [Attachment; 2],
+struct Axial<'m> {
+    ends: Ends<'m>,
     e: Vector3<f64>,
     l: f64,
     k: f64,
@@ -111,7 +155,7 @@ struct Axial {
 /// The elements of a model at a configuration, checked once.
 struct Prepared<'m> {
     model: &'m Model,
-    axial: Vec<Axial>,
+    axial: Vec<Axial<'m>>,
     hinges: Vec<[Vector3<f64>; 4]>,
 }
 
@@ -135,7 +179,7 @@ impl<'m> Prepared<'m> {
             let (e, l) = axial_frame(node(x, b.nodes[0]), node(x, b.nodes[1])).ok_or(
                 ElementError::CollapsedBar { kind: "bar", index: Some(i), nodes: b.nodes },
             )?;
-            let ends = b.nodes.map(Attachment::node);
+            let ends = Ends::Nodes(b.nodes);
             axial.push(Axial { ends, e, l, k: b.stiffness, l0: b.rest_length });
         }
         for (i, a) in model.actuators.iter().enumerate() {
@@ -145,7 +189,8 @@ impl<'m> Prepared<'m> {
                 index: Some(i),
                 nodes: a.main_nodes(),
             })?;
-            axial.push(Axial { ends: a.ends, e, l, k: a.rate(), l0: a.rest_length });
+            let ends = Ends::Attached(&a.ends);
+            axial.push(Axial { ends, e, l, k: a.rate(), l0: a.rest_length });
         }
         let hinges = model
             .hinges
@@ -187,7 +232,7 @@ pub fn directional_form(
 fn form(p: &Prepared, v: &[f64], phi: &[f64], psi: &[f64]) -> f64 {
     let mut sum = 0.0;
     for s in &p.axial {
-        let (a, b, w) = (relative(phi, &s.ends), relative(psi, &s.ends), relative(v, &s.ends));
+        let (a, b, w) = (s.ends.relative(phi), s.ends.relative(psi), s.ends.relative(v));
         sum += axial_third(&s.e, s.l, s.k, s.l0, &a, &b, &w);
     }
     for (h, q) in p.model.hinges.iter().zip(&p.hinges) {
@@ -212,8 +257,8 @@ pub fn directional_block(
     let r = cols.len();
     let mut out = Mat::zeros(r, r);
     for s in &p.axial {
-        let w = relative(v, &s.ends);
-        let a: Vec<_> = cols.iter().map(|c| relative(c, &s.ends)).collect();
+        let w = s.ends.relative(v);
+        let a: Vec<_> = cols.iter().map(|c| s.ends.relative(c)).collect();
         for i in 0..r {
             for j in i..r {
                 out[(i, j)] += axial_third(&s.e, s.l, s.k, s.l0, &a[i], &a[j], &w);
@@ -251,10 +296,9 @@ pub fn form_gradient(
     let p = Prepared::new(model, x)?;
     let mut out = vec![0.0; n];
     for s in &p.axial {
-        let (a, b) = (relative(phi, &s.ends), relative(psi, &s.ends));
+        let (a, b) = (s.ends.relative(phi), s.ends.relative(psi));
         let g = axial_third_gradient(&s.e, s.l, s.k, s.l0, &a, &b);
-        s.ends[1].spread(&g, &mut out);
-        s.ends[0].spread(&-g, &mut out);
+        s.ends.spread(&g, &mut out);
     }
     for (h, q) in p.model.hinges.iter().zip(&p.hinges) {
         let [a, b] = [phi, psi].map(|u| h.nodes.map(|m| node(u, m)));
@@ -292,18 +336,23 @@ fn push_local(
 fn push_axial(
     t: &mut Vec<Triplet<usize, usize, f64>>,
     dofs: &DofMap,
-    ends: &[Attachment; 2],
+    signed: &[(usize, f64)],
     h: &Matrix3<f64>,
 ) {
-    // node k of the 8: end k / 4, signed weight -w (first end) or +w (second)
-    let signed: Vec<(usize, f64)> = (0..8)
-        .map(|k| (ends[k / 4].nodes[k % 4], ends[k / 4].weights[k % 4]))
-        .enumerate()
-        .filter(|(_, (_, w))| *w != 0.0)
-        .map(|(k, (n, w))| (n, if k < 4 { -w } else { w }))
-        .collect();
     let nodes: Vec<usize> = signed.iter().map(|s| s.0).collect();
     push_local(t, dofs, &nodes, |r, c| signed[r / 3].1 * signed[c / 3].1 * h[(r % 3, c % 3)]);
+}
+
+/// Every weighted node slot of the two ends with its signed weight, `-w` (first end) or `+w`
+/// (second).
+fn signed(ends: &[Attachment; 2]) -> Vec<(usize, f64)> {
+    (0..2)
+        .flat_map(|e| {
+            let sign = if e == 0 { -1.0 } else { 1.0 };
+            ends[e].nodes().iter().zip(ends[e].weights()).map(move |(&n, &w)| (n, sign * w))
+        })
+        .filter(|(_, w)| *w != 0.0)
+        .collect()
 }
 
 fn sparse(
@@ -327,8 +376,8 @@ pub fn hessian_derivative(
     let p = Prepared::new(model, x)?;
     let mut t = Vec::new();
     for s in &p.axial {
-        let h = axial_third_block(&s.e, s.l, s.k, s.l0, &relative(v, &s.ends));
-        push_axial(&mut t, dofs, &s.ends, &h);
+        let h = axial_third_block(&s.e, s.l, s.k, s.l0, &s.ends.relative(v));
+        push_axial(&mut t, dofs, &s.ends.signed(), &h);
     }
     for h in &model.hinges {
         let k = hinge_hessian_derivative(h, x, v)?;
@@ -340,7 +389,7 @@ pub fn hessian_derivative(
 /// The local matrix `dK_e/dp` of the element that `p` names.
 enum Local {
     /// Ends and block `H'` of `[[H', -H'], [-H', H']]`.
-    Axial([Attachment; 2], Matrix3<f64>),
+    Axial(Box<[Attachment; 2]>, Matrix3<f64>),
     /// Nodes and the 12 x 12 matrix.
     Hinge([usize; 4], Box<SMatrix<f64, 12, 12>>),
     /// An active bar's change with one end weight.
@@ -364,7 +413,7 @@ fn parameter_local(model: &Model, x: &[f64], p: Parameter) -> Result<Local, Deri
             Parameter::BarStiffness(_) | Parameter::ActuatorRate(_) => eet + (1.0 - l0 / l) * q,
             _ => -(k / l) * q,
         };
-        Ok::<_, DerivativeError>(Local::Axial(ends, h))
+        Ok::<_, DerivativeError>(Local::Axial(Box::new(ends), h))
     };
     match p {
         Parameter::BarStiffness(i) | Parameter::BarRestLength(i) => {
@@ -393,7 +442,7 @@ fn parameter_local(model: &Model, x: &[f64], p: Parameter) -> Result<Local, Deri
         Parameter::ActuatorEndWeight { actuator, end, node } => {
             let a =
                 model.actuators.get(actuator).ok_or_else(|| out_of_range(model.actuators.len()))?;
-            if end > 1 || node > 3 {
+            if end > 1 || node >= a.ends[end].len() {
                 return Err(out_of_range(model.actuators.len()));
             }
             Ok(Local::EndWeight(Box::new(end_weight::EndWeight::new(a, actuator, x, end, node)?)))
@@ -476,7 +525,7 @@ pub fn parameter_hessian(
     check_count("DOF map", dofs.dof_count(), model.dof_count())?;
     let mut t = Vec::new();
     match parameter_local(model, x, p)? {
-        Local::Axial(ends, h) => push_axial(&mut t, dofs, &ends, &h),
+        Local::Axial(ends, h) => push_axial(&mut t, dofs, &signed(&ends), &h),
         Local::EndWeight(w) => w.push(&mut t, dofs),
         Local::Hinge(nodes, m) => push_local(&mut t, dofs, &nodes, |r, c| m[(r, c)]),
     }
@@ -497,7 +546,7 @@ pub fn rest_state_change(
     let mut out = Vec::new();
     let nb = model.bars.len();
     for (i, s) in p.axial.iter().enumerate() {
-        let d = s.e.dot(&relative(v, &s.ends));
+        let d = s.e.dot(&s.ends.relative(v));
         let param = if i < nb {
             Parameter::BarRestLength(i)
         } else if model.actuators[i - nb].state == ActuatorState::Cold {

@@ -11,7 +11,7 @@
 //! sub-square that contains it. The kernel ([`ActiveBar::derivatives`]) works on the two end
 //! points (6 coordinates); [`ActiveBar::gather`] and [`ActiveBar::spread`] are the
 //! interpolation `W` and its transpose, so the element's gradient is `W^T g` and its
-//! Hessian `W^T H W` on its (up to 8) nodes [`ActiveBar::nodes`].
+//! Hessian `W^T H W` on its nodes [`ActiveBar::nodes`] (4 per point end, more for a pad).
 
 use super::{axial_spring, Attachment, CoilSpring, Derivatives, ElementError};
 use nalgebra::{SVector, Vector3};
@@ -79,16 +79,40 @@ impl ActiveBar {
         self.spring.rate()
     }
 
-    /// The element's nodes: the four of the first end, then the four of the second.
-    pub fn nodes(&self) -> [usize; 8] {
-        let [a, b] = &self.ends;
-        std::array::from_fn(|k| if k < 4 { a.nodes[k] } else { b.nodes[k - 4] })
+    /// Number of the element's node slots: those of the first end, then those of the second.
+    #[inline]
+    pub fn node_count(&self) -> usize {
+        self.ends[0].len() + self.ends[1].len()
     }
 
-    /// Interpolation weight of node `k` of [`ActiveBar::nodes`].
+    /// End (0 or 1) and slot within that end of element slot `k`.
+    #[inline]
+    pub fn slot(&self, k: usize) -> (usize, usize) {
+        let first = self.ends[0].len();
+        if k < first {
+            (0, k)
+        } else {
+            (1, k - first)
+        }
+    }
+
+    /// The element's nodes, slot by slot (allocates: for sparsity patterns and tests).
+    pub fn nodes(&self) -> Vec<usize> {
+        self.ends[0].nodes().iter().chain(self.ends[1].nodes()).copied().collect()
+    }
+
+    /// Node of element slot `k`.
+    #[inline]
+    pub fn node(&self, k: usize) -> usize {
+        let (e, i) = self.slot(k);
+        self.ends[e].nodes()[i]
+    }
+
+    /// Interpolation weight of element slot `k`.
     #[inline]
     pub fn weight(&self, k: usize) -> f64 {
-        self.ends[k / 4].weights[k % 4]
+        let (e, i) = self.slot(k);
+        self.ends[e].weights()[i]
     }
 
     /// The node of largest weight of each end (how messages name the bar).

@@ -1,44 +1,110 @@
 //! An attachment point: a fixed weighted sum of node positions, `x_a = sum_i w_i x_i`.
 //!
-//! SMA ends are attached anywhere on a face, not only at nodes: the end is a point of the
-//! sub-square that contains it, interpolated bilinearly from the square's four corner nodes
-//! (`crate::weave::Face::attachment`). A node itself is the point with weights
-//! `[1, 0, 0, 0]`. Since the map `x -> x_a` is linear with constant weights `W`, an element
-//! between two attachment points has gradient `W^T g` and Hessian `W^T H W` in terms of the
-//! gradient `g` and Hessian `H` of the same element between two free points.
+//! SMA ends are attached anywhere on a face, not only at nodes: a point end is interpolated
+//! bilinearly from the four corner nodes of the sub-square that contains it
+//! (`crate::robot::attachment::locate`); an end bonded through a pad of finite size is the
+//! pad average of that interpolation, a weighted sum of every node whose shape function the
+//! pad touches (up to [`ATTACHMENT_CAPACITY`]). A node itself is the point with weight `[1]`.
+//! Since the map `x -> x_a` is linear with constant weights `W`, an element between two
+//! attachment points has gradient `W^T g` and Hessian `W^T H W` in terms of the gradient `g`
+//! and Hessian `H` of the same element between two free points.
+//!
+//! The storage is a fixed-capacity array with a length: `Copy`, no allocation, and the hot
+//! loops run over the used entries only.
 
 use nalgebra::Vector3;
+use serde::ser::SerializeStruct;
 use serde::Serialize;
 
-/// A point of the mesh as a weighted sum of (up to) four node positions.
+/// Most nodes one attachment may hold: 8 x 8, a pad over up to 7 sub-squares per side.
+pub const ATTACHMENT_CAPACITY: usize = 64;
+
+/// A weight (or weight rate) per node slot of an [`Attachment`]; slots past its length are 0.
+pub type EndWeights = [f64; ATTACHMENT_CAPACITY];
+
+/// A point of the mesh as a weighted sum of up to [`ATTACHMENT_CAPACITY`] node positions.
 ///
-/// The weights sum to 1. Unused slots repeat a node with weight 0.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// The weights sum to 1. A bilinear point always has four slots (`[c00, c10, c01, c11]`,
+/// some of weight 0 on a grid line); slots past [`Attachment::len`] are unused.
+#[derive(Clone, Copy, PartialEq)]
 pub struct Attachment {
-    /// Nodes.
-    pub nodes: [usize; 4],
-    /// Interpolation weight of each node.
-    pub weights: [f64; 4],
+    nodes: [usize; ATTACHMENT_CAPACITY],
+    weights: EndWeights,
+    len: usize,
 }
 
 impl Attachment {
     /// The node `n` itself.
     pub fn node(n: usize) -> Self {
-        Self { nodes: [n; 4], weights: [1.0, 0.0, 0.0, 0.0] }
+        Self::from_parts(&[n], &[1.0]).expect("one node fits")
     }
 
     /// Bilinear interpolation on a square with corners `[c00, c10, c01, c11]` (corner
     /// `c_pq` at local coordinates `(p, q)`) at local coordinates `(s, t)` in `[0, 1]^2`:
     /// `w = [(1-s)(1-t), s(1-t), (1-s)t, st]`.
     pub fn bilinear(corners: [usize; 4], s: f64, t: f64) -> Self {
-        Self { nodes: corners, weights: bilinear_weights(s, t) }
+        Self::from_parts(&corners, &bilinear_weights(s, t)).expect("four nodes fit")
+    }
+
+    /// The attachment with `nodes[k]` weighted by `weights[k]`; `None` when the lengths differ
+    /// or exceed [`ATTACHMENT_CAPACITY`].
+    pub fn from_parts(nodes: &[usize], weights: &[f64]) -> Option<Self> {
+        let len = nodes.len();
+        if len != weights.len() || len > ATTACHMENT_CAPACITY {
+            return None;
+        }
+        let mut a =
+            Self { nodes: [0; ATTACHMENT_CAPACITY], weights: [0.0; ATTACHMENT_CAPACITY], len };
+        a.nodes[..len].copy_from_slice(nodes);
+        a.weights[..len].copy_from_slice(weights);
+        Some(a)
+    }
+
+    /// The same nodes with the weights `weights[..len]` (e.g. weight rates `dw/dp`, whose
+    /// "position" is the motion `sum_k (dw_k/dp) x_k`).
+    pub fn with_weights(&self, weights: &[f64]) -> Self {
+        let mut a = *self;
+        let n = self.len.min(weights.len());
+        a.weights = [0.0; ATTACHMENT_CAPACITY];
+        a.weights[..n].copy_from_slice(&weights[..n]);
+        a
+    }
+
+    /// Number of node slots.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there are no node slots (never, for the constructors above).
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The nodes, one per slot.
+    #[inline]
+    pub fn nodes(&self) -> &[usize] {
+        &self.nodes[..self.len]
+    }
+
+    /// The weight of each slot.
+    #[inline]
+    pub fn weights(&self) -> &[f64] {
+        &self.weights[..self.len]
+    }
+
+    /// The weights, to change (differences in tests and design directions).
+    #[inline]
+    pub fn weights_mut(&mut self) -> &mut [f64] {
+        &mut self.weights[..self.len]
     }
 
     /// Position in configuration `x` (flattened positions).
     #[inline]
     pub fn position(&self, x: &[f64]) -> Vector3<f64> {
         let mut p = Vector3::zeros();
-        for (&n, &w) in self.nodes.iter().zip(&self.weights) {
+        for (&n, &w) in self.nodes().iter().zip(self.weights()) {
             if w != 0.0 {
                 p += w * Vector3::new(x[3 * n], x[3 * n + 1], x[3 * n + 2]);
             }
@@ -49,7 +115,7 @@ impl Attachment {
     /// The node of largest weight (the first such): the node an attachment is reported by.
     pub fn main_node(&self) -> usize {
         let mut best = 0;
-        for k in 1..4 {
+        for k in 1..self.len {
             if self.weights[k].abs() > self.weights[best].abs() {
                 best = k;
             }
@@ -60,13 +126,33 @@ impl Attachment {
     /// Adds `w_i f` to node `i`'s three entries of `out` for every node with a weight.
     #[inline]
     pub fn spread(&self, f: &Vector3<f64>, out: &mut [f64]) {
-        for (&n, &w) in self.nodes.iter().zip(&self.weights) {
+        for (&n, &w) in self.nodes().iter().zip(self.weights()) {
             if w != 0.0 {
                 for c in 0..3 {
                     out[3 * n + c] += w * f[c];
                 }
             }
         }
+    }
+}
+
+/// The used slots only.
+impl std::fmt::Debug for Attachment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Attachment")
+            .field("nodes", &self.nodes())
+            .field("weights", &self.weights())
+            .finish()
+    }
+}
+
+/// Serialized as its used slots: `{ nodes: [..], weights: [..] }`.
+impl Serialize for Attachment {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("Attachment", 2)?;
+        s.serialize_field("nodes", self.nodes())?;
+        s.serialize_field("weights", self.weights())?;
+        s.end()
     }
 }
 
@@ -127,5 +213,6 @@ mod tests {
         assert!((lhs - rhs).abs() < 1e-14);
         assert_eq!(Attachment::node(7).main_node(), 7);
         assert_eq!(a.main_node(), 0);
+        assert_eq!((a.len(), Attachment::node(7).len()), (4, 1));
     }
 }

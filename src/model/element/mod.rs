@@ -8,7 +8,9 @@ mod coil_spring;
 mod hinge;
 
 pub use active_bar::{ActiveBar, ActuatorState};
-pub use attachment::{bilinear_weight_derivatives, bilinear_weights, Attachment};
+pub use attachment::{
+    bilinear_weight_derivatives, bilinear_weights, Attachment, EndWeights, ATTACHMENT_CAPACITY,
+};
 pub use bar::{axial_spring, Bar, BarKind};
 pub use coil_spring::{CoilSpring, SpringError, MIN_SPRING_INDEX};
 pub use hinge::{fold_angle, fold_angle_derivatives, FoldAngle, Hinge, HingeKind, HingeLaw};

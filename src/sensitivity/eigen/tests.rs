@@ -53,7 +53,7 @@ fn apply(model: &mut Model, parameters: &[(Parameter, f64)], t: f64) {
             Parameter::HingeStiffness(i) => model.hinges[i].stiffness += t * c,
             Parameter::HingeRestAngle(i) => model.hinges[i].rest_angle += t * c,
             Parameter::ActuatorEndWeight { actuator, end, node } => {
-                model.actuators[actuator].ends[end].weights[node] += t * c
+                model.actuators[actuator].ends[end].weights_mut()[node] += t * c
             }
         }
     }

@@ -32,7 +32,7 @@ fn relative(u: &[f64], ends: &[Attachment; 2]) -> Vector3<f64> {
 }
 
 impl EndWeight {
-    /// For weight `node` (0..4) of end `end` (0 or 1) of `a` at configuration `x`.
+    /// For weight `node` (a slot of the end) of end `end` (0 or 1) of `a` at configuration `x`.
     pub(super) fn new(
         a: &ActiveBar,
         index: usize,
@@ -47,9 +47,9 @@ impl EndWeight {
         };
         let (e, l) = axial_frame(a.ends[0].position(x), a.ends[1].position(x)).ok_or(collapsed)?;
         let rates = [0, 1].map(|k| {
-            let mut r = Attachment { nodes: a.ends[k].nodes, weights: [0.0; 4] };
+            let mut r = a.ends[k].with_weights(&[]);
             if k == end {
-                r.weights[node] = 1.0;
+                r.weights_mut()[node] = 1.0;
             }
             r
         });
@@ -69,17 +69,15 @@ impl EndWeight {
 
     /// Adds the element matrix to triplets on the free DOFs of `dofs`.
     pub(super) fn push(&self, t: &mut Vec<Triplet<usize, usize, f64>>, dofs: &DofMap) {
-        // node k of the 8: its signed weight in S and in S'
-        let signed = |a: &[Attachment; 2], k: usize| {
-            let w = a[k / 4].weights[k % 4];
-            if k < 4 {
-                -w
-            } else {
-                w
-            }
-        };
-        let used: Vec<(usize, f64, f64)> = (0..8)
-            .map(|k| (self.ends[k / 4].nodes[k % 4], signed(&self.ends, k), signed(&self.rates, k)))
+        // every node slot of the two ends: its signed weight in S and in S'
+        let sign = [-1.0, 1.0];
+        let used: Vec<(usize, f64, f64)> = (0..2)
+            .flat_map(|e| {
+                let (end, rate) = (&self.ends[e], &self.rates[e]);
+                (0..end.len()).map(move |k| {
+                    (end.nodes()[k], sign[e] * end.weights()[k], sign[e] * rate.weights()[k])
+                })
+            })
             .filter(|&(_, s, r)| s != 0.0 || r != 0.0)
             .collect();
         for &(na, sa, ra) in &used {
@@ -100,7 +98,7 @@ impl EndWeight {
 #[cfg(test)]
 mod tests {
     use super::super::{parameter_form, parameter_hessian, Parameter};
-    use crate::model::element::Attachment;
+    use crate::model::element::{Attachment, EndWeights};
     use crate::model::{ActiveBar, Assembler, CoilSpring, DofMap, Model};
     use crate::sensitivity::design::ModelDirection;
     use crate::sensitivity::residual::residual_derivative;
@@ -146,7 +144,7 @@ mod tests {
 
     fn with_weight(model: &Model, end: usize, node: usize, dw: f64) -> Model {
         let mut m = model.clone();
-        m.actuators[0].ends[end].weights[node] += dw;
+        m.actuators[0].ends[end].weights_mut()[node] += dw;
         m
     }
 
@@ -193,14 +191,15 @@ mod tests {
     fn residual_change_with_moving_ends_matches_differences() {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let (model, x) = bar(&mut rng);
-        let dw: [[f64; 4]; 2] =
-            std::array::from_fn(|_| std::array::from_fn(|_| rng.gen_range(-1.0..1.0)));
+        let dw: [EndWeights; 2] = std::array::from_fn(|_| {
+            std::array::from_fn(|k| if k < 4 { rng.gen_range(-1.0..1.0) } else { 0.0 })
+        });
         let direction = ModelDirection { actuator_ends: vec![dw], ..Default::default() };
         let exact = residual_derivative(&model, &x, &direction).unwrap();
         let gradient = |h: f64| {
             let mut m = model.clone();
             for (end, w) in m.actuators[0].ends.iter_mut().zip(&dw) {
-                end.weights.iter_mut().zip(w).for_each(|(a, b)| *a += h * b);
+                end.weights_mut().iter_mut().zip(w).for_each(|(a, b)| *a += h * b);
             }
             let asm = Assembler::new(&m, DofMap::all_free(24));
             let mut g = vec![0.0; 24];

@@ -282,7 +282,7 @@ fn parameter_derivatives_match_central_differences() {
             Parameter::HingeStiffness(i) => m.hinges[i].stiffness += t,
             Parameter::HingeRestAngle(i) => m.hinges[i].rest_angle += t,
             Parameter::ActuatorEndWeight { actuator, end, node } => {
-                m.actuators[actuator].ends[end].weights[node] += t
+                m.actuators[actuator].ends[end].weights_mut()[node] += t
             }
         };
         let fd = assembled_difference(
