@@ -4,7 +4,8 @@
 //! stiff/flexible ratio (robots), at refinements 1 to M, with the Richardson order of the
 //! three finest levels (none where they are not monotone).
 //! Run: `cargo run --release --example step_convergence -- [corner|robots] [M] [one|two]`
-//! (defaults: corner, 6, one). Prints markdown tables; a failed walk prints its reason.
+//! (defaults: corner, 6, one). Prints markdown tables; a failed walk prints its reason; the
+//! margin is computed up to 4000 DOF (its dense eigen solve).
 
 use activeweave::numeric::richardson::Richardson;
 use activeweave::robot::{rest_modes, walk, HoleRef, StiffRule};
@@ -44,8 +45,12 @@ fn walk_at(p: &Problem, payload: f64) -> [Cell; 3] {
     match walk(&robot, &p.gait, &p.solver.equilibrium) {
         Ok(w) => {
             let apex = robot.weave.node("apex").map(|a| w.loaded.positions[3 * a + 2] * 1e3);
-            let margin = Functional::StabilityMargin.of(&robot, &p.gait, &w);
-            [Ok(w.motion().step * 1e3), apex.map_err(|e| e.to_string()), Ok(margin)]
+            // the margin's dense eigen solve grows as DOF^3: up to 4000 DOF (m = 4)
+            let margin = match robot.model.dof_count() {
+                n if n <= 4000 => Ok(Functional::StabilityMargin.of(&robot, &p.gait, &w)),
+                _ => Err(String::new()),
+            };
+            [Ok(w.motion().step * 1e3), apex.map_err(|e| e.to_string()), margin]
         }
         Err(e) => [Err(short(&e.to_string())), Err(String::new()), Err(String::new())],
     }

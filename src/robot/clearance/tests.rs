@@ -277,8 +277,8 @@ fn an_sma_squeezed_below_its_solid_length_is_named() {
         let mut x = robot.model.reference_positions();
         let [p, q] = a.end_positions(&x);
         let end = a.ends[1];
-        let k = (0..4).find(|&k| end.nodes[k] == end.main_node()).unwrap();
-        let delta = (p + (q - p) * (fraction * solid / (q - p).norm()) - q) / end.weights[k];
+        let k = (0..end.len()).find(|&k| end.nodes()[k] == end.main_node()).unwrap();
+        let delta = (p + (q - p) * (fraction * solid / (q - p).norm()) - q) / end.weights()[k];
         let n = end.main_node();
         for c in 0..3 {
             x[3 * n + c] += delta[c];
