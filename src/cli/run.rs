@@ -47,6 +47,9 @@ pub struct RunReport<'a> {
     /// Gait model `friction`: which feet stuck in each cycle.
     #[serde(skip_serializing_if = "Option::is_none")]
     friction_feet: Option<Vec<CycleFeet>>,
+    /// Self-contact checks of every converged state (docs/theory.md, states a prototype
+    /// could take).
+    clearance: activeweave::robot::WalkClearance,
     /// With `--verify M`: the step at the finer levels and its Richardson error estimate.
     #[serde(skip_serializing_if = "Option::is_none")]
     verification: Option<StepVerification>,
@@ -157,6 +160,11 @@ pub fn run(
         seconds_form_finding: (t1 - t0).as_secs_f64(),
         seconds_walk: (t2 - t1).as_secs_f64(),
         friction_feet: friction_feet(&problem, &w),
+        clearance: activeweave::robot::inspect_walk(
+            &robot,
+            &w,
+            &activeweave::robot::clearance::Clearance::new(&robot.weave),
+        )?,
         verification,
     };
     if let Some(dir) = vtk {
@@ -254,6 +262,7 @@ fn print_summary(r: &RunReport) {
         fixed(r.theta1_rad, 4),
         sci(r.theta2_rad, 2)
     );
+    outln!("  clearance        {}", r.clearance.summary());
     if let Some(v) = &r.verification {
         print_verification(v);
     }

@@ -36,6 +36,8 @@ fn objective_scale(f: Functional) -> f64 {
 pub struct RobotDesign {
     /// The problem file (gait, solver, constraints).
     pub problem: Problem,
+    /// The weave's surface for the self-contact checks of every walk.
+    pub clearance: crate::robot::clearance::Clearance,
     /// The starting robot.
     pub base: Robot,
     /// The design parameters, one per variable (the epigraph variable, if any, comes last).
@@ -145,8 +147,10 @@ impl RobotDesign {
         }
         let payloads =
             if spec.payloads.is_empty() { vec![base.load.payload] } else { spec.payloads.clone() };
+        let clearance = crate::robot::clearance::Clearance::new(&base.weave);
         Ok(Self {
             problem: problem.clone(),
+            clearance,
             base,
             parameters,
             bounds,
@@ -179,6 +183,30 @@ impl RobotDesign {
             limit_points: self.spec.follow_limit_points,
             ..self.problem.solver.equilibrium.clone()
         }
+    }
+
+    /// `Err` with the named reason where the walk `w` of `robot` takes a state a prototype
+    /// cannot, or comes nearer to itself than `min_clearance` (`[optimize.constraints]
+    /// self_contact`).
+    fn check_clearance(&self, robot: &Robot, w: &crate::robot::Walk) -> Result<(), String> {
+        let c = &self.spec.constraints;
+        if !c.self_contact {
+            return Ok(());
+        }
+        let found =
+            crate::robot::inspect_walk(robot, w, &self.clearance).map_err(|e| e.to_string())?;
+        if let Some(v) = found.violations.first() {
+            return Err(format!("the walk is not a state a prototype can take: {v}"));
+        }
+        if found.min_clearance < c.min_clearance {
+            return Err(format!(
+                "the walk comes within {} m of itself ({}), below min_clearance = {} m",
+                crate::check::short(found.min_clearance),
+                found.closest_state,
+                crate::check::short(c.min_clearance)
+            ));
+        }
+        Ok(())
     }
 
     /// Whether the objective has an epigraph variable (worst over several payloads).
@@ -315,6 +343,7 @@ impl RobotDesign {
             };
             let g = gait_gradient(&r, gait, newton, &self.parameters, functionals)
                 .map_err(|e| fail(&e, solves))?;
+            self.check_clearance(&r, &g.walk).map_err(|e| fail(&e, solves))?;
             if let Some(reference) = stability {
                 margins.push((
                     g.functional_values[2] / reference - self.spec.constraints.min_stability,
@@ -458,6 +487,7 @@ impl SmoothProblem for RobotDesign {
         for &payload in &self.payloads {
             let r = robot.with_payload(payload).map_err(|e| fail(&e, solves))?;
             let w = crate::robot::walk(&r, gait, newton).map_err(|e| fail(&e, solves))?;
+            self.check_clearance(&r, &w).map_err(|e| fail(&e, solves))?;
             solves += w.states();
             objectives.push((
                 objective_scale(self.objective) * self.objective.of(&r, gait, &w),

@@ -19,6 +19,7 @@ pub mod schedule;
 pub mod sweep;
 pub mod tray;
 pub mod walk;
+pub mod walk_check;
 
 pub use actuators::{install, resolve_hole, ActuatorSpec, HoleRef, InstalledActuator};
 pub use clearance::{
@@ -43,6 +44,7 @@ pub use walk::{
     friction_settings, walk, walk_cycles, Cycles, FootFriction, FrictionSpec, FrictionSpecError,
     GaitModel, GaitSpec, Stepper, Walk,
 };
+pub use walk_check::{inspect_walk, WalkClearance};
 
 use crate::gait::{Foot, FootFrame};
 use crate::model::Model;

@@ -68,6 +68,14 @@ pub struct ConstraintSpec {
     /// supported tangent at the loaded state) as a fraction of the starting design's margin
     /// without payload; default 0 (off: it costs an eigen solve per evaluation).
     pub min_stability: f64,
+    /// A design whose walk takes a state a prototype cannot (faces through each other,
+    /// hinges folded onto themselves, SMAs below their solid length:
+    /// [`crate::robot::clearance`]) is infeasible: its evaluation fails with the named
+    /// reason (default true). No gradient: the search treats it as a failed evaluation.
+    pub self_contact: bool,
+    /// With `self_contact`: the smallest clearance between non-adjacent faces over the
+    /// walk's states, m (default 0: only crossings are refused).
+    pub min_clearance: f64,
 }
 
 impl Default for ConstraintSpec {
@@ -80,6 +88,8 @@ impl Default for ConstraintSpec {
             min_end_distance: 5e-3,
             eigen_gap: 100.0,
             min_stability: 0.0,
+            self_contact: true,
+            min_clearance: 0.0,
         }
     }
 }

@@ -28,6 +28,9 @@ pub struct GaitGradient {
     pub orbit: crate::gait::Orbit,
     /// Equilibrium states of the walk (loaded, then actuated and relaxed per cycle).
     pub states: usize,
+    /// The walk itself (not serialized).
+    #[serde(skip)]
+    pub walk: Walk,
 }
 
 /// Walks `robot` and returns the exact gradients of `functionals` (read over the orbit's
@@ -89,6 +92,7 @@ impl GaitGradient {
             gradient,
             orbit: w.orbit,
             states: w.states(),
+            walk: w.clone(),
         }
     }
 }
