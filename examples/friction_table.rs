@@ -5,7 +5,7 @@
 //! `cargo run --release --example friction_table -- PAYLOAD [MU_F,MU_B,MU_L ...]`
 //! (payload in multiples of the self-weight, default 0; default rows: the table of the docs).
 
-use activeweave::robot::{walk, FrictionSpec, GaitModel, GaitSpec};
+use activeweave::robot::{walk_cycles, FrictionSpec, GaitModel, GaitSpec};
 use activeweave::scene::Problem;
 use std::path::Path;
 use std::time::Instant;
@@ -37,10 +37,11 @@ fn main() {
     let p = Problem::read(Path::new("problems/woven_corner.toml")).expect("problem");
     let robot = p.assemble_robot().expect("robot").with_payload(payload).expect("payload");
     let t = Instant::now();
-    let rule = walk(&robot, &GaitSpec { cycles: 1, ..p.gait.clone() }, &p.solver.equilibrium)
-        .expect("rule");
+    // one cycle of each model from the same loaded state (the table's subject; a friction
+    // gait's periodic orbit can take tens of cycles, docs/friction.md)
+    let rule = walk_cycles(&robot, &p.gait, &p.solver.equilibrium, 1).expect("rule");
     let t_rule = t.elapsed().as_secs_f64();
-    let s_rule = rule.motion().step;
+    let s_rule = rule.cycles[0].motion.step;
     println!("payload {payload} x self-weight; rule step {:.4} mm ({t_rule:.3} s)", s_rule * 1e3);
     println!("| mu_f | mu_b | mu_l | stick heating | stick cooling | rule holds | step (mm) | step / rule | time (s) |");
     println!("|---|---|---|---|---|---|---|---|---|");
@@ -52,11 +53,11 @@ fn main() {
             ..p.gait.clone()
         };
         let t = Instant::now();
-        match walk(&robot, &gait, &p.solver.equilibrium) {
+        match walk_cycles(&robot, &gait, &p.solver.equilibrium, 1) {
             Ok(w) => {
                 let dt = t.elapsed().as_secs_f64();
                 let h = w.cycles[0].friction.as_ref().expect("friction");
-                let s = w.motion().step;
+                let s = w.cycles[0].motion.step;
                 println!(
                     "| {} | {} | {} | {} | {} | {} | {:.4} | {:.3} | {dt:.1} |",
                     mu[0],

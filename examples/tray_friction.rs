@@ -7,7 +7,7 @@
 //! `cargo run --release --example tray_friction -- [MU] [PAYLOAD] [ROBOT]` (robot default
 //! `corner`; `walker`, `crawler`, `dog` rest a tilting tray on their four top nodes).
 
-use activeweave::robot::{walk, FrictionSpec, GaitModel, GaitSpec, LoadSpec, TrayKind};
+use activeweave::robot::{walk_cycles, FrictionSpec, GaitModel, GaitSpec, LoadSpec, TrayKind};
 use activeweave::scene::Problem;
 use std::path::Path;
 use std::time::Instant;
@@ -43,8 +43,8 @@ fn main() {
                 ..p.load.clone()
             };
             let r = robot.with_load(&load).map_err(|e| e.to_string())?;
-            walk(&r, gait, &p.solver.equilibrium)
-                .map(|w| w.motion().step)
+            walk_cycles(&r, gait, &p.solver.equilibrium, 1)
+                .map(|w| w.cycles[0].motion.step)
                 .map_err(|e| e.to_string())
         };
         let (a, b) = (step(0.0), step(mu));
