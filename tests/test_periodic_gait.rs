@@ -251,3 +251,39 @@ fn the_periodic_gaits_table_matches_the_code() {
         }
     }
 }
+
+/// The rows m = 1 to 3 of the paper's design in the table "Convergence under refinement" of
+/// docs/validation.md, every column recomputed at its printed precision (the finer rows,
+/// minutes of CPU, come from `cargo run --release --example step_convergence`).
+#[test]
+fn the_convergence_table_rows_of_the_paper_design_match_the_code() {
+    let header = "| design | m | rest apex (mm) |";
+    let rows = common::doc::table(header);
+    for m in 1..=3 {
+        let mut p = Problem::default_corner();
+        p.robot = p.robot.with_refinement(m);
+        let robot = p.assemble_robot().unwrap();
+        let at = |payload: f64| {
+            let r = robot.with_payload(payload).unwrap();
+            let w = walk(&r, &p.gait, &p.solver.equilibrium).unwrap();
+            let apex = r.weave.node("apex").unwrap();
+            let margin = Functional::StabilityMargin.of(&r, &p.gait, &w);
+            (w.motion().step * 1e3, w.loaded.positions[3 * apex + 2] * 1e3, margin)
+        };
+        let ((s0, _, _), (s20, a20, g20), (s70, a70, _)) = (at(0.0), at(20.0), at(70.0));
+        let computed = [
+            format!("{:.3}", robot.rest.height * 1e3),
+            format!("{a20:.3}"),
+            format!("{a70:.3}"),
+            format!("{s0:.4}"),
+            format!("{s20:.4}"),
+            format!("{s70:.4}"),
+            format!("{g20:.2}"),
+        ];
+        let row = rows
+            .iter()
+            .find(|r| r[0].starts_with("paper") && r[1] == m.to_string())
+            .unwrap_or_else(|| panic!("no row m = {m}"));
+        assert_eq!(row[2..], computed, "m = {m}");
+    }
+}
