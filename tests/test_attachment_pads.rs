@@ -6,6 +6,7 @@
 //! errors that name `actuators[i].pad`.
 
 mod common;
+use common::with_ends;
 
 use activeweave::model::element::Attachment;
 use activeweave::robot::{walk, Robot};
@@ -21,13 +22,6 @@ fn step(problem: &Problem, robot: &Robot) -> f64 {
 fn with_pad(problem: &Problem, pad: f64) -> Problem {
     let mut p = problem.clone();
     p.actuators.iter_mut().for_each(|a| a.pad = pad);
-    p
-}
-
-fn with_ends(problem: &Problem, from: [f64; 2], to: [f64; 2]) -> Problem {
-    let mut p = problem.clone();
-    p.actuators[0].from.at = from;
-    p.actuators[0].to.at = to;
     p
 }
 

@@ -5,6 +5,7 @@
 //! central differences of whole walks at a point inside the squares (m = 1 and 2).
 
 mod common;
+use common::with_ends;
 
 use activeweave::model::element::Attachment;
 use activeweave::robot::{walk, HoleRef, Robot};
@@ -20,13 +21,6 @@ fn tight(mut p: Problem) -> Problem {
 
 fn step(problem: &Problem, robot: &Robot) -> f64 {
     walk(robot, &problem.gait, &problem.solver.equilibrium).unwrap().motion().step
-}
-
-fn with_ends(problem: &Problem, from: [f64; 2], to: [f64; 2]) -> Problem {
-    let mut p = problem.clone();
-    p.actuators[0].from.at = from;
-    p.actuators[0].to.at = to;
-    p
 }
 
 /// The paper's holes through the interpolated element (4 nodes an end, weight 1 on the

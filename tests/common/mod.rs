@@ -17,6 +17,14 @@ pub fn robot_problem(robot: &str) -> Problem {
     Problem::read(Path::new(&format!("problems/woven_{robot}.toml"))).unwrap()
 }
 
+/// `problem` with the first SMA's ends at the face coordinates `from` and `to`.
+pub fn with_ends(problem: &Problem, from: [f64; 2], to: [f64; 2]) -> Problem {
+    let mut p = problem.clone();
+    p.actuators[0].from.at = from;
+    p.actuators[0].to.at = to;
+    p
+}
+
 /// The periodic step of `robot` walking with `problem`'s gait and solver settings, m.
 pub fn step_of(problem: &Problem, robot: &Robot) -> f64 {
     walk(robot, &problem.gait, &problem.solver.equilibrium).unwrap().motion().step
