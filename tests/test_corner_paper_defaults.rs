@@ -363,3 +363,17 @@ fn an_asymmetric_rest_shape_is_named_when_mirroring_the_smas() {
     let (e_plain, e_soft) = (plain.energy.total(), softened.energy.total());
     assert!(e_soft < e_plain, "pre-stress energy {e_soft} (softened) vs {e_plain} (plain)");
 }
+
+/// `assert_cell_has` reads whole tokens (issue 32): the mode count "6" is not found in "16".
+#[test]
+fn the_doc_helper_matches_whole_tokens() {
+    use common::doc::has_token;
+    assert!(has_token("6 rigid modes", "6"));
+    assert!(!has_token("16 rigid modes", "6"));
+    assert!(!has_token("0.325 mm", "0.32"));
+    assert!(!has_token("1.6", "6"));
+    assert!(has_token("step 0.3225 mm.", "0.3225 mm"));
+    assert!(has_token("(0.3225)", "0.3225"));
+    assert!(!has_token("60.75", "0.75"));
+    assert!(has_token("2.43 N (2.42 N)", "2.43 N ("));
+}

@@ -39,10 +39,34 @@ pub fn row_starting(header: &str, first: &str) -> Vec<String> {
 }
 
 /// Asserts that `cell` contains `value` (a number formatted at the doc's precision, with
-/// its unit), naming the table row.
+/// its unit) as a whole token: no digit, letter or decimal point joins it on either side, so
+/// the mode count "6" is not found in "16" nor "0.32" in "0.325". Names the table row.
 pub fn assert_cell_has(cell: &str, value: &str, what: &str) {
     assert!(
-        cell.contains(value),
+        has_token(cell, value),
         "docs/validation.md, {what}: the code gives {value:?}, the doc says {cell:?}"
     );
+}
+
+/// Whether `value` occurs in `cell` with no alphanumeric character or `.` beside it (a `.`
+/// that ends a sentence, followed by a space or the end, does not join).
+pub fn has_token(cell: &str, value: &str) -> bool {
+    cell.match_indices(value).any(|(i, _)| {
+        let before = cell[..i].chars().next_back();
+        let mut rest = cell[i + value.len()..].chars();
+        let after = rest.next();
+        let joins = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric());
+        let decimal = |c: Option<char>, next: Option<char>| {
+            c == Some('.') && next.is_some_and(|n| n.is_ascii_digit())
+        };
+        // only a value's alphanumeric ends can be joined ("2.43 N (" ends in a bracket)
+        let starts = value.starts_with(char::is_alphanumeric);
+        let ends = value.ends_with(char::is_alphanumeric);
+        // a digit after a decimal point continues a number ("60.75" holds no "0.75")
+        let digit_after_point =
+            before == Some('.') && value.starts_with(|c: char| c.is_ascii_digit());
+        let open_start = !starts || !(joins(before) || digit_after_point);
+        let open_end = !ends || !(joins(after) || decimal(after, rest.next()));
+        open_start && open_end
+    })
 }
