@@ -72,14 +72,14 @@ pub fn gait_gradient(
             super::friction_gait::sweep(robot, gait, &w, parameters, functionals)?
         }
     };
-    Ok(GaitGradient::new(robot, gait, &w, parameters, functionals, gradient))
+    Ok(GaitGradient::new(robot, gait, w, parameters, functionals, gradient))
 }
 
 impl GaitGradient {
     fn new(
         robot: &Robot,
         gait: &GaitSpec,
-        w: &Walk,
+        w: Walk,
         parameters: &[Parameter],
         functionals: &[Functional],
         gradient: Vec<Vec<f64>>,
@@ -88,11 +88,11 @@ impl GaitGradient {
             parameters: parameters.iter().map(|p| p.name.clone()).collect(),
             values: parameters.iter().map(|p| p.value(robot)).collect(),
             functionals: functionals.to_vec(),
-            functional_values: functionals.iter().map(|f| f.of(robot, gait, w)).collect(),
+            functional_values: functionals.iter().map(|f| f.of(robot, gait, &w)).collect(),
             gradient,
             orbit: w.orbit,
             states: w.states(),
-            walk: w.clone(),
+            walk: w,
         }
     }
 }
