@@ -4,8 +4,9 @@
 //! tray nodes) and frictional feet (gait model `friction`, `forward = 0.2, backward = 0.8,
 //! lateral = 8`, the coefficients under which docs/friction.md finds the corner's rule
 //! holding unloaded). For comparison each row also has the rule's step with today's nodal
-//! payload and with the rigid tray. Each point is the problem file's walk (2 cycles, the
-//! step of the second); a point that fails prints its typed error.
+//! payload and with the rigid tray. Each point is the problem file's walk to its periodic orbit
+//! (the mean step over the period); a point that fails prints its short form
+//! (`tests/common/payload.rs`, shared with the test that reads the doc's table).
 //!
 //! `cargo run --release --example payload_question -- [--level] [--mu F,B,L] [--body MU]
 //! [--payloads P,P,..] [M] [ROBOT ...]` (refinement `M`, default 1; robots default `corner
@@ -14,21 +15,12 @@
 //! `gait.friction.body`, default frictionless; `--payloads`: the payload levels, default 0,
 //! 10, ..., 70).
 
-use activeweave::robot::{walk, FrictionSpec, GaitModel, GaitSpec, LoadSpec, TrayKind};
-use activeweave::scene::Problem;
+#[path = "../tests/common/payload.rs"]
+mod payload;
+
+use payload::{cells, Setup, MU};
 use std::io::Write;
-use std::path::Path;
 use std::time::Instant;
-
-/// The default friction coefficients `(forward, backward, lateral)` of the feet.
-const MU: [f64; 3] = [0.2, 0.8, 8.0];
-
-fn cell(r: Result<f64, String>) -> String {
-    match r {
-        Ok(s) => format!("{:.4}", s * 1e3),
-        Err(e) => format!("failed: {e}"),
-    }
-}
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -66,36 +58,13 @@ fn main() {
     println!("| robot | payload (x) | rule, nodal | rule, rigid tray | friction, nodal | friction, rigid tray | time (s) |");
     println!("|---|---|---|---|---|---|---|");
     for name in &robots {
-        let mut p =
-            Problem::read(Path::new(&format!("problems/woven_{name}.toml"))).expect("problem file");
-        p.robot = p.robot.with_refinement(m);
-        let nodal = p.assemble_robot().expect("robot");
-        let rigid_load =
-            LoadSpec { tray: TrayKind::Rigid, tray_tilts: Some(!level), ..p.load.clone() };
-        let rigid = nodal.with_load(&rigid_load).expect("rigid tray");
-        let friction = GaitSpec {
-            model: GaitModel::Friction,
-            friction: Some(FrictionSpec { body, ..FrictionSpec::uniform(mu[0], mu[1], mu[2]) }),
-            ..p.gait.clone()
-        };
+        let setup = Setup { robot: name.clone(), m, level, mu, body };
+        let label = if level { format!("{name} (level tray)") } else { name.clone() };
         for &payload in &payloads {
             let t = Instant::now();
-            let step = |robot: &activeweave::robot::Robot, gait: &GaitSpec| {
-                let r = robot.with_payload(payload).map_err(|e| e.to_string())?;
-                walk(&r, gait, &p.solver.equilibrium).map_err(|e| e.to_string())
-            };
-            let a = step(&nodal, &p.gait).map(|w| w.motion().step);
-            let b = step(&rigid, &p.gait).map(|w| w.motion().step);
-            let d = step(&nodal, &friction).map(|w| w.motion().step);
-            let c = step(&rigid, &friction);
-            println!(
-                "| {name} | {payload} | {} | {} | {} | {} | {:.1} |",
-                cell(a),
-                cell(b),
-                cell(d),
-                cell(c.map(|w| w.motion().step)),
-                t.elapsed().as_secs_f64()
-            );
+            let [a, b, c, d] = cells(&setup, payload);
+            let s = t.elapsed().as_secs_f64();
+            println!("| {label} | {payload} | {a} | {b} | {c} | {d} | {s:.1} |");
             std::io::stdout().flush().ok();
         }
     }

@@ -3,12 +3,15 @@
 //! never NaN; tiny (1e-6 x) and huge (1e4 x) payloads on the tray and as nodal loads.
 
 use activeweave::contact::ContactError;
-use activeweave::gait::relax_on_ground;
 use activeweave::robot::crush::Control;
 use activeweave::robot::{
     crush, walk, Crush, CrushSettings, CrushStop, LoadSpec, Robot, RobotError, TrayKind,
 };
 use activeweave::scene::Problem;
+use activeweave::solve::SolveError;
+
+mod common;
+use common::doc;
 
 fn corner(m: usize) -> (Problem, Robot) {
     let mut p = Problem::default_corner();
@@ -49,11 +52,47 @@ fn crush_of_the_corner_at_m1_reaches_1300x_resting_on_the_ground() {
     // loaded: the apex sinks with the load, and stays above the ground
     let first = &c.points[0];
     assert!(last.apex_height < first.apex_height && last.apex_height > 0.0, "{first:?} {last:?}");
+    assert_crush_table(&c);
+}
+
+/// The m = 1 crush table of docs/validation.md: each column's payload (at the precision the
+/// header prints it) is a level of `c`, and its apex height, lowest non-foot node (mm, two
+/// decimals) and count of non-foot nodes on the ground are that level's.
+fn assert_crush_table(c: &Crush) {
+    let header = "| payload (x) | 1.43 |";
+    let doc = doc::validation_doc();
+    let line = doc.lines().find(|l| l.starts_with(header)).expect("the crush table");
+    let cells = |l: &str| -> Vec<String> {
+        l.trim().trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()
+    };
+    let payloads = cells(line);
+    let rows = doc::table(header);
+    let [apex, lowest, ground] =
+        ["apex height (mm)", "lowest non-foot node", "nodes on the ground"]
+            .map(|name| rows.iter().find(|r| r[0].starts_with(name)).expect(name).clone());
+    for (k, cell) in payloads.iter().enumerate().skip(1) {
+        let decimals = cell.split('.').nth(1).map_or(0, str::len);
+        let p = c
+            .points
+            .iter()
+            .find(|p| format!("{:.*}", decimals, p.multiple) == *cell)
+            .unwrap_or_else(|| panic!("no crush level at {cell} x: {:?}", c.points));
+        let got = [
+            format!("{:.2}", p.apex_height * 1e3),
+            format!("{:.2}", p.min_gap * 1e3),
+            p.ground_contacts.to_string(),
+        ];
+        assert_eq!(
+            got,
+            [apex[k].clone(), lowest[k].clone(), ground[k].clone()],
+            "the crush table at {cell} x: {p:?}"
+        );
+    }
 }
 
 /// The refined corner (m = 4, 1261 nodes) to the paper's 25 x "without significant
-/// deformation": load control reaches it in equilibrium. The model's finding, flagged here if
-/// it changes: the apex has dropped about 7.3 mm of its 60.8 mm (12 %; docs/robustness.md).
+/// deformation": load control reaches it in equilibrium. The model's finding, pinned at the
+/// precision docs/validation.md prints it: the apex has dropped 7.3 mm of its 60.8 mm (12 %).
 #[test]
 fn crush_of_the_corner_at_m4_to_25x_ends_in_equilibrium_with_the_apex_well_down() {
     let (_, r) = corner(4);
@@ -62,60 +101,48 @@ fn crush_of_the_corner_at_m4_to_25x_ends_in_equilibrium_with_the_apex_well_down(
     assert_eq!(c.stop, CrushStop::Reached, "{}", c.stop.describe());
     let last = c.points.last().expect("points");
     assert_eq!(last.multiple, 25.0);
-    let drop = c.rest_apex - last.apex_height;
-    assert!((6e-3..9e-3).contains(&drop), "apex drop {drop:.4e} m at 25 x: {last:?}");
+    let drop = format!("{:.1} mm by 25 x", (c.rest_apex - last.apex_height) * 1e3);
+    assert_eq!(drop, "7.3 mm by 25 x", "{last:?}");
+    let doc = doc::validation_doc().replace('\n', " ");
+    assert!(doc.contains(&format!("**{drop}**")), "docs/validation.md should say {drop:?}");
 }
 
 #[test]
-fn tilting_tray_on_the_corners_apex_stops_with_a_typed_reason() {
+fn tilting_tray_on_the_corners_apex_tips_at_six_times_the_weight() {
     // the tilting tray rests on the apex alone and tips (tests/test_rigid_tray.rs): the
-    // crush names it instead of returning garbage
+    // crush names it at the first level it cannot hold, 6.0046 x, after one equilibrium
     let (_, r) = corner(1);
     let s = CrushSettings { tilts: true, levels: 4, ..CrushSettings::default() };
     let c = crush(&r, &s).expect("crush");
-    assert!(
-        matches!(c.stop, CrushStop::Tipped { .. } | CrushStop::NotConverged { .. }),
-        "{}",
-        c.stop.describe()
-    );
-    for p in &c.points {
-        assert!(p.apex_height.is_finite() && p.tray_height.is_finite(), "{p:?}");
-    }
+    let CrushStop::Tipped { at, detail } = &c.stop else { panic!("{}", c.stop.describe()) };
+    assert!((at - 6.004624).abs() < 1e-6, "tipped at {at} x");
+    assert!(detail.contains("at lambda = 1.000000: slope 0.253 exceeds 0.25"), "{detail}");
+    assert_eq!(c.points.len(), 1, "{:?}", c.points);
+    let p = &c.points[0];
+    assert_eq!((p.multiple, p.ground_contacts, p.tray_contacts), (*at, 0, 1), "{p:?}");
+    assert_eq!(format!("{:.2} mm", p.apex_height * 1e3), "58.06 mm", "{p:?}");
 }
 
 #[test]
-fn tiny_payload_on_the_tray_is_the_unloaded_corner_or_a_typed_stop() {
-    // 1e-6 x on the tray against the self-weight alone (tray = "nodes", payload 0, solved by
-    // the plain Newton): the response is linear in the payload near zero, so the apex heights
-    // differ by about 1e-6 times the sink per unit multiple, ~5e-11 m; both solves converge
-    // to 1e-9 of the force scale. Bound: 1e-6 x the apex sink from 0 to 1 x, plus 1e-12 m.
-    // Today the contact Newton stalls on the nearly weightless tray (docs/robustness.md):
-    // then the stop must be the typed no-convergence with finite points, never NaN.
-    let (p, r) = corner(1);
+fn tiny_payload_on_the_tray_stalls_the_contact_newton_today() {
+    // 1e-6 x on the tray: the contact Newton stalls on the nearly weightless tray, whose
+    // contact force (2.8e-4 N cap) is below the solve's noise (docs/robustness.md). Pinned as
+    // it happens: the typed no-convergence with its numbers, the one point before it finite.
+    // When the contact solver handles it (issue 34), this becomes the comparison with the
+    // unloaded corner (apex within 1e-6 x the sink from 0 to 1 x).
+    let (_, r) = corner(1);
     let tiny = crush(&r, &CrushSettings { to: 1e-6, ..CrushSettings::default() }).expect("tiny");
-    for q in &tiny.points {
-        // plate probe points stay within one level increment past the target
-        assert!(q.apex_height.is_finite() && q.multiple <= 2e-6, "{q:?}");
+    let CrushStop::NotConverged { at, chatter, detail } = &tiny.stop else {
+        panic!("{}", tiny.stop.describe())
+    };
+    assert_eq!((*at, *chatter), (6.25e-8, true), "{detail}");
+    for part in ["residual 2.848e-7 N", "0 node(s) in contact", "after 400 iterations"] {
+        assert!(detail.contains(part), "{part:?} in {detail}");
     }
-    match &tiny.stop {
-        CrushStop::Reached => {
-            let one =
-                crush(&r, &CrushSettings { to: 1.0, ..CrushSettings::default() }).expect("1 x");
-            let unloaded = r.with_payload(0.0).expect("unloaded");
-            let (relaxed, _) =
-                relax_on_ground(&unloaded.model, &r.rest.positions, &r.feet, &p.solver.equilibrium)
-                    .expect("unloaded corner");
-            let apex = r.weave.node("apex").expect("apex");
-            let z0 = relaxed.positions[3 * apex + 2];
-            let zt = tiny.points.last().expect("points").apex_height;
-            let z1 = one.points[0].apex_height;
-            let bound = 1e-6 * (z0 - z1).abs() + 1e-12;
-            assert!(z0 > z1, "1 x does not sink the apex: {z0} vs {z1}");
-            assert!((zt - z0).abs() <= bound, "tiny {zt} m, unloaded {z0} m (bound {bound:e} m)");
-        }
-        CrushStop::NotConverged { detail, .. } => assert!(detail.contains("did not converge")),
-        other => panic!("unexpected stop of a 1e-6 x crush: {}", other.describe()),
-    }
+    assert_eq!(tiny.points.len(), 1, "{:?}", tiny.points);
+    let q = &tiny.points[0];
+    assert_eq!((q.multiple, q.tray_contacts), (6.25e-8, 0), "{q:?}");
+    assert_eq!(format!("{:.3} mm", q.apex_height * 1e3), "58.499 mm", "{q:?}");
 }
 
 #[test]
@@ -139,46 +166,48 @@ fn tiny_nodal_payload_step_equals_the_unloaded_step() {
 }
 
 #[test]
-fn tiny_payload_on_the_level_tray_walks_or_stops_typed() {
-    // the walk with 1e-6 x on a level rigid tray: today the relaxed shape under load stalls
-    // in the contact Newton (docs/robustness.md); it must be the typed error, or a step
-    // equal to the unloaded one as above
+fn tiny_payload_on_the_level_tray_stops_typed_in_the_relaxed_shape() {
+    // the walk with 1e-6 x on a level rigid tray: the relaxed shape under load stalls in the
+    // contact Newton at 11/128 of its ramp, a separated tray pair still carrying 8.1e-9 N
+    // (docs/robustness.md). Pinned as it happens, with its numbers.
     let (p, r) = corner(1);
     let level = LoadSpec { tray: TrayKind::Rigid, tray_tilts: Some(false), ..r.load.clone() };
     let tray = r.with_load(&level).and_then(|t| t.with_payload(1e-6)).expect("rigid tray");
-    match walk(&tray, &p.gait, &p.solver.equilibrium) {
-        Ok(w) => {
-            let s0 = walk(&r.with_payload(0.0).expect("0 x"), &p.gait, &p.solver.equilibrium)
-                .expect("walk")
-                .motion()
-                .step;
-            let st = w.motion().step;
-            assert!((st - s0).abs() <= 1e-6 * s0.abs(), "tray step {st} vs unloaded {s0}");
-        }
-        Err(RobotError::Contact { source: ContactError::NotConverged(d), .. }) => {
-            assert!(d.residuals.iter().all(|r| r.is_finite()), "{d:?}");
-        }
-        Err(e) => panic!("unexpected error: {e}"),
-    }
+    let e = walk(&tray, &p.gait, &p.solver.equilibrium).expect_err("stalls today");
+    let RobotError::Contact { stage, source: ContactError::NotConverged(d) } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(*stage, "relaxed shape under load");
+    assert_eq!((d.lambda, d.iteration), (0.0859375, 60), "{d:?}");
+    assert!(d.reason.contains("a separated pair carries 8.082e-9 N"), "{}", d.reason);
+    assert!(d.residuals.iter().all(|r| r.is_finite()), "{d:?}");
 }
 
 #[test]
-fn huge_payload_ends_in_an_equilibrium_or_a_typed_error() {
-    // 1e4 x self-weight: on the tray with ground contact (the crush), and as nodal loads
-    // without contact (the walk's load ramp). Neither may panic or return NaN.
+fn huge_payload_rests_on_the_ground_on_the_tray_and_snaps_through_as_nodal_loads() {
+    // 1e4 x self-weight: on the tray with ground contact (the crush) the corner comes down
+    // onto the ground and carries it in equilibrium; as nodal loads without contact (the
+    // walk's load ramp) it passes a limit point at 8 % of the ramp, a hinge folding through
+    // itself, and the walk stops typed with the hinge named
     let (p, r) = corner(1);
     let s = CrushSettings { to: 1e4, levels: 12, ..CrushSettings::default() };
     let c = crush(&r, &s).expect("crush");
     check_points(&c);
-    if c.stop == CrushStop::Reached {
-        assert_eq!(c.points.last().expect("points").multiple, 1e4);
-    }
-    assert!(c.carried() >= 1300.0, "carried only {} x: {}", c.carried(), c.stop.describe());
+    assert_eq!(c.stop, CrushStop::Reached, "{}", c.stop.describe());
+    assert_eq!(c.points.len(), 12);
+    let last = c.points.last().expect("points");
+    assert_eq!((last.multiple, last.ground_contacts), (1e4, 45), "{last:?}");
+    assert_eq!(format!("{:.2} mm", last.apex_height * 1e3), "21.09 mm", "{last:?}");
     let heavy = r.with_payload(1e4).expect("1e4 x");
-    match walk(&heavy, &p.gait, &p.solver.equilibrium) {
-        Ok(w) => assert!(w.motion().step.is_finite()),
-        Err(e) => assert!(!e.to_string().is_empty()),
-    }
+    let e = walk(&heavy, &p.gait, &p.solver.equilibrium).expect_err("snaps through");
+    let RobotError::Solve { stage, source: SolveError::SnapThrough { lambda, reason, .. } } = &e
+    else {
+        panic!("{e}")
+    };
+    assert_eq!(*stage, "relaxed shape under load");
+    assert_eq!(format!("{lambda:.6}"), "0.079701", "{e}");
+    let hinge = "hinge 199 (nodes [53, 49, 54, 55]) folded through 0 = 2 pi";
+    assert!(reason.contains(hinge), "{reason}");
 }
 
 #[test]

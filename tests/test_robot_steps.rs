@@ -4,15 +4,14 @@
 //! about 1/3 in the report this test prints); the same steps with one or four SMA-ramp
 //! increments (the five robots).
 //! `problem_files_use_the_best_hole_pair` checks that the problem files use the best SMA
-//! holes of the enumeration; the ignored `enumerate_sma_holes` prints its table: `ROBOT=dog cargo test --release --test test_robot_steps
-//! enumerate_sma_holes -- --ignored --nocapture`.
+//! holes of the enumeration; `cargo run --release --example robot_hole_pairs -- dog` prints its table.
 
 mod common;
 
-use activeweave::model::{node_position, CoilSpring};
-use activeweave::robot::{install, resolve_hole, walk, ActuatorSpec, HoleRef, Robot};
+use activeweave::robot::{resolve_hole, walk, ActuatorSpec, HoleRef, Robot};
 use activeweave::scene::{Problem, RobotSpec};
 use activeweave::weave::{build_cube, CubeSpec, Weave};
+use common::holes::{candidate_pairs, with_pair};
 use common::{robot_problem as problem, step_of, MODULAR_ROBOTS as ROBOTS};
 use nalgebra::Vector3;
 use std::collections::HashMap;
@@ -184,93 +183,6 @@ fn step_size_from_0_to_70_times_self_weight() {
     }
 }
 
-/// Grid-corner holes of the side faces (top and bottom excluded), feet and ground-level
-/// nodes excluded (an SMA there would drag on the ground), each node once.
-fn hole_refs(w: &Weave) -> Vec<(HoleRef, usize)> {
-    let mut out: Vec<(HoleRef, usize)> = Vec::new();
-    for f in &w.faces {
-        if f.name == "top" || f.name == "bottom" {
-            continue;
-        }
-        for j in 0..=f.squares[1] {
-            for i in 0..=f.squares[0] {
-                let n = f.grid_node(i, j).unwrap();
-                if out.iter().any(|(_, m)| *m == n)
-                    || w.sets["feet"].contains(&n)
-                    || w.model.nodes[n].z.abs() < 1e-9
-                {
-                    continue;
-                }
-                out.push((HoleRef::grid(&f.name, i, j), n));
-            }
-        }
-    }
-    out
-}
-
-/// The candidates of the enumeration behind the SMA holes of the problem files: every
-/// mirror pair of holes in one side plane (for holes in the end planes, both on the left
-/// half) whose rest-shape distance is within 1 mm of the paper's installed length 35.6 mm.
-fn candidate_pairs(weave: &Weave, base: &Robot) -> Vec<(HoleRef, HoleRef, f64)> {
-    let a = weave.calibration.square_side;
-    let lat = |n: usize| weave.model.nodes[n] / a;
-    let ymax = weave.model.nodes.iter().map(|q| q.y).fold(0.0, f64::max) / a;
-    let xmax = weave.model.nodes.iter().map(|q| q.x).fold(0.0, f64::max) / a;
-    let mid = 0.5 * ymax;
-    // 0: the left plane y = max, 1: the front plane, 2: the back plane
-    let plane = |n: usize| {
-        let q = lat(n);
-        if (q.y - ymax).abs() < 1e-9 {
-            Some(0)
-        } else if (q.x - xmax).abs() < 1e-9 {
-            Some(1)
-        } else if q.x.abs() < 1e-9 {
-            Some(2)
-        } else {
-            None
-        }
-    };
-    let holes = hole_refs(weave);
-    let x = &base.rest.positions;
-    let mut out = Vec::new();
-    for (i, (ha, na)) in holes.iter().enumerate() {
-        for (hb, nb) in &holes[i + 1..] {
-            let (pa, pb) = (plane(*na), plane(*nb));
-            if pa.is_none() || pa != pb {
-                continue;
-            }
-            let (ya, yb) = (lat(*na).y, lat(*nb).y);
-            if pa != Some(0)
-                && (ya < mid - 1e-9
-                    || yb < mid - 1e-9
-                    || ((ya - mid).abs() < 1e-9 && (yb - mid).abs() < 1e-9))
-            {
-                continue;
-            }
-            let d = (node_position(x, *na) - node_position(x, *nb)).norm();
-            if (d - 35.6e-3).abs() <= 1.0e-3 {
-                out.push((ha.clone(), hb.clone(), d));
-            }
-        }
-    }
-    out
-}
-
-/// `base` with the mirror pair of SMAs `from`-`to` installed, or why not.
-fn with_pair(base: &Robot, from: &HoleRef, to: &HoleRef) -> Robot {
-    let spec = ActuatorSpec {
-        from: from.clone(),
-        to: to.clone(),
-        mirror: true,
-        spring: CoilSpring::paper(),
-        installed_length: None,
-        pad: 0.0,
-    };
-    let mut r = base.clone();
-    r.actuators = install(&mut r.model, &r.weave, &r.rest.positions, &[spec]).unwrap();
-    r
-}
-
 #[test]
 fn problem_files_use_the_best_hole_pair() {
     // the rule of the problem files: among the candidate pairs, the largest forward step at
@@ -319,51 +231,6 @@ fn problem_files_use_the_best_hole_pair() {
         "{further} of the {legged} candidate SMA pairs of the walker, crawler and dog step further"
     );
     assert!(text.contains(&claim), "docs/validation.md should say {claim:?}");
-}
-
-/// The enumeration behind the SMA holes of the problem files (`candidate_pairs`), with each
-/// pair's step at the problem's payload and at 0 / 20 / 70 x self-weight; sorted by step.
-#[test]
-#[ignore = "prints the table behind problem_files_use_the_best_hole_pair; ROBOT=dog, --nocapture"]
-fn enumerate_sma_holes() {
-    let which = std::env::var("ROBOT").unwrap_or_else(|_| "cube".into());
-    let p = problem(&which);
-    let weave = p.robot.build().unwrap();
-    let base = Robot::assemble(weave.clone(), &[], &p.load, &p.solver.form_finding).unwrap();
-    let holes = hole_refs(&weave);
-    let mut results = Vec::new();
-    for (ha, hb, d) in candidate_pairs(&weave, &base) {
-        let r = with_pair(&base, &ha, &hb);
-        let at = |q: f64| {
-            r.with_payload(q)
-                .ok()
-                .and_then(|rr| walk(&rr, &p.gait, &p.solver.equilibrium).ok())
-                .map_or(f64::NAN, |w| w.motion().step)
-        };
-        results.push((ha, hb, d, at(p.load.payload), [at(0.0), at(20.0), at(70.0)]));
-    }
-    results.sort_by(|u, v| v.3.total_cmp(&u.3));
-    let forward = results.iter().filter(|r| r.3 > 0.0).count();
-    println!(
-        "{which}: {} holes, {} pairs within 1 mm of 35.6 mm, {forward} walk forward",
-        holes.len(),
-        results.len()
-    );
-    println!(
-        "| from | to | rest distance (mm) | step at {} x (mm) | 0 x | 20 x | 70 x | 70/0 |",
-        p.load.payload
-    );
-    for (ha, hb, d, s, t) in &results {
-        println!(
-            "| {ha} | {hb} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} |",
-            d * 1e3,
-            s * 1e3,
-            t[0] * 1e3,
-            t[1] * 1e3,
-            t[2] * 1e3,
-            t[2] / t[0]
-        );
-    }
 }
 
 #[test]

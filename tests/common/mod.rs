@@ -3,6 +3,8 @@
 
 pub mod cli;
 pub mod doc;
+pub mod holes;
+pub mod payload;
 
 use activeweave::model::Model;
 use activeweave::robot::{walk, Robot};

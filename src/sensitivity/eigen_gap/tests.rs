@@ -227,9 +227,19 @@ fn eigen_gap_tracked_mac_stays_near_one_and_bad_references_are_typed_errors() {
         assert!(matches!(e, SensitivityError::Reference { .. }), "{e}");
     }
     let lowest = gap.flexible_modes.col(0).iter().copied().collect::<Vec<f64>>();
-    let strict = EigenGapSettings { min_mac: 1.0 - 1e-15, ..Default::default() };
-    let lost = eigen_gap_with(&robot, &[], Some(&gap.stiff_mode[..]), &strict);
-    assert!(lost.is_ok() || matches!(lost, Err(SensitivityError::StiffModeLost { .. })));
+    // the stiff mode tilted by a tenth of the lowest flexible one (orthonormal to it): MAC
+    // 1 / (1 + 0.1^2) = 0.990099, kept at min_mac 0.98 and lost at 0.995
+    let tilted: Vec<f64> = gap.stiff_mode.iter().zip(&lowest).map(|(a, b)| a + 0.1 * b).collect();
+    let loose = EigenGapSettings { min_mac: 0.98, ..Default::default() };
+    let kept = eigen_gap_with(&robot, &[], Some(&tilted), &loose).unwrap();
+    assert!((kept.stiff_mac - 1.0 / 1.01).abs() < 1e-9, "MAC {}", kept.stiff_mac);
+    assert_eq!(kept.stiff_mode_number, gap.stiff_mode_number);
+    let strict = EigenGapSettings { min_mac: 0.995, ..Default::default() };
+    let e = eigen_gap_with(&robot, &[], Some(&tilted), &strict).unwrap_err();
+    assert!(
+        e.to_string().starts_with("stiff mode lost: the best MAC with the reference mode is 0.990"),
+        "{e}"
+    );
     // half the stiff mode and half a flexible one: MAC 1/2 at best
     let mixed: Vec<f64> = gap.stiff_mode.iter().zip(&lowest).map(|(a, b)| a + b).collect();
     let e = eigen_gap(&robot, &[], Some(&mixed)).unwrap_err();
