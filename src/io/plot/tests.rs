@@ -259,7 +259,7 @@ fn ranges_are_padded_and_equal_aspect_holds() {
 /// Writes one chart of each kind to `target/io-plot-gallery/` for looking at by eye:
 /// `cargo test --release --lib io::plot::tests::gallery -- --ignored`.
 #[test]
-#[ignore]
+#[ignore = "writes charts to target/io-plot-gallery/ to look at by eye"]
 fn gallery() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/io-plot-gallery");
     std::fs::create_dir_all(&dir).unwrap();
@@ -292,6 +292,10 @@ fn gallery() {
             &[Series::new("turn left", arc), Series::new("straight", straight)],
         )
         .unwrap();
+        for name in ["line", "log", "bars", "path"] {
+            let len = std::fs::metadata(dir.join(format!("{name}.{ext}"))).unwrap().len();
+            assert!(len > 1000, "{name}.{ext}: {len} bytes");
+        }
     }
 }
 

@@ -415,7 +415,7 @@ fn broad_phase_equals_all_pairs_on_the_corner_at_refinement_2() {
 /// `cargo test --release --lib clearance_timing -- --ignored --nocapture`: the median and
 /// the fastest of 200 inspections of the rest shape at m = 1 and m = 4.
 #[test]
-#[ignore]
+#[ignore = "timing of 200 inspections at m = 1 and m = 4 (seconds); --ignored --nocapture"]
 fn clearance_timing() {
     for m in [1, 4] {
         let robot = corner_robot(m);
@@ -440,5 +440,6 @@ fn clearance_timing() {
             found.is_clear(),
             found.min_clearance
         );
+        assert!(found.is_clear() && found.min_clearance > 0.0, "the rest shape is clear");
     }
 }
