@@ -10,6 +10,8 @@ use activeweave::scene::Problem;
 use nalgebra::Vector3;
 use std::path::Path;
 
+mod common;
+
 fn robot(name: &str, load: LoadSpec) -> (Problem, Robot) {
     let p = Problem::read(Path::new(&format!("problems/woven_{name}.toml"))).expect("problem");
     let r = p.assemble_robot().expect("robot").with_load(&load).expect("load");
@@ -106,4 +108,52 @@ fn rule_and_friction_gaits_walk_with_the_rigid_tray() {
         .expect("rule with tray");
     let step = rule.motion().step;
     assert!(step.is_finite() && step.abs() > 1e-6, "rule step {step}");
+}
+
+/// The tray-friction table of docs/validation.md (`cargo run --release --example
+/// tray_friction -- 0.5 20 corner`): one cycle of the corner at 20 x on the level rigid tray,
+/// with `load.tray_friction` 0 and 0.5. The tray rests on the apex alone, and one contact can
+/// carry no friction force, so the step is the same to round-off under the rule, and every
+/// foot sticks (step below 1e-7 mm) under the friction gait.
+#[test]
+fn tray_friction_on_the_corners_apex_changes_no_step() {
+    use activeweave::robot::{walk_cycles, FrictionSpec, GaitModel};
+    let header = "| gait | tray_friction = 0 | tray_friction = 0.5 | difference |";
+    let p = Problem::read(Path::new("problems/woven_corner.toml")).expect("problem");
+    let corner = p.assemble_robot().expect("corner");
+    let level = |mu: f64| LoadSpec {
+        payload: 20.0,
+        tray: TrayKind::Rigid,
+        tray_tilts: Some(false),
+        tray_friction: Some(mu),
+        ..p.load.clone()
+    };
+    let rule = GaitSpec { cycles: 1, ..p.gait.clone() };
+    let friction = GaitSpec {
+        model: GaitModel::Friction,
+        friction: Some(FrictionSpec::uniform(0.2, 0.8, 8.0)),
+        ..rule.clone()
+    };
+    for (first, gait) in [("rule", &rule), ("friction (feet 0.2 / 0.8 / 8)", &friction)] {
+        let [a, b] = [0.0, 0.5].map(|mu| {
+            let r = corner.with_load(&level(mu)).expect("level tray");
+            let w = walk_cycles(&r, gait, &p.solver.equilibrium, 1).expect("one cycle");
+            w.cycles[0].motion.step
+        });
+        let row = common::doc::row(header, first);
+        if first == "rule" {
+            for k in [1, 2] {
+                common::doc::assert_cell_has(
+                    &row[k],
+                    &format!("{:.6} mm", a * 1e3),
+                    "tray friction",
+                );
+            }
+            assert!((b - a).abs() < 1e-12, "rule: {a} m against {b} m");
+            common::doc::assert_cell_has(&row[3], "below 1e-12 m", "tray friction");
+        } else {
+            assert!(a.abs() < 1e-10 && b.abs() < 1e-10, "every foot stuck: {a} m, {b} m");
+            assert_eq!(row[1..], ["0 (every foot stuck)", "0 (every foot stuck)", "below 1e-10 m"]);
+        }
+    }
 }
