@@ -7,20 +7,12 @@
 
 mod common;
 use activeweave::study::Store;
-use common::cli::{activeweave, scratch};
+use common::cli::{activeweave, scratch, study_files};
 use std::path::Path;
 
 const STUDY: &str = "problem = \"corner.toml\"\n[study]\nname = \"cli test\"\n\
                      payloads = [0, 20, 40]\n[study.grid]\n\
                      \"actuators[0].installed_length\" = [0.035, 0.036]\n";
-
-/// Writes the corner problem and a study file into `dir`; returns the study file.
-fn setup(dir: &Path, study: &str) -> String {
-    std::fs::write(dir.join("corner.toml"), activeweave::scene::DEFAULT_PROBLEM).unwrap();
-    let file = dir.join("study.toml");
-    std::fs::write(&file, study).unwrap();
-    file.display().to_string()
-}
 
 fn run(args: &[&str]) -> String {
     let (code, out, err) = activeweave(args);
@@ -41,7 +33,7 @@ fn computed(out: &str) -> usize {
 #[test]
 fn resume_shards_and_threads_give_the_same_exports() {
     let dir = scratch("study-cli");
-    let file = setup(&dir, STUDY);
+    let file = study_files(&dir, STUDY);
     let out = |name: &str| dir.join(name).display().to_string();
 
     let whole = run(&["study", &file, "--out", &out("whole"), "--threads", "2"]);
@@ -131,7 +123,7 @@ fn a_bad_shard_is_refused_by_the_argument_parser() {
 #[test]
 fn a_study_without_fidelity_axes_is_refused_by_fidelity_before_any_point_runs() {
     let dir = scratch("study-cli-no-fidelity");
-    let file = setup(&dir, STUDY);
+    let file = study_files(&dir, STUDY);
     let out = dir.join("out");
     let (code, _, err) = activeweave(&["fidelity", &file, "--out", &out.display().to_string()]);
     assert_eq!(code, 2, "{err}");

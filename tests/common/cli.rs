@@ -20,3 +20,12 @@ pub fn scratch(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).expect("scratch folder");
     dir
 }
+
+/// Writes the corner problem (`corner.toml`) and the study file `study` (`study.toml`) into
+/// `dir`; returns the study file's path.
+pub fn study_files(dir: &std::path::Path, study: &str) -> String {
+    std::fs::write(dir.join("corner.toml"), activeweave::scene::DEFAULT_PROBLEM).unwrap();
+    let file = dir.join("study.toml");
+    std::fs::write(&file, study).unwrap();
+    file.display().to_string()
+}
