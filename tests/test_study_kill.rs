@@ -39,7 +39,8 @@ fn stored(path: &Path) -> usize {
     if !path.exists() {
         return 0;
     }
-    open(path).query_row("SELECT count(*) FROM points", [], |r| r.get::<_, i64>(0))
+    open(path)
+        .query_row("SELECT count(*) FROM points", [], |r| r.get::<_, i64>(0))
         .map_or(0, |n| n as usize)
 }
 
@@ -183,4 +184,45 @@ fn a_study_killed_and_resumed_ten_times_stores_the_uninterrupted_rows() {
         let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
         assert!(read(&killed) == read(&whole), "{f} differs");
     }
+}
+
+/// What a killed run left at `path`: no file, a database without tables, or a store.
+fn left(path: &Path) -> &'static str {
+    if !path.exists() {
+        return "no file";
+    }
+    // Read-write: a read-only reader cannot open a WAL database that has no `-shm` yet.
+    let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_WRITE).unwrap();
+    let tables: i64 =
+        conn.query_row("SELECT count(*) FROM sqlite_master", [], |r| r.get(0)).unwrap();
+    if tables == 0 {
+        "no tables"
+    } else {
+        "a store"
+    }
+}
+
+#[test]
+fn a_study_killed_while_it_creates_its_store_resumes() {
+    // Kills in the first 20 ms, while the store is being created: `--resume` used to refuse
+    // a store left without tables (tests/test_study_store.rs, issue32_...).
+    let dir = scratch("study-kill-early");
+    let file = study_files(&dir, STUDY);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut found = Vec::new();
+    for k in 0..12 {
+        let out = dir.join(format!("run{k}"));
+        let after = Duration::from_micros(rng.gen_range(500..20_000));
+        let mut child = study(&file, &out, false).spawn().unwrap();
+        std::thread::sleep(after);
+        child.kill().unwrap();
+        assert_eq!(child.wait().unwrap().signal(), Some(9), "run {k} ended by SIGKILL");
+        let store = out.join("study.sqlite");
+        found.push((after.as_micros(), left(&store)));
+        let resumed = study(&file, &out, true).args(["--limit", "1"]).output().unwrap();
+        assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+        assert!(stored(&store) >= 1);
+    }
+    println!("kills (us after spawn, what they left): {found:?}");
+    assert!(found.iter().any(|f| f.1 == "no tables"), "no kill landed in the creation: {found:?}");
 }

@@ -2,7 +2,8 @@
 //! point limit and resumed exports the same as an uninterrupted run, with each point
 //! evaluated once; shards merged equal the unsharded run; a store of another study is
 //! refused with the exact message; a reader sees consistent rows while a study writes (WAL);
-//! a failing or panicking point is stored as failed and the study goes on. A cheap fake
+//! a failing or panicking point is stored as failed and the study goes on; a store whose
+//! creation was killed (no tables yet) is created anew by `--resume`. A cheap fake
 //! evaluator stands in for the walks (tests/test_study_cli.rs runs the real ones).
 
 mod common;
@@ -247,4 +248,37 @@ fn a_failing_point_is_stored_as_failed_and_the_study_goes_on() {
             && line.ends_with(",failed,,,,,,,,,,,,,false,fake failure at point 3"),
         "{line}"
     );
+}
+
+#[test]
+fn issue32_a_store_whose_creation_was_killed_is_created_anew_by_resume() {
+    // A kill while `study` creates its store leaves an empty file or a database with only
+    // its (WAL) header and no tables; `--resume` used to refuse both as "not a study store".
+    let s = grid_study();
+    let meta = StoreMeta::of(&s, "1/1");
+    let dir = scratch("study-blank");
+    let empty = dir.join("empty.sqlite");
+    std::fs::write(&empty, b"").unwrap();
+    let header = dir.join("header.sqlite");
+    let c = rusqlite::Connection::open(&header).unwrap();
+    c.pragma_update(None, "journal_mode", "WAL").unwrap();
+    drop(c);
+    for path in [&empty, &header] {
+        let fresh = Store::create_or_resume(path, &meta, false).unwrap_err();
+        assert!(matches!(fresh, StudyError::StoreExists { .. }), "{fresh}");
+        let store = Store::create_or_resume(path, &meta, true).unwrap();
+        assert_eq!(store.meta().unwrap(), meta);
+        let r = run_study(&s.points, &Fake::default(), &store, &full(1)).unwrap();
+        assert_eq!((r.computed, r.remaining), (21, 0));
+        drop(store);
+        let again = Store::create_or_resume(path, &meta, true).unwrap();
+        assert_eq!(again.rows().unwrap().len(), 21, "resumed as a store, not created anew");
+    }
+    // A database with tables that is not a store is still refused.
+    let other = dir.join("other.sqlite");
+    let c = rusqlite::Connection::open(&other).unwrap();
+    c.execute_batch("CREATE TABLE t (x INTEGER)").unwrap();
+    drop(c);
+    let err = Store::create_or_resume(&other, &meta, true).unwrap_err().to_string();
+    assert!(err.contains("not a study store: no `activeweave-study-1` schema"), "{err}");
 }

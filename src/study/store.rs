@@ -134,8 +134,14 @@ impl Store {
         if path.exists() {
             return Err(StudyError::StoreExists { path: path.to_path_buf() });
         }
-        let store = Self::connect(path)?;
-        store.sql(store.conn.execute_batch(CREATE))?;
+        Self::connect(path)?.initialize(meta)
+    }
+
+    /// Writes the tables and `meta` in one transaction, so that a kill leaves either a
+    /// complete store or a database without tables ([`Self::is_blank`]).
+    fn initialize(self, meta: &StoreMeta) -> Result<Self, StudyError> {
+        self.sql(self.conn.execute_batch("BEGIN"))?;
+        self.sql(self.conn.execute_batch(CREATE))?;
         for (k, v) in [
             ("schema", SCHEMA.to_string()),
             ("study_hash", meta.study_hash.clone()),
@@ -144,15 +150,25 @@ impl Store {
             ("point_count", meta.point_count.to_string()),
             ("front", serde_json::to_string(&meta.front)?),
         ] {
-            store.sql(
-                store.conn.execute("INSERT INTO meta (key, value) VALUES (?1, ?2)", params![k, v]),
+            self.sql(
+                self.conn.execute("INSERT INTO meta (key, value) VALUES (?1, ?2)", params![k, v]),
             )?;
         }
-        Ok(store)
+        self.sql(self.conn.execute_batch("COMMIT"))?;
+        Ok(self)
+    }
+
+    /// Whether the database has no tables: a store whose creation was killed before it
+    /// committed (an empty file, or one with only its header).
+    fn is_blank(&self) -> Result<bool, StudyError> {
+        let tables: i64 =
+            self.sql(self.conn.query_row("SELECT count(*) FROM sqlite_master", [], |r| r.get(0)))?;
+        Ok(tables == 0)
     }
 
     /// Creates the store, or with `resume` opens the existing one and checks that it holds
-    /// the same study and shard.
+    /// the same study and shard. With `resume`, a store without tables (its creation was
+    /// killed) is created anew in place.
     pub fn create_or_resume(
         path: &Path,
         meta: &StoreMeta,
@@ -160,6 +176,12 @@ impl Store {
     ) -> Result<Self, StudyError> {
         if !(resume && path.exists()) {
             return Self::create(path, meta);
+        }
+        if path.is_file() {
+            let blank = Self::connect(path)?;
+            if blank.is_blank()? {
+                return blank.initialize(meta);
+            }
         }
         let store = Self::open(path)?;
         let found = store.meta()?;
