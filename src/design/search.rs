@@ -153,8 +153,9 @@ pub fn optimize(
     let n = design.parameters.len();
     let start = point(&plain, &start_x[..n])?;
     let tolerance = design.spec.sqp.feasibility_tolerance;
+    // Holes are designs without the epigraph variable: ranked by the plain worst or mean.
     let discrete =
-        |c: &Vec<f64>| design.evaluate_values(c).map(|v| DiscreteValue::from_values(&v, tolerance));
+        |c: &Vec<f64>| plain.evaluate_values(c).map(|v| DiscreteValue::from_values(&v, tolerance));
     let (best_x, evaluations, solves, termination, history) = match method {
         Method::Enumerate => {
             let candidates = hole_candidates(&design, &start_x);
