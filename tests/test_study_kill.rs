@@ -1,12 +1,14 @@
 //! Goal (issue 32, item 4): the study store survives a real kill. `activeweave study` on 30
 //! corner walks (two pre-stretches x 15 payloads, two threads) is killed by
 //! SIGKILL at moments drawn from a fixed-seed RNG, resumed with `--resume` and killed again,
-//! ten times on the same store, then resumed to the end. Every row of the final store (all
+//! twenty times on the same store, then resumed to the end. After every kill the rows
+//! stored so far are rows of the uninterrupted run. Every row of the final store (all
 //! columns but the wall time `seconds` and the timestamp `finished_at`) and of its `meta`
 //! table equals the uninterrupted run's, byte for byte, and so do the exports. Each kill is
 //! classified by the rows stored when it landed (before the run stored its first point; mid
-//! run, some but not all rows stored, so a point was in flight; after the process had
-//! finished) and the distribution is printed (`--nocapture`).
+//! run, some but not all rows stored, so a point was in flight; during the exports of a run
+//! with nothing left to compute; after the process had finished) and the distribution is
+//! printed (`--nocapture`). A second test kills runs while they create their store.
 
 mod common;
 use common::cli::{scratch, study_files};
@@ -22,7 +24,7 @@ const STUDY: &str = "problem = \"corner.toml\"\n[study]\nname = \"kill test\"\n\
                      payloads = [0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70]\n\
                      [study.grid]\n\"actuators[0].installed_length\" = [0.035, 0.036]\n";
 const POINTS: usize = 30;
-const KILLS: usize = 10;
+const KILLS: usize = 20;
 
 /// Columns that record when and how long, not what: left out of the comparison.
 const CLOCK_COLUMNS: [&str; 2] = ["seconds", "finished_at"];
@@ -122,7 +124,7 @@ fn timed_run(file: &str, out: &Path) -> [f64; 3] {
 }
 
 #[test]
-fn a_study_killed_and_resumed_ten_times_stores_the_uninterrupted_rows() {
+fn a_study_killed_and_resumed_twenty_times_stores_the_uninterrupted_rows() {
     let clock = Instant::now();
     let dir = scratch("study-kill");
     let file = study_files(&dir, STUDY);
@@ -135,27 +137,29 @@ fn a_study_killed_and_resumed_ten_times_stores_the_uninterrupted_rows() {
 
     // A run stores its first row after about `first` and `n` more after about
     // `(last - first) n / POINTS`. Kill `k` lands at a fraction U(0.1, 1) of the time to
-    // store `n` = 3 r / (KILLS - k + 1) rows (`r` missing; three times an even split over the
+    // store `n` = 2 r / (KILLS - k + 1) rows (`r` missing; twice an even split over the
     // runs left), so that the kills spread over the run's startup and all its points.
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(32);
     let store = killed.join("study.sqlite");
     let mut kills = Vec::new();
     for k in 0..KILLS {
         let rows_before = stored(&store);
-        let slice = 3.0 * (POINTS - rows_before) as f64 / (KILLS - k + 1) as f64;
+        let slice = 2.0 * (POINTS - rows_before) as f64 / (KILLS - k + 1) as f64;
         let after = rng.gen_range(0.1..1.0) * (first + (last - first) * slice / POINTS as f64);
         let mut child = study(&file, &killed, k > 0).spawn().unwrap();
         std::thread::sleep(Duration::from_secs_f64(after));
-        let killed_now = child.try_wait().unwrap().is_none();
-        if killed_now {
+        if child.try_wait().unwrap().is_none() {
             child.kill().unwrap();
         }
+        // A run may still end by itself between the check and the kill.
         let out = child.wait_with_output().unwrap();
+        let killed_now = out.status.signal() == Some(9);
         let err = String::from_utf8_lossy(&out.stderr);
-        if killed_now {
-            assert_eq!(out.status.signal(), Some(9), "run {k} ended by SIGKILL: {err}");
-        } else {
-            assert!(out.status.success(), "run {k} finished before its kill: {err}");
+        assert!(killed_now || out.status.success(), "run {k}: {}: {err}", out.status);
+        if store.exists() {
+            let conn = open(&store);
+            let partial = dump(&conn, "points", "idx");
+            assert!(partial.iter().all(|r| reference.contains(r)), "run {k}: {partial:#?}");
         }
         let after_ms = (1e3 * after) as u64;
         kills.push(Kill { after_ms, rows_before, rows_after: stored(&store), killed: killed_now });
@@ -164,7 +168,11 @@ fn a_study_killed_and_resumed_ten_times_stores_the_uninterrupted_rows() {
     assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
 
     let mid = kills.iter().filter(|k| k.mid_run()).count();
-    let early = kills.iter().filter(|k| k.killed && k.rows_after == k.rows_before).count();
+    let early = kills
+        .iter()
+        .filter(|k| k.killed && k.rows_after == k.rows_before && k.rows_before < POINTS)
+        .count();
+    let exports = kills.iter().filter(|k| k.killed && k.rows_before == POINTS).count();
     let finished = kills.iter().filter(|k| !k.killed).count();
     println!(
         "uninterrupted run: first row {first:.2} s, last row {last:.2} s, end {end:.2} s; \
@@ -173,7 +181,8 @@ fn a_study_killed_and_resumed_ten_times_stores_the_uninterrupted_rows() {
     );
     println!(
         "{mid} mid-run (some but not all rows stored), {early} before the run's first row, \
-         {finished} after the process had finished; test {:.1} s",
+         {exports} in the exports (every row stored), {finished} after the process had \
+         finished; test {:.1} s",
         clock.elapsed().as_secs_f64()
     );
     assert!(KILLS - finished >= 5, "at least 5 real kills: {kills:?}");
