@@ -13,7 +13,7 @@
 
 mod common;
 
-use activeweave::design::{optimize, DesignReport, RobotDesign};
+use activeweave::design::DesignReport;
 use activeweave::robot::walk;
 use activeweave::scene::optimize::{Aggregate, Method, VariableSpec};
 use activeweave::scene::Problem;
@@ -38,8 +38,7 @@ const TRADE_OFF: ([f64; 2], [f64; 3], [f64; 2]) = ([0.0, 1.0], [2.0, 3.0, 4.0], 
 /// `problems/optimize_corner.toml` with the case's objective and payloads, the `from` end
 /// free on the holes' box, one SQP start, no binding constraint.
 fn problem(case: &Case, holes: bool) -> Problem {
-    let text = std::fs::read_to_string("problems/optimize_corner.toml").unwrap();
-    let mut p = Problem::from_toml(&text, std::path::Path::new("optimize_corner.toml")).unwrap();
+    let mut p = common::optimize_corner();
     p.actuators[0].mirror = case.mirror;
     p.actuators[0].to.at = case.to;
     let spec = p.optimize.as_mut().unwrap();
@@ -103,8 +102,7 @@ fn oracle(case: &Case) -> Vec<([f64; 2], Vec<f64>, f64)> {
 }
 
 fn run(p: &Problem, method: Method) -> DesignReport {
-    let design = RobotDesign::new(p).unwrap();
-    optimize(&design, method, &|_, _| {}).unwrap()
+    common::optimized(p, method).1
 }
 
 fn close(a: f64, b: f64) -> bool {

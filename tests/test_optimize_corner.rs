@@ -6,8 +6,9 @@
 //! reproduces its step; the result is the same on 1 and 2 threads; bad sections are named.
 
 mod common;
+use common::optimized;
 
-use activeweave::design::{optimize, write_design, DesignReport, RobotDesign};
+use activeweave::design::{write_design, RobotDesign};
 use activeweave::robot::walk;
 use activeweave::scene::optimize::Method;
 use activeweave::scene::Problem;
@@ -15,8 +16,7 @@ use activeweave::scene::Problem;
 /// The study of `problems/optimize_corner.toml` with the ends within one square of the
 /// paper's holes (3 x 3 x 3 x 3 = 81 hole pairs) and `starts` SQP starts.
 fn study(starts: usize, holes: bool) -> Problem {
-    let text = std::fs::read_to_string("problems/optimize_corner.toml").unwrap();
-    let mut p = Problem::from_toml(&text, std::path::Path::new("optimize_corner.toml")).unwrap();
+    let mut p = common::optimize_corner();
     let spec = p.optimize.as_mut().unwrap();
     spec.starts = starts;
     spec.holes = holes;
@@ -29,17 +29,11 @@ fn study(starts: usize, holes: bool) -> Problem {
     p
 }
 
-fn run(problem: &Problem, method: Method) -> (RobotDesign, DesignReport) {
-    let design = RobotDesign::new(problem).unwrap();
-    let report = optimize(&design, method, &|_, _| {}).unwrap();
-    (design, report)
-}
-
 #[test]
 fn rounded_sqp_optimum_is_the_enumeration_optimum() {
-    let (_, enumeration) = run(&study(2, false), Method::Enumerate);
-    let (_, rounded) = run(&study(2, true), Method::Sqp);
-    let (_, continuous) = run(&study(2, false), Method::Sqp);
+    let (_, enumeration) = optimized(&study(2, false), Method::Enumerate);
+    let (_, rounded) = optimized(&study(2, true), Method::Sqp);
+    let (_, continuous) = optimized(&study(2, false), Method::Sqp);
     let (e, r) = (&enumeration.best, &rounded.best);
     assert!(e.feasible && r.feasible);
     assert!(
@@ -71,7 +65,7 @@ fn an_infeasible_start_is_brought_to_feasibility() {
     // the paper's pair is 35.5 mm apart: ask for 40 mm
     let mut p = study(1, false);
     p.optimize.as_mut().unwrap().constraints.min_end_distance = 0.04;
-    let (_, report) = run(&p, Method::Sqp);
+    let (_, report) = optimized(&p, Method::Sqp);
     assert!(!report.start.feasible);
     let distance = report.start.constraints.iter().find(|c| c.name == "end distance[0]").unwrap();
     assert!(distance.value < 0.0, "{}", distance.value);
@@ -82,7 +76,7 @@ fn an_infeasible_start_is_brought_to_feasibility() {
 
 #[test]
 fn the_written_problem_reproduces_the_optimized_step() {
-    let (design, report) = run(&study(1, false), Method::Sqp);
+    let (design, report) = optimized(&study(1, false), Method::Sqp);
     let written = write_design(&design, &report).unwrap();
     let text = toml::to_string(&written).unwrap();
     let back = Problem::from_toml(&text, std::path::Path::new("optimized.toml")).unwrap();
@@ -101,7 +95,7 @@ fn the_same_design_on_one_and_two_threads() {
     let result = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let (_, r) = run(&study(2, false), Method::Sqp);
+            let (_, r) = optimized(&study(2, false), Method::Sqp);
             serde_json::to_string(&(r.best, r.history)).unwrap()
         })
     };
@@ -141,7 +135,7 @@ fn the_eigen_gap_constraint_is_reported_as_it_is() {
     use activeweave::sensitivity::eigen_gap;
     let mut p = study(1, false);
     p.optimize.as_mut().unwrap().constraints.eigen_gap = 24000.0;
-    let (design, report) = run(&p, Method::Sqp);
+    let (design, report) = optimized(&p, Method::Sqp);
     assert!(report.best.feasible);
     let name = "eigen gap (stiff >= 24000 x flexible)";
     let reported = report.best.constraints.iter().find(|c| c.name == name).unwrap();
@@ -156,7 +150,7 @@ fn the_eigen_gap_constraint_is_reported_as_it_is() {
     // 1e6 x: the start is infeasible and so is every design the search finds
     let mut p = study(1, false);
     p.optimize.as_mut().unwrap().constraints.eigen_gap = 1e6;
-    let (_, report) = run(&p, Method::Sqp);
+    let (_, report) = optimized(&p, Method::Sqp);
     assert!(!report.best.feasible);
     let violated: Vec<&str> = report
         .best
@@ -175,7 +169,7 @@ fn the_stability_constraint_is_reported_as_it_is() {
     use activeweave::sensitivity::Functional;
     let mut p = study(1, false);
     p.optimize.as_mut().unwrap().constraints.min_stability = 0.5;
-    let (design, report) = run(&p, Method::Sqp);
+    let (design, report) = optimized(&p, Method::Sqp);
     let reference = design.unloaded_margin.unwrap();
     let x: Vec<f64> = report.best.variables.iter().map(|v| v.1).collect();
     let robot = design.robot_at(&x).unwrap().with_payload(70.0).unwrap();
@@ -250,8 +244,8 @@ fn the_cli_writes_every_output() {
 fn ten_times_fewer_solves_than_enumeration_for_the_same_hole_pair() {
     let text = std::fs::read_to_string("problems/optimize_corner_holes.toml").unwrap();
     let p = Problem::from_toml(&text, std::path::Path::new("optimize_corner_holes.toml")).unwrap();
-    let (_, sqp) = run(&p, Method::Sqp);
-    let (_, enumeration) = run(&p, Method::Enumerate);
+    let (_, sqp) = optimized(&p, Method::Sqp);
+    let (_, enumeration) = optimized(&p, Method::Enumerate);
     assert_eq!(enumeration.evaluations, 300);
     assert_eq!(sqp.best.variables, enumeration.best.variables);
     assert!(

@@ -4,8 +4,10 @@
 pub mod cli;
 pub mod doc;
 
+use activeweave::design::{optimize, DesignReport, RobotDesign};
 use activeweave::model::Model;
 use activeweave::robot::{walk, Robot};
+use activeweave::scene::optimize::Method;
 use activeweave::scene::Problem;
 use std::path::Path;
 
@@ -15,6 +17,19 @@ pub const MODULAR_ROBOTS: [&str; 4] = ["cube", "walker", "crawler", "dog"];
 /// The problem file `problems/woven_<robot>.toml`.
 pub fn robot_problem(robot: &str) -> Problem {
     Problem::read(Path::new(&format!("problems/woven_{robot}.toml"))).unwrap()
+}
+
+/// `problems/optimize_corner.toml`: the paper's corner with its `[optimize]` section.
+pub fn optimize_corner() -> Problem {
+    let text = std::fs::read_to_string("problems/optimize_corner.toml").unwrap();
+    Problem::from_toml(&text, Path::new("optimize_corner.toml")).unwrap()
+}
+
+/// The design problem of `problem` and its search by `method`.
+pub fn optimized(problem: &Problem, method: Method) -> (RobotDesign, DesignReport) {
+    let design = RobotDesign::new(problem).unwrap();
+    let report = optimize(&design, method, &|_, _| {}).unwrap();
+    (design, report)
 }
 
 /// `problem` with the first SMA's ends at the face coordinates `from` and `to`.
