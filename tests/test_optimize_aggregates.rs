@@ -8,7 +8,8 @@
 //! walks' motion). `enumerate` and the SQP (one start from the paper's `from` hole, rounded
 //! to holes and polished by the neighbour search) must both return the oracle's best hole
 //! and its value to 1e-9; the SQP's iterates carry `t` exactly when the objective is a worst
-//! case. On the aggregates' box (to at zx [0, 2]) the worst of 0 and 70 x picks xy [1, 3]
+//! case. The continuous SQP's design walks as far as it reports (to 1e-9) and its `t` is at
+//! most the worst payload's value. On the aggregates' box (to at zx [0, 2]) the worst of 0 and 70 x picks xy [1, 3]
 //! and the mean picks xy [1, 4], so each aggregate is seen to decide.
 
 mod common;
@@ -75,30 +76,35 @@ fn objective_of(case: &Case, p: &Problem) -> f64 {
     }
 }
 
-/// Every hole `[u, v]` with the payloads' values and their aggregate, walked one payload at
+/// The payloads' values at the `from` end `at` and their aggregate, walked one payload at
 /// a time from the problem file.
+fn walks(case: &Case, base: &Problem, at: [f64; 2]) -> (Vec<f64>, f64) {
+    let mut p = common::with_ends(base, at, case.to);
+    let values: Vec<f64> = case
+        .payloads
+        .iter()
+        .map(|&payload| {
+            p.load.payload = payload;
+            objective_of(case, &p)
+        })
+        .collect();
+    let combined = match case.aggregate {
+        Aggregate::Worst => values.iter().copied().fold(f64::INFINITY, f64::min),
+        Aggregate::Mean => values.iter().sum::<f64>() / values.len() as f64,
+    };
+    (values, combined)
+}
+
+/// Every hole `[u, v]` with the payloads' values and their aggregate.
 fn oracle(case: &Case) -> Vec<([f64; 2], Vec<f64>, f64)> {
     let base = problem(case, false);
-    let mut out = Vec::new();
-    for &u in case.u {
-        for &v in case.v {
-            let mut p = common::with_ends(&base, [u, v], case.to);
-            let values: Vec<f64> = case
-                .payloads
-                .iter()
-                .map(|&payload| {
-                    p.load.payload = payload;
-                    objective_of(case, &p)
-                })
-                .collect();
-            let combined = match case.aggregate {
-                Aggregate::Worst => values.iter().copied().fold(f64::INFINITY, f64::min),
-                Aggregate::Mean => values.iter().sum::<f64>() / values.len() as f64,
-            };
-            out.push(([u, v], values, combined));
-        }
-    }
-    out
+    let holes = case.u.iter().flat_map(|&u| case.v.iter().map(move |&v| [u, v]));
+    holes
+        .map(|at| {
+            let (values, combined) = walks(case, &base, at);
+            (at, values, combined)
+        })
+        .collect()
 }
 
 fn run(p: &Problem, method: Method) -> DesignReport {
@@ -109,7 +115,7 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * b.abs().max(1e-3)
 }
 
-/// Enumeration and the rounded SQP against the oracle (the table is printed).
+/// Enumeration, the rounded and the continuous SQP against the oracle (the table is printed).
 fn check(case: &Case) {
     let table = oracle(case);
     let mut ranked: Vec<&([f64; 2], Vec<f64>, f64)> = table.iter().collect();
@@ -140,6 +146,17 @@ fn check(case: &Case) {
     let epigraph = case.aggregate == Aggregate::Worst && case.payloads.len() > 1;
     let width = 2 + usize::from(epigraph);
     assert!(s.history.iter().all(|h| h.x.len() == width), "SQP variables: {width}");
+
+    // The continuous SQP walks as far as it reports; with the epigraph, `t` is at most the
+    // worst payload's value. It need not reach the best hole: from the paper's hole the
+    // worst case climbs to xy [0.5045, 2.1012] (0.916 mm) where the 70 x step jumps down by
+    // 0.036 mm within 1e-5 squares, and the trust region collapses there (StepConverged).
+    let c = run(&problem(case, false), Method::Sqp);
+    let (values, combined) = walks(case, &problem(case, false), at(&c));
+    let x = &c.history.last().unwrap().x;
+    println!("  continuous SQP ({:?}) at {x:?}: {values:?} -> {combined}", c.termination);
+    assert!(close(c.best.objective, combined), "{} vs {combined}", c.best.objective);
+    assert!(!epigraph || x[2] <= combined + 1e-9 * combined.abs(), "t = {} > {combined}", x[2]);
 }
 
 #[test]
