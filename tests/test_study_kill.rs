@@ -212,9 +212,10 @@ fn left(path: &Path) -> &'static str {
 }
 
 #[test]
-fn a_study_killed_while_it_creates_its_store_resumes() {
-    // Kills in the first 20 ms, while the store is being created: `--resume` used to refuse
-    // a store left without tables (tests/test_study_store.rs, issue32_...).
+fn a_study_killed_in_its_first_20_ms_resumes() {
+    // Kills in the first 20 ms, mostly while the store is being created: `--resume` used to
+    // refuse a store left without tables (tests/test_study_store.rs, issue32_...). Whatever a
+    // kill left, the resumed run stores its point.
     let dir = scratch("study-kill-early");
     let file = study_files(&dir, STUDY);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
@@ -232,6 +233,8 @@ fn a_study_killed_while_it_creates_its_store_resumes() {
         assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
         assert!(stored(&store) >= 1);
     }
+    // How many land inside the creation depends on the machine (8 to 10 of 12 on the shared
+    // 2-core machine): a count to read, not a condition; the store left without tables is
+    // tested deterministically in tests/test_study_store.rs.
     println!("kills (us after spawn, what they left): {found:?}");
-    assert!(found.iter().any(|f| f.1 == "no tables"), "no kill landed in the creation: {found:?}");
 }
