@@ -1,24 +1,121 @@
-//! Goal (issue 9): no input file makes activeweave panic, hang, or report a non-finite
-//! number as a result. Model: the problem files and raw models of `problems/`, mutated as
-//! typos would (delete, duplicate or swap lines; a number replaced by 0, -1, 1e300, nan,
-//! inf, 2^63 - 1 or -0; a character flipped), run as `run` and `solve` run them. Each
-//! input must end within the bound in a result with finite numbers or in a typed error
-//! with a message (`common/fuzz.rs`). The short run is part of the suite; the long one is
-//! ignored and its counts and throughput are in docs/robustness.md.
+//! Goal (issues 9 and 32): no input file makes the `activeweave` binary panic, hang, or
+//! report a non-finite number or a wrong result. Model: the problem files and raw models
+//! of `problems/`, mutated as typos would (delete, duplicate or swap lines; a number
+//! replaced by 0, -1, 1e300, nan, inf, 2^63 - 1 or -0; a character flipped), each run as a
+//! child process, killed at a wall-clock bound, under one of `run`, `solve`, `modes`,
+//! `path`, `compress --to 0.85`, `crush --to 100`, `optimize` (one SQP iteration) and a
+//! two-point `study`. Each input must end in a result with finite numbers or in a typed
+//! error with a message, and an accepted input must pass the metamorphic oracles
+//! (`common/fuzz_oracles.rs`: mirror-image schedules give mirror-image paths; a raw model in
+//! millimetres, with its elements permuted, or moved rigidly gives the same result). The
+//! short runs are part of the suite; the long one is ignored, and its counts and throughput
+//! are in docs/robustness.md.
 
 #[path = "common/fuzz.rs"]
 mod fuzz;
+#[path = "common/fuzz_campaign.rs"]
+mod fuzz_campaign;
+#[path = "common/fuzz_oracles.rs"]
+mod fuzz_oracles;
+#[path = "common/fuzz_run.rs"]
+mod fuzz_run;
 
+use fuzz_campaign::Tally;
+use fuzz_run::{invoke, Cmd, Outcome, MIRRORED, SCHEDULE};
+use serde_json::Value;
 use std::time::{Duration, Instant};
 
-/// Time bound of one input (a mutated refinement may legitimately run for seconds).
+/// Wall-clock bound of one child (the dog under the plate takes 36 s unmutated).
 const BOUND: Duration = Duration::from_secs(120);
 
+/// Mutated cases of the suite's short run.
+const SHORT_CASES: usize = 120;
+
+const TRUSS: &str = include_str!("../problems/von_mises_truss.json");
+
+fn no_defects(t: &Tally) {
+    assert!(t.defects.is_empty(), "{} defects:\n{}", t.defects.len(), t.defects.join("\n\n"));
+}
+
 #[test]
-fn mutated_inputs_end_in_a_result_or_a_typed_error() {
-    let t = fuzz::run(48, 9, BOUND);
-    assert_eq!(t.inputs, 48);
-    assert!(t.results > 0 && t.errors > 0, "{t:?}: both outcomes must occur");
+fn every_seed_is_accepted_by_every_command_and_passes_the_oracles() {
+    let t = fuzz_campaign::unmutated(true, BOUND);
+    no_defects(&t);
+    assert_eq!(t.results, t.inputs, "{t:?}: every seed file is a valid input");
+    // mirror on the 8 symmetric robots' paths, 3 transformations of each of 2 raw models
+    assert_eq!(t.oracle_checks, 8 + 3 * 2, "{t:?}");
+}
+
+#[test]
+fn mutated_inputs_end_in_a_result_or_a_typed_error_and_pass_the_oracles() {
+    let t = fuzz_campaign::mutated(SHORT_CASES, 32, true, BOUND);
+    no_defects(&t);
+    assert_eq!(t.inputs, SHORT_CASES);
+    assert!(t.results > 0 && t.errors > 0 && t.oracle_checks > 0, "{t:?}: all must occur");
+}
+
+/// The truss's result through the binary.
+fn solve(model: &Value) -> Value {
+    match invoke(Cmd::Solve, "truss.json", &model.to_string(), SCHEDULE, BOUND) {
+        Ok(Outcome::Result(v)) => v,
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn each_raw_model_oracle_catches_a_wrong_transformation() {
+    let model: Value = serde_json::from_str(TRUSS).unwrap();
+    let tol = fuzz_oracles::tolerance(&model);
+    let base = solve(&model);
+    let mut rng = fuzz::rng(7);
+    let (mm, e_mm) = fuzz_oracles::to_millimetres(&model).unwrap();
+    let (perm, e_perm) = fuzz_oracles::permuted(&model, &mut rng);
+    let (moved, e_moved) = fuzz_oracles::rigid_motion(&model, &mut rng).unwrap();
+    for (m, e) in [(&mm, &e_mm), (&perm, &e_perm), (&moved, &e_moved)] {
+        fuzz_oracles::same_solve(&base, &solve(m), e, tol).unwrap();
+        // the same transformation with the load 1e-4 larger: caught
+        let mut wrong = m.clone();
+        let f = wrong["loads"][0]["force"].as_array_mut().unwrap();
+        f.iter_mut().for_each(|x| *x = serde_json::json!(x.as_f64().unwrap() * (1.0 + 1e-4)));
+        let err = fuzz_oracles::same_solve(&base, &solve(&wrong), e, tol).unwrap_err();
+        assert!(err.starts_with(&e.what), "{err}");
+    }
+    // millimetres with the bar rates left in N/m (the truss's bars give no rest lengths)
+    let mut stiff = mm.clone();
+    stiff["bars"] = model["bars"].clone();
+    assert!(fuzz_oracles::same_solve(&base, &solve(&stiff), &e_mm, tol).is_err());
+}
+
+#[test]
+fn the_mirror_oracle_catches_a_schedule_that_is_not_mirrored() {
+    let seed = "problems/woven_corner.toml";
+    let text = std::fs::read_to_string(seed).unwrap();
+    assert!(fuzz_oracles::mirror_symmetric(seed, &text));
+    let path = |s| match invoke(Cmd::Path, seed, &text, s, BOUND) {
+        Ok(Outcome::Result(v)) => v,
+        other => panic!("{other:?}"),
+    };
+    let (a, b) = (path(SCHEDULE), path(MIRRORED));
+    fuzz_oracles::mirrored_paths(&a, &b, 1e-5).unwrap();
+    // the path of the schedule itself, relabelled as its mirror image: caught at y
+    let mut same = a.clone();
+    for r in same["records"].as_array_mut().unwrap() {
+        r["which"] = b["records"][r["cycle"].as_u64().unwrap() as usize - 1]["which"].clone();
+    }
+    let err = fuzz_oracles::mirrored_paths(&a, &same, 1e-5).unwrap_err();
+    assert!(err.starts_with("cycle 2: y "), "{err}");
+    // a payload off the mirror plane breaks the symmetry the oracle needs
+    let off = text.replace("gravity = true", "gravity = true\ncentre = [0.0, 0.005]");
+    assert!(!fuzz_oracles::mirror_symmetric(seed, &off));
+}
+
+#[test]
+fn a_child_past_the_bound_is_killed_and_reaped() {
+    let text = std::fs::read_to_string("problems/woven_dog.toml").unwrap();
+    let start = Instant::now();
+    let r = invoke(Cmd::Compress, "woven_dog.toml", &text, SCHEDULE, Duration::from_millis(300));
+    assert_eq!(r.unwrap_err(), "no answer within 300ms (killed)");
+    assert!(start.elapsed() < Duration::from_secs(5), "{:?}", start.elapsed());
 }
 
 #[test]
@@ -37,19 +134,30 @@ fn mutations_do_what_they_say() {
     assert_eq!(apply(text, &[Mutation::Flip(0, 'x')]), "x = 1\nb = -2.5e-3\nc = [3, 4]\n");
 }
 
-/// `cargo test --release --test test_fuzz_inputs -- --ignored --nocapture` (docs/robustness.md).
+/// `FUZZ_CASES=N cargo test --release --test test_fuzz_inputs long_fuzz_run -- --ignored
+/// --nocapture` (default 2000 cases, every command on every seed; docs/robustness.md).
 #[test]
-#[ignore]
+#[ignore = "about 10 minutes: FUZZ_CASES=N cargo test --release --test test_fuzz_inputs long_fuzz_run -- --ignored --nocapture"]
 fn long_fuzz_run() {
-    let cases = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(3000);
+    let cases = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(2000);
     let start = Instant::now();
-    let t = fuzz::run(cases, 1, BOUND);
+    let u = fuzz_campaign::unmutated(false, BOUND);
+    let t = fuzz_campaign::mutated(cases, 1, false, BOUND);
     let s = start.elapsed().as_secs_f64();
+    let inputs = u.inputs + t.inputs;
     println!(
-        "fuzz: {} inputs, {} results, {} typed errors, 0 defects in {s:.1} s ({:.1} inputs/s)",
+        "fuzz: {} seed inputs ({} results), {} mutated ({} results, {} typed errors), \
+         {} oracle checks, {} defects in {s:.1} s ({:.2} inputs/s)",
+        u.inputs,
+        u.results,
         t.inputs,
         t.results,
         t.errors,
-        t.inputs as f64 / s
+        u.oracle_checks + t.oracle_checks,
+        u.defects.len() + t.defects.len(),
+        inputs as f64 / s
     );
+    no_defects(&u);
+    no_defects(&t);
+    assert_eq!(t.inputs, cases);
 }
