@@ -25,11 +25,12 @@ use fuzz_run::{invoke, Cmd, Outcome, MIRRORED, SCHEDULE};
 use serde_json::Value;
 use std::time::{Duration, Instant};
 
-/// Wall-clock bound of one child (the dog under the plate takes 36 s unmutated).
-const BOUND: Duration = Duration::from_secs(120);
+/// Wall-clock bound of one child (the dog under the plate takes 36 s unmutated on this
+/// 2-core machine alone, over 120 s beside two builds).
+const BOUND: Duration = Duration::from_secs(300);
 
 /// Mutated cases of the suite's short run.
-const SHORT_CASES: usize = 120;
+const SHORT_CASES: usize = 200;
 
 const TRUSS: &str = include_str!("../problems/von_mises_truss.json");
 
@@ -157,7 +158,8 @@ fn long_fuzz_run() {
         u.defects.len() + t.defects.len(),
         inputs as f64 / s
     );
-    no_defects(&u);
-    no_defects(&t);
+    let mut all = u.defects;
+    all.extend(t.defects);
+    assert!(all.is_empty(), "{} defects:\n{}", all.len(), all.join("\n\n"));
     assert_eq!(t.inputs, cases);
 }

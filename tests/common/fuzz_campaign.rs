@@ -51,7 +51,9 @@ pub fn check(
     };
     if let Err(d) = found {
         let input = if edits.is_empty() { String::new() } else { format!("\n---\n{text}---") };
-        t.defects.push(format!("{} under {cmd:?}, edits {edits:?}: {d}{input}", seed.name));
+        let defect = format!("{} under {cmd:?}, edits {edits:?}: {d}{input}", seed.name);
+        eprintln!("fuzz defect: {defect}");
+        t.defects.push(defect);
     }
 }
 

@@ -130,7 +130,7 @@ pub fn mirrored_paths(a: &Value, b: &Value, tol: f64) -> Result<(), String> {
         }
         for (key, sign, t) in checks {
             let (u, v) = (num(&p[key]), num(&q[key]));
-            if (u - sign * v).abs() > t {
+            if !close(u, sign * v, t) {
                 return Err(format!(
                     "cycle {cycle}: {key} {u:e} against {v:e} mirrored (tolerance {t:e})"
                 ));
@@ -138,6 +138,11 @@ pub fn mirrored_paths(a: &Value, b: &Value, tol: f64) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// `|u - v| <= t`, false where either is NaN (a missing number).
+fn close(u: f64, v: f64, t: f64) -> bool {
+    (u - v).abs() <= t
 }
 
 fn records(v: &Value) -> Vec<Value> {
@@ -340,7 +345,7 @@ pub fn same_solve(a: &Value, b: &Value, e: &Expect, tol: f64) -> Result<(), Stri
                 let (u, v) = (num(&la[i][key]) * s, num(&lb[j][key]));
                 let t = tol
                     * list(a, k).iter().map(|x| num(&x[key]).abs() * s).fold(1e-9 * s, f64::max);
-                if !((u - v).abs() <= t) {
+                if !close(u, v, t) {
                     return Err(format!(
                         "{}: {k} {i} {key} {u:e} against {v:e} (tolerance {t:e})",
                         e.what
@@ -357,7 +362,7 @@ pub fn same_solve(a: &Value, b: &Value, e: &Expect, tol: f64) -> Result<(), Stri
         tol * energies.iter().map(|k| num(&a["energy"][k]).abs()).fold(1e-12, f64::max) * e.energy;
     for k in energies {
         let (u, v) = (num(&a["energy"][k]) * e.energy, num(&b["energy"][k]));
-        if !((u - v).abs() <= et) {
+        if !close(u, v, et) {
             return fail(format!("energy of the {k} {u:e} against {v:e} (tolerance {et:e})"));
         }
     }
