@@ -50,6 +50,7 @@ fn every_seed_is_accepted_by_every_command_and_passes_the_oracles() {
 #[test]
 fn mutated_inputs_end_in_a_result_or_a_typed_error_and_pass_the_oracles() {
     let t = fuzz_campaign::mutated(SHORT_CASES, 32, true, BOUND);
+    println!("{t:?}");
     no_defects(&t);
     assert_eq!(t.inputs, SHORT_CASES);
     assert!(t.results > 0 && t.errors > 0 && t.oracle_checks > 0, "{t:?}: all must occur");
