@@ -43,6 +43,8 @@ pub struct Difference {
     /// `NEGLIGIBLE |J| / s` (`s` = [`Parameter::scale`]): the size below which a
     /// derivative is judged in absolute terms ([`judge`]).
     pub negligible: f64,
+    /// Whether an evaluation of the sweep changed the walk's [`active_set`].
+    pub active_set_changed: bool,
     /// Why the estimate may not be trusted, if at all.
     pub note: Option<String>,
 }
@@ -180,6 +182,7 @@ pub fn central_difference_with(
                     agreement: f64::NAN,
                     spread: f64::NAN,
                     negligible: f64::NAN,
+                    active_set_changed: !crossed.borrow().is_empty(),
                     note: Some(format!("fewer than two steps evaluated: {}", failures.join("; "))),
                 };
             };
@@ -208,6 +211,7 @@ pub fn central_difference_with(
                 agreement,
                 spread: hi - lo,
                 negligible: NEGLIGIBLE * nominal.as_ref().map_or(0.0, |n| n[f].abs()) / scale,
+                active_set_changed: !crossed.is_empty(),
                 note: (!notes.is_empty()).then(|| notes.join("; ")),
             }
         })

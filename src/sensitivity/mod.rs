@@ -27,6 +27,8 @@
 //!   (sticking, sliding, separated) and its adjoint;
 //! - [`friction_gait`]: the reverse sweep over a walk of the friction gait;
 //! - [`check`]: central finite differences with a step sweep, for `check-gradients`;
+//! - [`judgement`]: the verdict of a check over many rows, with an allow-list of
+//!   unresolved rows and their reasons, for tests;
 //! - [`tangent_derivative`]: exact derivatives of the assembled tangent along a motion,
 //!   `dK[v]` (third derivative of the energy; closed form for bars, dual numbers for
 //!   hinges), and with respect to element parameters;
@@ -48,6 +50,7 @@ pub mod friction_gait;
 pub mod functional;
 pub mod gait;
 pub mod gradient;
+pub mod judgement;
 pub mod linearization;
 mod partial_flexible;
 pub mod residual;
