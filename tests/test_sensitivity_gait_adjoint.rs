@@ -10,7 +10,8 @@ mod common;
 
 use activeweave::robot::Robot;
 use activeweave::scene::Problem;
-use activeweave::sensitivity::check::{central_difference, judge, Status};
+use activeweave::sensitivity::check::central_difference;
+use activeweave::sensitivity::judgement::{Judgement, Reason};
 use activeweave::sensitivity::{gait_gradient, Functional, Parameter, ParameterKind};
 
 fn tight(mut p: Problem) -> Problem {
@@ -27,13 +28,20 @@ fn tight_rest(p: Problem) -> Problem {
     p
 }
 
-/// Every (functional, parameter) pair: adjoint vs differences to 1e-6 relative where the
-/// derivative is resolved. Where the differences only see noise (a symmetric gait's
-/// steering angles), the adjoint must be within that noise, and for the steering angles of
-/// a symmetric gait zero: a change of the parameter by its own size turns the robot by less
-/// than 1e-8 rad (the rest shape is mirror-symmetric to round-off).
-fn check(problem: &Problem, robot: &Robot, symmetric: bool, functionals: &[Functional]) {
-    check_parameters(problem, robot, symmetric, functionals, &Parameter::all(robot));
+/// Every (functional, parameter) pair: adjoint vs differences to 1e-6 relative; a row the
+/// differences cannot resolve fails unless `judgement` lists it with its reason. For the
+/// steering angles of a symmetric gait the adjoint must be zero: a change of the parameter
+/// by its own size turns the robot by less than 1e-8 rad (the rest shape is
+/// mirror-symmetric to round-off), and such rows are not differenced.
+fn check(
+    problem: &Problem,
+    robot: &Robot,
+    symmetric: bool,
+    functionals: &[Functional],
+    judgement: Judgement,
+) {
+    let params = Parameter::all(robot);
+    check_parameters(problem, robot, symmetric, functionals, &params, judgement);
 }
 
 /// [`check`] for the parameters `params`.
@@ -43,10 +51,10 @@ fn check_parameters(
     symmetric: bool,
     functionals: &[Functional],
     params: &[Parameter],
+    mut judgement: Judgement,
 ) {
     let (gait, newton) = (&problem.gait, &problem.solver.equilibrium);
     let g = gait_gradient(robot, gait, newton, params, functionals).unwrap();
-    let mut resolved = 0;
     for (k, p) in params.iter().enumerate() {
         let fd = central_difference(robot, gait, newton, p, functionals);
         for (f, func) in functionals.iter().enumerate() {
@@ -63,6 +71,8 @@ fn check_parameters(
                     | Functional::ApexHeight
                     | Functional::FrontAdvance
                     | Functional::BackAdvance
+                    | Functional::StabilityMargin
+                    | Functional::FlexibleEigenvalue
             );
             if symmetric && odd_parameter && even_functional {
                 let size = p.scale(robot) / g.functional_values[f].abs();
@@ -74,21 +84,44 @@ fn check_parameters(
                 assert!(a.abs() * size < 1e-8, "{} {}: {a}", p.name, func.name());
                 continue;
             }
-            match judge(a, d, 1e-6) {
-                Status::Ok => resolved += 1,
-                Status::Unresolved => {}
-                Status::Fail => panic!(
-                    "{} {}: adjoint {a:e} vs differences {:e} ({:?})",
-                    p.name,
-                    func.name(),
-                    d.value,
-                    d.note
-                ),
-            }
+            judgement.add(func.name(), &p.name, a, d);
         }
     }
-    // three rows (SMA pull and stress, and the step or a steering angle) per parameter at least
-    assert!(resolved >= 3 * params.len(), "only {resolved} rows resolved");
+    judgement.assert_passes(&format!(
+        "{} DOFs, {} x",
+        robot.model.dof_count(),
+        robot.loads.payload_multiple
+    ));
+}
+
+/// Why the SMA pull does not depend on the installed length under the rule: the heated
+/// state is solved with the front foot pinned where the loaded state put it and the back
+/// feet free, so its shape, and the hot SMA's pull with it, is the same for any start; the
+/// installed length (the cold SMA's rest length) only moves that start.
+const HOT_SHAPE: &str = "the heated shape is invariant under the rigid motion of its start, \
+                         the only thing the cold SMA's rest length changes";
+
+/// The judgement at 1e-6 with no unresolved row allowed.
+fn strict() -> Judgement {
+    Judgement::new(1e-6)
+}
+
+/// [`strict`] but for the eigenvalue functionals' rows the differences cannot resolve. Both
+/// eigenvalues are about 1e-6 of the largest stiffness, so a dense solve leaves round-off
+/// of 1e-10 of their value, and the SMA's and its ends' parameters move them by 1e-3 of
+/// themselves per unit or less: the differences' noise `1e-10 / (1e-3 h)` exceeds 1e-6 for
+/// every relative step `h` below 0.1. Measured on `from[0].v` at 0 x (one-sided): 4.4e-5
+/// (flexible) and 1.2e-5 (margin) off at `h` = 1e-2, 3e-6 and 2e-6 at 3e-2, 2.6e-6 and
+/// 3.6e-6 at 0.1, the differences agreeing to 2e-5 there; at 0.3 and above the kinks of the
+/// attachment's interpolation (at the next grid line) enter.
+fn eigen_noise(judgement: Judgement) -> Judgement {
+    let why = "an eigenvalue 1e-6 of the largest stiffness, moved by 1e-3 of itself per unit: \
+               the differences' noise exceeds 1e-6 below steps of 0.1";
+    judgement.allow("flexible_eigenvalue/*", Reason::BelowDifferenceNoise, why).allow(
+        "stability_margin/*",
+        Reason::BelowDifferenceNoise,
+        why,
+    )
 }
 
 #[test]
@@ -96,7 +129,15 @@ fn corner_step_gradients_at_0_20_and_70_times_self_weight() {
     let problem = tight(Problem::default_corner());
     let robot = problem.assemble_robot().unwrap();
     for payload in [0.0, 20.0, 70.0] {
-        check(&problem, &robot.with_payload(payload).unwrap(), true, &Functional::ALL);
+        let loaded = robot.with_payload(payload).unwrap();
+        let mut judgement = eigen_noise(strict());
+        if payload == 20.0 {
+            // the differences see 7e-8 N/m of noise (1e-9 of the pull over the step), 1.1e-6
+            // of the size the row is judged against; at 0 x the same zero is resolved
+            judgement =
+                judgement.allow("sma_pull/installed_length[0]", Reason::SymmetryZero, HOT_SHAPE);
+        }
+        check(&problem, &loaded, true, &Functional::ALL, judgement);
     }
 }
 
@@ -110,17 +151,18 @@ fn corner_weave_stiffness_gradients_through_form_finding() {
     let params = Parameter::weave(&robot);
     let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["youngs_modulus", "weave_shear_factor", "ribbon_thickness"]);
-    check_parameters(&problem, &robot, true, &Functional::ALL, &params);
+    check_parameters(&problem, &robot, true, &Functional::ALL, &params, strict());
     let load = activeweave::robot::LoadSpec { centre: [1.5e-3, 1.0e-3], ..robot.load.clone() };
     let off_centre = robot.with_load(&load).unwrap();
-    check_parameters(&problem, &off_centre, false, &Functional::STATES, &params);
+    check_parameters(&problem, &off_centre, false, &Functional::STATES, &params, strict());
 }
 
 #[test]
 fn walker_weave_stiffness_gradients() {
     let problem = tight_rest(common::robot_problem("walker"));
     let robot = problem.assemble_robot().unwrap();
-    check_parameters(&problem, &robot, true, &Functional::STATES, &Parameter::weave(&robot));
+    let params = Parameter::weave(&robot);
+    check_parameters(&problem, &robot, true, &Functional::STATES, &params, strict());
 }
 
 #[test]
@@ -128,7 +170,10 @@ fn corner_steering_gradients_with_one_sma_heated() {
     let mut problem = tight(Problem::default_corner());
     problem.gait.heated = Some(vec![0]);
     let robot = problem.assemble_robot().unwrap();
-    check(&problem, &robot, false, &Functional::ALL);
+    // the SMA heats after the loaded state, which stays mirror-symmetric
+    let why = "the stability margin is read at the mirror-symmetric loaded state, before heating";
+    let j = strict().allow("stability_margin/load_centre[y]", Reason::SymmetryZero, why);
+    check(&problem, &robot, false, &Functional::ALL, eigen_noise(j));
 }
 
 #[test]
@@ -138,14 +183,14 @@ fn refined_corner_gradients() {
     let problem = tight(Problem::from_toml(&text, std::path::Path::new("m2.toml")).unwrap());
     let robot = problem.assemble_robot().unwrap();
     // no eigen solve per evaluation on the larger models (the margin is checked at m = 1)
-    check(&problem, &robot, true, &Functional::STATES);
+    check(&problem, &robot, true, &Functional::STATES, strict());
 }
 
 #[test]
 fn walker_gradients() {
     let problem = tight(common::robot_problem("walker"));
     let robot = problem.assemble_robot().unwrap();
-    check(&problem, &robot, true, &Functional::STATES);
+    check(&problem, &robot, true, &Functional::STATES, strict());
 }
 
 #[test]
