@@ -4,21 +4,24 @@
 //! `problems/woven_corner.toml`, every parameter of `Parameter::all` (SMA free length with
 //! coupled and fixed coils, installed length, the four attachment coordinates, payload and,
 //! loaded, the load centre), functionals step, L1 and the SMA pull. Reference: central
-//! differences of whole friction walks (`sensitivity::check`, Richardson over two steps),
+//! differences of whole friction walks (`sensitivity::check`, Richardson over 2-3 steps),
 //! judged at 1e-6 relative. Two regimes: the paper's rule holds (20 x self-weight,
 //! `mu = 0.02, 0.8, 8`: front sticks while heating, back feet while cooling), and one where
 //! every foot slides while cooling (unloaded, `0.2, 0.8, 0.8`), which exercises the sliding
 //! terms (friction Hessian, the normal-force coupling, the heading) in both halves.
-//! Each walk takes 1-3 s (more with the tight contact settings below), so the full checks
-//! are ignored by default; run with
-//! `cargo test --release --test test_sensitivity_friction_adjoint -- --ignored` (the rule
-//! regime about 10 min of CPU, 15 min wall on the shared 2-core machine; the other ~10 min).
-//! `friction_corner_sma_force_rows_converged` runs by default (about 8 s): the rows that
-//! were open at the contact defaults, with the fixed point converged to 1e-11.
+//! By default each parameter kind runs on three parameters of the rule regime (SMA: free
+//! length, installed length, attachment; spring: wire and coil diameter, free length with
+//! the coils fixed; load: payload and both load centres; weave: modulus, shear factor,
+//! thickness, form-found again), and the sliding regime on two (free length, wire
+//! diameter). Every row is judged by `sensitivity::judgement`: an unresolved
+//! row fails unless its test lists it with the reason, and a wrong gradient (each adjoint
+//! off by 1e-5) fails. The full sets are ignored (minutes of CPU each); run with
+//! `cargo test --release --test test_sensitivity_friction_adjoint -- --ignored`.
 
 use activeweave::robot::{walk, FrictionSpec, GaitModel, Robot};
 use activeweave::scene::Problem;
-use activeweave::sensitivity::check::{active_set, central_difference_with, judge, Status};
+use activeweave::sensitivity::check::{active_set, central_difference_with, Status};
+use activeweave::sensitivity::judgement::Judgement;
 use activeweave::sensitivity::{gait_gradient, Functional, Parameter};
 use std::path::Path;
 
@@ -41,6 +44,8 @@ fn friction_corner(mu: [f64; 3], payload: f64, contact: Option<Contact>) -> (Pro
         // `friction_corner_gradients_where_the_rule_holds`)
         p.solver.contact.relative_tolerance = rtol;
         p.solver.contact.fixed_point_tolerance = fpt;
+        // the weave parameters form-find again at every difference: as tight as the states
+        p.solver.form_finding.relative_tolerance = 1e-13;
     }
     p.gait.model = GaitModel::Friction;
     p.gait.friction = Some(FrictionSpec::uniform(mu[0], mu[1], mu[2]));
@@ -49,61 +54,55 @@ fn friction_corner(mu: [f64; 3], payload: f64, contact: Option<Contact>) -> (Pro
     (p, r)
 }
 
-/// Adjoint vs differences for every parameter (or those named in `only`) over the relative
-/// `steps` (the smaller one's Richardson estimate is judged); `expected` the walk's active
-/// set.
-fn check(
-    (mu, payload, contact): ([f64; 3], f64, Option<Contact>),
-    expected: &[&str],
-    steps: &[f64],
-    only: Option<&[&str]>,
-) {
-    let (p, r) = friction_corner(mu, payload, contact);
+/// A regime: friction coefficients, payload, contact tolerances (`None`: the defaults), the
+/// feet's states of one cycle and the relative steps of the differences.
+struct Regime {
+    mu: [f64; 3],
+    payload: f64,
+    contact: Option<Contact>,
+    feet: &'static [&'static str],
+    steps: &'static [f64],
+}
+
+/// Adjoint vs differences for every parameter of `Parameter::all` (or those named in
+/// `only`, among them the weave's) over the regime's relative `steps` (the Richardson
+/// estimate where neighbouring steps agree best is judged) by `judgement`; the walk must be
+/// in the regime's active set. Then the mutation test: every adjoint off by 1e-5 of the row's size (that of the
+/// relative error) fails every row that passed.
+fn check(regime: &Regime, only: Option<&[&str]>, mut judgement: Judgement) {
+    let (p, r) = friction_corner(regime.mu, regime.payload, regime.contact);
     let (gait, newton) = (&p.gait, &p.solver.equilibrium);
     let w = walk(&r, gait, newton).unwrap();
-    // the walk runs to its orbit: every cycle walked in the regime `expected` (one cycle's
-    // feet, `heating back_left: Sliding`, ...)
+    // the walk runs to its orbit: every cycle walked in the regime (one cycle's feet,
+    // `heating back_left: Sliding`, ...)
     let every_cycle: Vec<String> = (1..=w.cycles.len())
-        .flat_map(|c| expected.iter().map(move |e| format!("cycle {c} {e}")))
+        .flat_map(|c| regime.feet.iter().map(move |e| format!("cycle {c} {e}")))
         .collect();
     let set = active_set(&w);
     assert_eq!(set[0], format!("orbit: {}", w.orbit_summary()));
     assert_eq!(set[1..], every_cycle, "the regime's active set");
     let mut params = Parameter::all(&r);
     if let Some(names) = only {
+        params.extend(Parameter::weave(&r));
         params.retain(|q| names.contains(&q.name.as_str()));
         assert_eq!(params.len(), names.len(), "every named parameter exists");
     }
     let fs = [Functional::Step, Functional::L1, Functional::SmaPull];
     let g = gait_gradient(&r, gait, newton, &params, &fs).unwrap();
-    let mut resolved = 0;
-    let mut failures = Vec::new();
+    let mut mutated = Judgement::new(1e-6);
     for (k, q) in params.iter().enumerate() {
-        let fd = central_difference_with(&r, gait, newton, q, &fs, steps);
+        let fd = central_difference_with(&r, gait, newton, q, &fs, regime.steps);
         for (f, func) in fs.iter().enumerate() {
             let (a, d) = (g.gradient[f][k], &fd[f]);
-            eprintln!(
-                "{} {}: adjoint {a:e}, differences {:e} ({:?})",
-                q.name,
-                func.name(),
-                d.value,
-                d.note
-            );
-            match judge(a, d, 1e-6) {
-                Status::Ok => resolved += 1,
-                Status::Unresolved => {}
-                Status::Fail => failures.push(format!(
-                    "{} {}: adjoint {a:e} vs differences {:e} ({:?})",
-                    q.name,
-                    func.name(),
-                    d.value,
-                    d.note
-                )),
+            if judgement.add(func.name(), &q.name, a, d) == Status::Ok {
+                let size = a.abs().max(d.value.abs()).max(d.negligible);
+                let wrong = mutated.add(func.name(), &q.name, a + 1e-5 * size, d);
+                assert_ne!(wrong, Status::Ok, "{} {}: a wrong adjoint passes", q.name, func.name());
             }
         }
     }
-    assert!(failures.is_empty(), "{failures:#?}");
-    assert!(resolved >= 2 * params.len(), "only {resolved} rows resolved");
+    judgement.assert_passes(&format!("mu {:?}, {} x", regime.mu, regime.payload));
+    assert!(!mutated.problems().is_empty(), "the wrong adjoints pass");
 }
 
 /// The paper's rule regime at 20 x. Was a known open check (2026-12-16: the step and L1
@@ -127,48 +126,111 @@ fn check(
 /// only; 3.6e-6 with the fixed point alone at 1e-11, 5e-6 with both at 1e-11) agrees to
 /// 3e-8 as well, and the largest error left is 2.1e-7 (load centre `x`, step, where the
 /// differences agree to 2e-7). Run 2026-12-23: passed, 887 s wall, 617 s CPU (the
-/// residual at 1e-12 costs 20 x the CPU of the defaults' 30 s).
+/// residual at 1e-12 costs 20 x the CPU of the defaults' 30 s), with steps 3e-3 and 1e-3
+/// only; on 2026-12-25 those left the load centre's `x` step row 9.7e-5 off (differences
+/// agreeing to 1e-4), hence the wider sweep (not run since).
 #[test]
 #[ignore = "about 10 min of CPU: every parameter with the tight contact settings"]
 fn friction_corner_gradients_where_the_rule_holds() {
-    let set = RULE_SET;
-    // steps 3e-3 s and 1e-3 s (a free length 1e-2 shorter with its coils fixed would be
-    // below the solid length)
-    check(([0.02, 0.8, 8.0], 20.0, Some(TIGHT)), &set, &[3e-3, 1e-3], None);
+    // the load centre's rows need steps of 1e-1 and 3e-2 (`friction_corner_load_rows`), the
+    // free length with fixed coils 3e-3 and below
+    let steps = &[1e-1, 3e-2, 1e-2, 3e-3, 1e-3];
+    check(&Regime { steps, ..RULE }, None, Judgement::new(1e-6));
 }
 
-/// The rows open at the contact defaults (1.2e-6 and 1.4e-6 there), with the fixed point
-/// converged to 1e-11 and the residual at its default 1e-9: within 2e-8 (the residual's
-/// floor), in about 8 s. (At these settings every row but one is within 4e-7; the SMA
-/// pull against the load centre's `y` needs the residual at 1e-12 too.)
-#[test]
-fn friction_corner_sma_force_rows_converged() {
-    let only = ["free_length[0]", "to[0].u"];
-    check(([0.02, 0.8, 8.0], 20.0, Some((1e-9, 1e-11))), &RULE_SET, &[3e-3, 1e-3], Some(&only));
-}
+/// The rule regime at 20 x with the tight contact settings: steps 3e-3 s and 1e-3 s (a free
+/// length 1e-2 shorter with its coils fixed would be below the solid length).
+const RULE: Regime = Regime {
+    mu: [0.02, 0.8, 8.0],
+    payload: 20.0,
+    contact: Some(TIGHT),
+    feet: &[
+        "heating back_left: Sliding",
+        "heating back_right: Sliding",
+        "heating front: Sticking",
+        "cooling back_left: Sticking",
+        "cooling back_right: Sticking",
+        "cooling front: Sliding",
+    ],
+    steps: &[3e-3, 1e-3],
+};
 
-/// The feet's states of the rule regime (20 x, `0.02, 0.8, 8`).
-const RULE_SET: [&str; 6] = [
-    "heating back_left: Sliding",
-    "heating back_right: Sliding",
-    "heating front: Sticking",
-    "cooling back_left: Sticking",
-    "cooling back_right: Sticking",
-    "cooling front: Sliding",
-];
-
-#[test]
-#[ignore]
-fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
-    let set = [
+/// Unloaded, `mu = 0.2, 0.8, 0.8`: the front foot sticks while heating, every foot slides
+/// while cooling (the sliding terms in both halves), at the contact defaults (the loaded
+/// state and the form-finding to 1e-13); steps 3e-3 and 1e-3.
+const SLIDING: Regime = Regime {
+    mu: [0.2, 0.8, 0.8],
+    payload: 0.0,
+    contact: Some((1e-9, 1e-8)),
+    feet: &[
         "heating back_left: Sliding",
         "heating back_right: Sliding",
         "heating front: Sticking",
         "cooling back_left: Sliding",
         "cooling back_right: Sliding",
         "cooling front: Sliding",
-    ];
-    check(([0.2, 0.8, 0.8], 0.0, None), &set, &[1e-3, 1e-4], None);
+    ],
+    steps: &[3e-3, 1e-3],
+};
+
+/// The SMA's own parameters in the rule regime: free length (coils coupled), installed
+/// length and the end `to` along `u` (the rows open at the contact defaults, 1.2e-6 and
+/// 1.4e-6 there).
+#[test]
+fn friction_corner_sma_rows() {
+    let only = ["free_length[0]", "installed_length[0]", "to[0].u"];
+    check(&RULE, Some(&only), Judgement::new(1e-6));
+}
+
+/// The spring's parameters in the rule regime: wire and coil diameter, free length with
+/// the coil count fixed.
+#[test]
+fn friction_corner_spring_rows() {
+    let only = ["free_length_fixed_coils[0]", "wire_diameter[0]", "coil_diameter[0]"];
+    check(&RULE, Some(&only), Judgement::new(1e-6));
+}
+
+/// The load's parameters in the rule regime: payload and both components of its centre,
+/// steps 1e-1 and 3e-2 (of 20 x and of 1 mm). At 3e-3 and 1e-3 the centre `x`'s step row
+/// was 9.7e-5 off, its differences agreeing to 1e-4: a change of 3 um moves the step by
+/// 9e-12 m, near the walks' noise; and the step rows of the sideways centre (zero by the
+/// mirror) were unresolved, the differences seeing 1e-8 of noise. Here every row is resolved.
+#[test]
+fn friction_corner_load_rows() {
+    let only = ["payload", "load_centre[x]", "load_centre[y]"];
+    check(&Regime { steps: &[1e-1, 3e-2], ..RULE }, Some(&only), Judgement::new(1e-6));
+}
+
+/// The weave's parameters in the rule regime, the robot form-found again at every
+/// difference (to 1e-13 relative): ribbon modulus, weave shear factor, ribbon thickness;
+/// steps 1e-2 and 3e-3 (at 3e-3 and 1e-3 the shear factor's step row is 1.4e-6 off, its
+/// differences agreeing to 1.4e-6: the noise of the form-found rest shape).
+#[test]
+fn friction_corner_weave_rows() {
+    let only = ["youngs_modulus", "weave_shear_factor", "ribbon_thickness"];
+    check(&Regime { steps: &[1e-2, 3e-3], ..RULE }, Some(&only), Judgement::new(1e-6));
+}
+
+/// The sliding regime on the SMA's free length and the spring's wire diameter (within 1e-8
+/// and 7e-8). At the contact defaults the walks leave about 1e-11 m of noise in the step:
+/// the coil diameter's, the end `to[0].u`'s, the shear factor's and the modulus's step rows
+/// are 1e-6 to 9e-5 off there, their differences agreeing no better, and the payload's
+/// (one-sided at 0) 4e-5. Both contact tolerances at 1e-11 resolve the coil diameter (1e-8)
+/// and the shear factor (2e-8, steps 1e-2 and 3e-3) but cost 100 s of CPU for three
+/// parameters; 1e-12 is below the residual's floor (the second cycle's heating cuts its
+/// increment, which the adjoint refuses).
+#[test]
+fn friction_corner_sliding_rows() {
+    check(&SLIDING, Some(&["free_length[0]", "wire_diameter[0]"]), Judgement::new(1e-6));
+}
+
+#[test]
+#[ignore = "minutes of CPU: every parameter of the sliding regime, contact to 1e-11"]
+fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
+    // both contact tolerances at 1e-11 (`friction_corner_sliding_rows`)
+    let contact = Some((1e-11, 1e-11));
+    let regime = Regime { contact, steps: &[1e-2, 3e-3, 1e-3], ..SLIDING };
+    check(&regime, None, Judgement::new(1e-6));
 }
 
 /// The adjoint follows friction at the feet only: a walk with friction on the rest of the
