@@ -239,7 +239,8 @@ pub enum Status {
 /// `max(|adjoint|, |differences|, NEGLIGIBLE |J| / |p|)` decides. Above the tolerance, the
 /// row is unresolved where the differences cannot tell: their sweep does not converge
 /// (`fd.note`: noise of size `max(spread, |value|)`) and the adjoint is within that noise, or
-/// the error is within [`UNCERTAINTY`] times their own agreement.
+/// the error is within [`UNCERTAINTY`] times their own agreement. Tests judge their rows
+/// through [`super::judgement::Judgement`], where an unresolved row fails unless listed.
 pub fn judge(adjoint: f64, fd: &Difference, tolerance: f64) -> Status {
     let error = relative_error(adjoint, fd);
     if error <= tolerance {
