@@ -64,9 +64,11 @@ fn functionals_at(
 }
 
 /// The walk's orbit (`orbit: period 1 after 1 transient cycle (2 walked)`: a difference
-/// across a change of period or of cycles walked mixes two different functionals), then the
-/// feet's contact states of a friction walk, one entry per cycle, half and foot
-/// (`cycle 1 cooling back_left: Sliding`).
+/// across a change of period or of cycles walked mixes two different functionals), then per
+/// cycle of a friction walk the feet's contact states, one entry per half and foot
+/// (`cycle 1 cooling back_left: Sliding`), and each half's ramp increments
+/// (`cycle 1 heating increments: 1`: friction is path dependent, a cut increment is
+/// another path).
 pub fn active_set(w: &Walk) -> Vec<String> {
     let mut out = vec![format!("orbit: {}", w.orbit_summary())];
     for (c, cycle) in w.cycles.iter().enumerate() {
@@ -75,6 +77,9 @@ pub fn active_set(w: &Walk) -> Vec<String> {
             for foot in feet {
                 out.push(format!("cycle {} {half} {}: {:?}", c + 1, foot.name, foot.status));
             }
+        }
+        for (half, eq) in [("heating", &cycle.actuated), ("cooling", &cycle.relaxed)] {
+            out.push(format!("cycle {} {half} increments: {}", c + 1, eq.stats.increments));
         }
     }
     out
