@@ -197,13 +197,14 @@ fn friction_corner_sliding_rows() {
 }
 
 /// Every parameter of the sliding regime, both contact tolerances at 1e-11. Run 2026-12-25
-/// (8 min wall, 5 min CPU): 25 of 30 rows resolved. The step and L1 rows of the wire
+/// (6 min wall, 5 min CPU): 25 of 30 rows resolved, the 5 listed here as an active-set change. The step and L1 rows of the wire
 /// diameter (3.8e-3 off, the estimates at 3e-3 and 1e-3 disagreeing by 2.7e-3, where the
 /// contact defaults resolve them to 7e-8) and the rows of the end `to[0].v` (4.2e-3, 3.5e-3;
 /// the SMA pull's 2.4e-6) jump between steps with no foot changing state: the wire diameter
 /// 3e-3 thicker cuts the second cycle's heating increment (2 increments, 26 Newton
 /// iterations, against 1 and 119-122 at the nominal value and at -3e-3, +-1.5e-3, +-1e-3,
-/// +-5e-4), another friction path, as every walk at 1e-12; the sweep records the count.
+/// +-5e-4), another friction path, as every walk at 1e-12. The sweep records the increment
+/// count, and both parameters' sweeps see it change.
 #[test]
 #[ignore = "5 min of CPU: every parameter of the sliding regime, contact at 1e-11"]
 fn friction_corner_gradients_with_every_foot_sliding_while_cooling() {
