@@ -43,6 +43,8 @@ pub struct Difference {
     /// `NEGLIGIBLE |J| / s` (`s` = [`Parameter::scale`]): the size below which a
     /// derivative is judged in absolute terms ([`judge`]).
     pub negligible: f64,
+    /// Whether an evaluation of the sweep changed the walk's [`active_set`].
+    pub active_set_changed: bool,
     /// Why the estimate may not be trusted, if at all.
     pub note: Option<String>,
 }
@@ -62,9 +64,11 @@ fn functionals_at(
 }
 
 /// The walk's orbit (`orbit: period 1 after 1 transient cycle (2 walked)`: a difference
-/// across a change of period or of cycles walked mixes two different functionals), then the
-/// feet's contact states of a friction walk, one entry per cycle, half and foot
-/// (`cycle 1 cooling back_left: Sliding`).
+/// across a change of period or of cycles walked mixes two different functionals), then per
+/// cycle of a friction walk the feet's contact states, one entry per half and foot
+/// (`cycle 1 cooling back_left: Sliding`), and each half's ramp increments
+/// (`cycle 1 heating increments: 1`: friction is path dependent, a cut increment is
+/// another path).
 pub fn active_set(w: &Walk) -> Vec<String> {
     let mut out = vec![format!("orbit: {}", w.orbit_summary())];
     for (c, cycle) in w.cycles.iter().enumerate() {
@@ -73,6 +77,9 @@ pub fn active_set(w: &Walk) -> Vec<String> {
             for foot in feet {
                 out.push(format!("cycle {} {half} {}: {:?}", c + 1, foot.name, foot.status));
             }
+        }
+        for (half, eq) in [("heating", &cycle.actuated), ("cooling", &cycle.relaxed)] {
+            out.push(format!("cycle {} {half} increments: {}", c + 1, eq.stats.increments));
         }
     }
     out
@@ -180,6 +187,7 @@ pub fn central_difference_with(
                     agreement: f64::NAN,
                     spread: f64::NAN,
                     negligible: f64::NAN,
+                    active_set_changed: !crossed.borrow().is_empty(),
                     note: Some(format!("fewer than two steps evaluated: {}", failures.join("; "))),
                 };
             };
@@ -208,6 +216,7 @@ pub fn central_difference_with(
                 agreement,
                 spread: hi - lo,
                 negligible: NEGLIGIBLE * nominal.as_ref().map_or(0.0, |n| n[f].abs()) / scale,
+                active_set_changed: !crossed.is_empty(),
                 note: (!notes.is_empty()).then(|| notes.join("; ")),
             }
         })
@@ -235,7 +244,8 @@ pub enum Status {
 /// `max(|adjoint|, |differences|, NEGLIGIBLE |J| / |p|)` decides. Above the tolerance, the
 /// row is unresolved where the differences cannot tell: their sweep does not converge
 /// (`fd.note`: noise of size `max(spread, |value|)`) and the adjoint is within that noise, or
-/// the error is within [`UNCERTAINTY`] times their own agreement.
+/// the error is within [`UNCERTAINTY`] times their own agreement. Tests judge their rows
+/// through [`super::judgement::Judgement`], where an unresolved row fails unless listed.
 pub fn judge(adjoint: f64, fd: &Difference, tolerance: f64) -> Status {
     let error = relative_error(adjoint, fd);
     if error <= tolerance {
