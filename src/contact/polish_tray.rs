@@ -206,14 +206,19 @@ pub(super) fn polish_tray(
     let dt = if friction {
         // the in-plane motion of a tray on one node (or on a line) is undetermined in part:
         // the least-norm solution (the limit of the programs' proximal term), on the system
-        // scaled to forces and lengths
+        // scaled to forces and lengths; it must solve the system, though: with no active
+        // row to carry the tray's loads (the stuck predictor's step on the last, zero,
+        // normals) the least-squares step drops them and the Newton repeats it unchanged
         let rs: Vec<f64> =
             index.iter().map(|&j| if matches!(j, 1 | 2 | 5) { l } else { 1.0 }).collect();
         let ms = DMatrix::from_fn(nv, nv, |i, j| m[(i, j)] * scale(index[j]) / rs[i]);
         let bs = DVector::from_fn(nv, |i, _| rhs[i] / rs[i]);
-        let svd = ms.svd(true, true);
+        let svd = ms.clone().svd(true, true);
         let smax = svd.singular_values.max();
         let y = svd.solve(&bs, 1e-9 * smax).map_err(|_| Reject::Inconsistent)?;
+        if !((&ms * &y - &bs).amax() <= 1e-9 * f.max(bs.amax())) {
+            return Err(Reject::Inconsistent);
+        }
         DVector::from_fn(nv, |j, _| y[j] * scale(index[j]))
     } else {
         // a tray on too few active rows (a point, or a line of nodes) leaves its

@@ -171,3 +171,47 @@ fn a_bad_tray_friction_is_refused() {
         );
     }
 }
+
+/// A tray on one node is free to follow it in the plane, so its friction carries no force
+/// and the solve is the frictionless one (the woven corner's tray on its apex). Regression
+/// (from 996ae53): the stuck predictor's first step on the last active set, no tray row
+/// active yet, solved the tray's stationarity by least norm, dropped its vertical balance
+/// and repeated a zero step until the ramp fell below `min_step`.
+#[test]
+fn a_tray_on_one_node_carries_no_friction() {
+    // one top on a vertical bar, held in x and y by horizontal bars to fixed anchors,
+    // pushed sideways by P and down by its own weight 0.2 W
+    let nodes = vec![
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.0, 0.0, H),
+        Vector3::new(-LH, 0.0, H),
+        Vector3::new(0.0, -LH, H),
+    ];
+    let mut m = Model::with_nodes(nodes);
+    add_bars(&mut m, &[(0, 1)], KV);
+    add_bars(&mut m, &[(1, 2), (1, 3)], KH);
+    m.add_force(1, Vector3::new(-P, 0.0, -0.2 * W));
+    let sup = [0, 2, 3].iter().fold(Supports::none(), |s, &i| s.fix(i, [true; 3]));
+    let solve_one = |mu: f64| {
+        let statics = StaticProblem::loads_from_zero(&m, &sup);
+        let problem = ContactProblem { statics, obstacles: &[], previous: None };
+        let mut tray = RigidTray::new(vec![1], 0.0, W, [0.0; 2]);
+        tray.tilts = false;
+        tray.friction = mu;
+        solve_contact_with_tray(&problem, Some(&tray), &ContactSettings::default())
+            .unwrap_or_else(|e| panic!("mu = {mu}: {e}"))
+    };
+    let (free, rough) = (solve_one(0.0), solve_one(0.5));
+    // the sliding closed form without resistance, at the top's normal force N = 1.2 W
+    let n = 1.2 * W;
+    let closed = P / (KH - n / (H - n / KV));
+    let dx = -free.positions[3];
+    assert!((dx - closed).abs() <= 1e-4 * closed, "the top moves {dx} m, not {closed} m");
+    let gap = free.positions.iter().zip(&rough.positions).map(|(a, b)| (a - b).abs());
+    let gap = gap.fold(0.0, f64::max);
+    assert!(gap <= 1e-9 * dx, "mu = 0.5 moves the nodes by {gap:e} m from mu = 0");
+    let fr = rough.tray.as_ref().and_then(|t| t.friction.as_ref()).expect("tray friction");
+    let f = Vector3::from(fr.contacts[0].friction_force).norm();
+    assert!(f <= 1e-9 * W, "friction force {f:e} N on the only tray node");
+    assert!((fr.motion[0] + dx).abs() <= 1e-9 * dx, "the tray follows the top: {:?}", fr.motion);
+}
