@@ -240,8 +240,9 @@ enum Command {
     /// squares, one-sided on a sub-grid line where the interpolation has a kink, payload in
     /// multiples of the self-weight, and under a payload its centre on the tray,
     /// load_centre[x] and load_centre[y] in m) and every functional (step, L1, theta1,
-    /// theta2 of the last cycle; apex height under load; the first SMA's pull and wire
-    /// stress when actuated; the strain energy stored when actuated; the stability margin under load and the flexible eigenvalue
+    /// theta2 as means over the gait's periodic orbit; apex height under load; the first
+    /// SMA's pull and wire stress, the largest over the period; the strain energy stored when
+    /// actuated, its mean; the stability margin under load and the flexible eigenvalue
     /// with the cold SMAs, by dense eigen solves, for models up to a few thousand DOFs):
     /// the adjoint value, Richardson-extrapolated central
     /// differences of whole walks with a step sweep (one-sided at a bound), absolute and
