@@ -7,6 +7,7 @@
 
 mod common;
 
+use activeweave::contact::ContactStatus;
 use common::doc;
 use common::payload::{cells, Setup, MU};
 
@@ -66,4 +67,31 @@ fn dog() {
 #[test]
 fn cube() {
     rows_of("cube");
+}
+
+/// The unloaded corner's friction cell ("NotPeriodic" at the default 20 cycles): given room,
+/// the walk settles. For 23 cycles both back feet stick while cooling (the rule's pattern)
+/// and the steps fall from 0.9835 to 0.7187 mm; from cycle 24 the back feet slide while
+/// cooling and the gait is periodic at once, 0.7007 mm a cycle (the rule: 0.7132 mm).
+#[test]
+fn unloaded_corner_with_ratchet_feet_settles_when_its_back_feet_start_to_slide() {
+    use activeweave::robot::{walk, FrictionSpec, GaitModel, GaitSpec};
+    let p = common::robot_problem("corner");
+    let robot = p.assemble_robot().unwrap().with_payload(0.0).unwrap();
+    let [f, b, l] = MU;
+    let gait = GaitSpec {
+        model: GaitModel::Friction,
+        friction: Some(FrictionSpec::uniform(f, b, l)),
+        max_cycles: 40,
+        ..p.gait.clone()
+    };
+    let w = walk(&robot, &gait, &p.solver.equilibrium).expect("settles within 40 cycles");
+    assert_eq!((w.orbit.period, w.orbit.transient, w.cycles.len()), (1, 23, 24));
+    assert_eq!(format!("{:.4}", w.motion().step * 1e3), "0.7007");
+    let stuck_cooling = |k: usize| {
+        let halves = w.cycles[k].friction.as_ref().expect("friction halves");
+        halves.cooling.iter().filter(|s| s.status == ContactStatus::Sticking).count()
+    };
+    assert!((0..23).all(|k| stuck_cooling(k) == 2), "both back feet stick in cycles 1-23");
+    assert_eq!(stuck_cooling(23), 0, "cycle 24 cools with every foot sliding");
 }
