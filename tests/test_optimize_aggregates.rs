@@ -159,34 +159,20 @@ fn check(case: &Case) {
     assert!(!epigraph || x[2] <= combined + 1e-9 * combined.abs(), "t = {} > {combined}", x[2]);
 }
 
+/// The step over the trade-off holes at 0 and 70 x, combined by `aggregate`.
+fn check_unloaded_and_70x(aggregate: Aggregate) {
+    let (u, v, to) = (&TRADE_OFF.0, &TRADE_OFF.1, TRADE_OFF.2);
+    check(&Case { objective: "step", payloads: &[0.0, 70.0], aggregate, mirror: true, u, v, to });
+}
+
 #[test]
 fn the_worst_of_two_payloads_is_the_enumerated_maximin() {
-    let (u, v, to) = (&TRADE_OFF.0, &TRADE_OFF.1, TRADE_OFF.2);
-    let payloads = &[0.0, 70.0];
-    check(&Case {
-        objective: "step",
-        payloads,
-        aggregate: Aggregate::Worst,
-        mirror: true,
-        u,
-        v,
-        to,
-    });
+    check_unloaded_and_70x(Aggregate::Worst);
 }
 
 #[test]
 fn the_mean_of_two_payloads_is_the_enumerated_best_mean() {
-    let (u, v, to) = (&TRADE_OFF.0, &TRADE_OFF.1, TRADE_OFF.2);
-    let payloads = &[0.0, 70.0];
-    check(&Case {
-        objective: "step",
-        payloads,
-        aggregate: Aggregate::Mean,
-        mirror: true,
-        u,
-        v,
-        to,
-    });
+    check_unloaded_and_70x(Aggregate::Mean);
 }
 
 #[test]
